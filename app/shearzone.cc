@@ -1,0 +1,59 @@
+// shearzone: one executable with sub-commands.
+#include <deal.II/base/mpi.h>
+
+#include <shearzone/continuum/run.h>
+
+#include <cstring>
+#include <iostream>
+#include <string>
+
+namespace
+{
+  void usage()
+  {
+    std::cout
+      << "shearzone " << shearzone::continuum::revision() << "\n"
+      << "usage: shearzone COMMAND [ARGS]\n\n"
+      << "commands:\n"
+      << "  run FILE.prm    continuum solve of a split-cylinder scene\n"
+      << "  run --help      every parameter of `run`, with documentation\n"
+      << "  version         the git revision of this build\n";
+  }
+} // namespace
+
+int main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))
+    {
+      if (root)
+        usage();
+      return argc < 2 ? 2 : 0;
+    }
+  const std::string command = argv[1];
+  try
+    {
+      if (command == "run")
+        return shearzone::continuum::run_command(argc - 2, argv + 2,
+                                                 MPI_COMM_WORLD);
+      if (command == "version")
+        {
+          if (root)
+            std::cout << shearzone::continuum::revision() << std::endl;
+          return 0;
+        }
+      if (root)
+        {
+          std::cerr << "shearzone: unknown command '" << command << "'\n";
+          usage();
+        }
+      return 2;
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "shearzone " << command << ": error: " << e.what()
+                << std::endl;
+      return 1;
+    }
+}

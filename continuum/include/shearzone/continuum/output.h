@@ -1,0 +1,55 @@
+#pragma once
+/**
+ * @file output.h
+ * Files of an output directory: VTU/PVTU fields, the cell table behind the
+ * PNG, atomic text files, and the staging of the whole directory.
+ */
+
+#include <shearzone/continuum/solver.h>
+
+#include <string>
+
+namespace shearzone::continuum
+{
+  /**
+   * An output directory written atomically: files go to DIR.partial, and
+   * commit() renames it to DIR (an existing DIR is kept as DIR.previous).
+   * A run that fails before commit() leaves no DIR that looks complete.
+   * Collective over @p comm; the file system work is done on process 0.
+   */
+  class StagedDirectory
+  {
+  public:
+    StagedDirectory(const std::string &directory, MPI_Comm comm);
+    /// Path of the staging directory (where files are written).
+    const std::string &path() const { return staging; }
+    /// Rename the staging directory to its final name.
+    void commit();
+
+  private:
+    std::string final_dir, staging;
+    MPI_Comm comm;
+  };
+
+  /// Write @p text to @p file atomically (write a temporary, then rename).
+  void write_file_atomically(const std::string &file, const std::string &text);
+
+  /**
+   * VTU pieces and a PVTU record: u, shear rate, material, friction per
+   * cell, refinement level and MPI rank.
+   */
+  void write_fields(const AntiplaneSolver &solver, const std::string &dir);
+
+  /**
+   * cells.csv: the four vertices, the shear rate at the centre and the
+   * material of every active cell (gathered on process 0), for the PNG.
+   */
+  void write_cell_table(const AntiplaneSolver &solver, const std::string &dir);
+
+  /**
+   * Draw shear_rate.png from cells.csv and summary.json with the project's
+   * plotting script (matplotlib). Returns false, with a warning printed, if
+   * Python or matplotlib is unavailable.
+   */
+  bool draw_shear_rate_image(const std::string &dir);
+} // namespace shearzone::continuum

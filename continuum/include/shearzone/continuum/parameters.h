@@ -1,0 +1,166 @@
+#pragma once
+/**
+ * @file parameters.h
+ * Parameters of a continuum run. Each group declares and parses its own
+ * subsection of a deal.II parameter file; RunParameters gathers them and
+ * checks the combinations before any computation starts.
+ */
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <shearzone/rheology/mu_i.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace shearzone::continuum
+{
+  /**
+   * Bad input: a malformed file, an unknown parameter, or a value out of its
+   * range. The message names the parameter, its value and the allowed range.
+   */
+  class InputError : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /// subsection Geometry
+  struct GeometryParameters
+  {
+    /// disk radius R (m)
+    double radius = 1.;
+    /// interface angle alpha (degrees), 0 <= alpha < 90
+    double interface_angle_deg = 30.;
+    /// signed interface offset c from the axis (m), |c| < R
+    double interface_offset = 0.;
+
+    static void declare(dealii::ParameterHandler &prm);
+    void parse(dealii::ParameterHandler &prm);
+    void check() const;
+  };
+
+  /// subsection Material 1, subsection Material 2
+  struct MaterialParameters
+  {
+    /// the mu(I) law of the material
+    rheology::MuI law;
+    /// grain diameter d (m)
+    double grain_diameter = 1e-3;
+    /// grain density rho_s (kg/m^3)
+    double grain_density = 2500.;
+
+    static void declare(dealii::ParameterHandler &prm);
+    void parse(dealii::ParameterHandler &prm, const std::string &section);
+    void check(const std::string &section) const;
+  };
+
+  /// subsection Rheology and subsection Loading
+  struct LoadingParameters
+  {
+    /// true: mu = mu_s (rate independent); false: the full mu(I) law
+    bool quasi_static = true;
+    /// confining pressure p (Pa)
+    double pressure = 1e3;
+    /// relative wall speed V (m/s): u = +V/2 on y > 0, -V/2 on y < 0
+    double wall_speed = 1e-2;
+
+    static void declare(dealii::ParameterHandler &prm);
+    void parse(dealii::ParameterHandler &prm);
+    void check() const;
+  };
+
+  /// subsection Nonlinear solver
+  struct SolverParameters
+  {
+    /// first regularisation eps of the continuation, in units of V/R
+    double initial_regularisation = 10.;
+    /// last regularisation eps, in units of V/R
+    double final_regularisation = 1e-2;
+    /// factor between consecutive eps of the continuation, in (0, 1)
+    double regularisation_reduction = 0.1;
+    /// Newton stops when the decrement lambda^2/2 falls below this times
+    /// the dissipation scale p mu_max V R
+    double tolerance = 1e-10;
+    /// Newton iterations allowed per continuation step
+    unsigned int max_iterations = 60;
+    /// Armijo sufficient-decrease constant of the line search
+    double armijo = 1e-4;
+    /// the line search gives up below this step length
+    double min_step = 1e-10;
+    /// "direct" (MUMPS) or "cg-amg" (CG with BoomerAMG)
+    std::string linear_solver = "direct";
+
+    static void declare(dealii::ParameterHandler &prm);
+    void parse(dealii::ParameterHandler &prm);
+    void check() const;
+  };
+
+  /// subsection Mesh refinement
+  struct RefinementParameters
+  {
+    /// target cell size of the generated coarse mesh, in units of R
+    double coarse_cell_size = 0.25;
+    /// global refinements of the coarse mesh before the first solve
+    unsigned int initial_refinements = 2;
+    /// adaptive refinement cycles after the first solve
+    unsigned int adaptive_cycles = 6;
+    /// a cell belongs to the zone if u varies over it by more than this
+    /// fraction of V
+    double zone_threshold = 0.01;
+    /// layers of cells around the zone refined with it (room to move)
+    unsigned int buffer_layers = 2;
+
+    static void declare(dealii::ParameterHandler &prm);
+    void parse(dealii::ParameterHandler &prm);
+    void check() const;
+  };
+
+  /// subsection Output
+  struct OutputParameters
+  {
+    /// output directory; written atomically (staged, then renamed)
+    std::string directory = "output";
+    /// write VTU/PVTU fields
+    bool write_fields = true;
+    /// write a PNG of the shear-rate map (needs Python 3 with matplotlib)
+    bool write_image = true;
+    /// print Newton iterations (1) or only continuation steps (0)
+    unsigned int verbosity = 1;
+
+    static void declare(dealii::ParameterHandler &prm);
+    void parse(dealii::ParameterHandler &prm);
+    void check() const;
+  };
+
+  /// All parameters of `shearzone run`.
+  struct RunParameters
+  {
+    GeometryParameters geometry;
+    MaterialParameters material[2];
+    LoadingParameters loading;
+    SolverParameters solver;
+    RefinementParameters refinement;
+    OutputParameters output;
+
+    /// Declare every subsection.
+    static void declare(dealii::ParameterHandler &prm);
+    /// Read the values from a ParameterHandler that has parsed its input.
+    void parse(dealii::ParameterHandler &prm);
+    /// Check each value and their combinations; throws InputError.
+    void check() const;
+
+    /// Dissipation potential of material m (0 or 1) under these loads.
+    rheology::DissipationPotential potential(unsigned int m) const;
+  };
+
+  /**
+   * Parse a parameter file (or, if @p is_text, the text itself) into
+   * @p params, with @p prm holding every declared entry afterwards.
+   * Throws InputError naming the problem; nothing is computed or written.
+   */
+  void read_parameters(const std::string &file_or_text,
+                       dealii::ParameterHandler &prm,
+                       RunParameters &params,
+                       bool is_text = false);
+} // namespace shearzone::continuum

@@ -1,0 +1,208 @@
+#pragma once
+/**
+ * @file solver.h
+ * Steady antiplane shear of a mu(I) material on the split-cylinder disk.
+ *
+ * The steady velocity u minimises the dissipation
+ *   D_eps[u] = integral of p Phi_m(s_eps(grad u)) dA,
+ *   s_eps(g) = sqrt(|g|^2 + eps^2),
+ * with Phi_m the dissipation potential of the material m of each cell
+ * (rheology::DissipationPotential; Phi = mu_s gamma in the quasi-static
+ * limit), u = +V/2 on the upper wall half and -V/2 on the lower one. The
+ * regularisation eps (a shear rate) makes D_eps smooth; it is reduced by
+ * continuation. Each eps is solved by Newton's method on the Euler-Lagrange
+ * equations with a backtracking Armijo line search on D_eps (a convex
+ * functional, so every Newton direction is a descent direction). After the
+ * continuation on the initial mesh, adaptive cycles refine the zone (cells
+ * over which u varies) plus buffer layers, coarsen the rigid blocks, and
+ * solve again at the final eps.
+ *
+ * Linear algebra is PETSc on a parallel::distributed::Triangulation, so any
+ * number of MPI processes gives the same answer.
+ */
+
+#include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/function.h>
+#include <deal.II/base/index_set.h>
+
+#include <deal.II/distributed/tria.h>
+
+#include <deal.II/dofs/dof_handler.h>
+
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/mapping_q.h>
+
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/generic_linear_algebra.h>
+
+#include <shearzone/continuum/parameters.h>
+#include <shearzone/geometry/split_cylinder.h>
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <vector>
+
+namespace shearzone::continuum
+{
+  namespace LA = dealii::LinearAlgebraPETSc;
+
+  /**
+   * Numerical failure (Newton did not converge, the line search stalled, a
+   * NaN appeared). Reported as a failed run, never written as a result.
+   */
+  class NumericalFailure : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /// What the solver measured on the interface (the paper's definitions).
+  struct ZoneMeasurement
+  {
+    /// refraction point: where the shear rate on the interface is largest
+    geometry::Point2 refraction_point{{0., 0.}};
+    /// angles (radians) from the refraction point to A and to B
+    double phi1 = 0., phi2 = 0.;
+    /// largest shear rate on the interface (1/s)
+    double max_shear_rate = 0.;
+    /// first point of the interface where u changes sign (zone centre line)
+    std::optional<geometry::Point2> zero_crossing;
+  };
+
+  /// One Newton solve at fixed eps.
+  struct NewtonReport
+  {
+    double eps = 0.;
+    unsigned int iterations = 0;
+    double decrement = 0.;
+    double residual = 0.;
+  };
+
+  /// One cycle (initial continuation, or one adaptive refinement).
+  struct CycleRecord
+  {
+    unsigned int cycle = 0;
+    unsigned int cells = 0;
+    dealii::types::global_dof_index dofs = 0;
+    unsigned int newton_iterations = 0;
+    double min_cell_size = 0.;
+    double dissipation = 0.;
+    double wall_seconds = 0.;
+    ZoneMeasurement zone;
+  };
+
+  /**
+   * The continuum solver. run() does the whole computation; the finer
+   * functions are public for the verification tests.
+   */
+  class AntiplaneSolver
+  {
+  public:
+    AntiplaneSolver(const RunParameters &params, MPI_Comm comm);
+
+    /**
+     * Replace the wall data and add a source f (the Euler-Lagrange equation
+     * becomes -div(p Phi'(s) grad u / s) = f on every boundary face's
+     * Dirichlet data @p boundary_values): the manufactured-solution test.
+     */
+    void set_manufactured_problem(
+      std::shared_ptr<const dealii::Function<2>> boundary_values,
+      std::shared_ptr<const dealii::Function<2>> source);
+
+    /// Generate the coarse mesh and refine it globally.
+    void make_mesh();
+    /// Refine every cell @p times more.
+    void refine_globally(unsigned int times);
+
+    /// Distribute DOFs, build constraints, sparsity, vectors; set u to the
+    /// wall data (interior 0) unless @p keep_solution.
+    void setup_system(bool keep_solution = false);
+
+    /// Continuation over eps on the current mesh, ending at eps_final
+    /// (units of V/R). Returns the total Newton iterations.
+    unsigned int solve_continuation(double eps_first, double eps_final);
+
+    /// Newton's method at fixed eps (physical shear-rate units).
+    NewtonReport solve_newton(double eps);
+
+    /// Refine the zone and buffer, coarsen the rest, transfer u.
+    void adapt_mesh(unsigned int max_level, unsigned int min_level);
+
+    /// The full run: continuation, adaptive cycles, measurements.
+    std::vector<CycleRecord> run();
+
+    /// Regularised dissipation D_eps[u] (minus the source work).
+    double energy(const LA::MPI::Vector &u_ghosted, double eps) const;
+
+    /// Assemble the Jacobian into system_matrix and -residual into
+    /// system_rhs at u = current solution.
+    void assemble_system(double eps);
+
+    /// Unregularised dissipation integral of p Phi(|grad u|) (W/m).
+    double dissipation() const;
+
+    /// Measure refraction point and angles on the interface.
+    ZoneMeasurement measure_zone() const;
+
+    /// L2 and H1-seminorm errors against @p exact.
+    std::pair<double, double>
+    errors_against(const dealii::Function<2> &exact) const;
+
+    /// Sizes.
+    unsigned int n_active_cells() const;
+    dealii::types::global_dof_index n_dofs() const;
+    double min_cell_size() const;
+
+    const geometry::SplitCylinder &geometry() const { return geom; }
+    const RunParameters &parameters() const { return params; }
+    const dealii::DoFHandler<2> &dof_handler() const { return dofs; }
+    const dealii::parallel::distributed::Triangulation<2> &
+    triangulation() const
+    {
+      return tria;
+    }
+    const dealii::Mapping<2> &mapping() const { return map; }
+    /// Ghosted solution.
+    const LA::MPI::Vector &solution() const { return u_ghosted; }
+    /// Mutable owned solution; call update_ghosts() after changing it.
+    LA::MPI::Vector &owned_solution() { return u; }
+    void update_ghosts();
+    LA::MPI::SparseMatrix &jacobian() { return system_matrix; }
+    LA::MPI::Vector &minus_residual() { return system_rhs; }
+    const dealii::AffineConstraints<double> &update_constraints() const
+    {
+      return zero_constraints;
+    }
+
+    /// Friction law evaluation for a cell of material id m (1 or 2).
+    const rheology::DissipationPotential &potential(unsigned int m) const
+    {
+      return phi[m - 1];
+    }
+
+    /// Output stream that prints on the first process only.
+    dealii::ConditionalOStream pcout;
+
+  private:
+    RunParameters params;
+    MPI_Comm comm;
+    geometry::SplitCylinder geom;
+    rheology::DissipationPotential phi[2];
+    /// shear-rate scale V/R (1/s); eps parameters are in these units
+    double rate_scale;
+
+    dealii::parallel::distributed::Triangulation<2> tria;
+    dealii::FE_Q<2> fe;
+    dealii::MappingQ<2> map;
+    dealii::DoFHandler<2> dofs;
+    dealii::IndexSet owned, relevant;
+    dealii::AffineConstraints<double> value_constraints, zero_constraints;
+    LA::MPI::SparseMatrix system_matrix;
+    LA::MPI::Vector u, u_ghosted, system_rhs;
+
+    std::shared_ptr<const dealii::Function<2>> boundary_function, source;
+
+    void make_constraints();
+  };
+} // namespace shearzone::continuum

@@ -1,0 +1,413 @@
+#include <deal.II/base/exceptions.h>
+
+#include <shearzone/continuum/parameters.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace shearzone::continuum
+{
+  using dealii::ParameterHandler;
+  using dealii::Patterns::Bool;
+  using dealii::Patterns::Double;
+  using dealii::Patterns::Integer;
+  using dealii::Patterns::Selection;
+
+  namespace
+  {
+    /// Throw InputError unless @p ok, naming section/entry, value, range, fix.
+    void require(const bool ok,
+                 const std::string &section,
+                 const std::string &entry,
+                 const double value,
+                 const std::string &allowed)
+    {
+      if (ok && std::isfinite(value))
+        return;
+      std::ostringstream msg;
+      msg << "Parameter '" << entry << "' in subsection '" << section
+          << "' has the value " << value << ", which is not allowed: it must "
+          << allowed << ". Fix the entry 'set " << entry
+          << " = ...' in 'subsection " << section << "'.";
+      throw InputError(msg.str());
+    }
+  } // namespace
+
+  void GeometryParameters::declare(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Geometry");
+    prm.declare_entry("Radius", "1", Double(), "Disk radius R (m), > 0.");
+    prm.declare_entry("Interface angle",
+                      "30",
+                      Double(),
+                      "Angle alpha between the normal of the cut plane and "
+                      "the material interface (degrees), 0 <= alpha < 90.");
+    prm.declare_entry("Interface offset",
+                      "0",
+                      Double(),
+                      "Signed offset c of the interface from the axis along "
+                      "its normal n = (cos alpha, -sin alpha) (m), |c| < R.");
+    prm.leave_subsection();
+  }
+
+  void GeometryParameters::parse(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Geometry");
+    radius = prm.get_double("Radius");
+    interface_angle_deg = prm.get_double("Interface angle");
+    interface_offset = prm.get_double("Interface offset");
+    prm.leave_subsection();
+  }
+
+  void GeometryParameters::check() const
+  {
+    require(radius > 0., "Geometry", "Radius", radius, "be > 0 (m)");
+    require(interface_angle_deg >= 0. && interface_angle_deg < 90.,
+            "Geometry",
+            "Interface angle",
+            interface_angle_deg,
+            "lie in [0, 90) degrees");
+    std::ostringstream range;
+    range << "satisfy |offset| < Radius = " << radius << " (m)";
+    require(std::abs(interface_offset) < radius,
+            "Geometry",
+            "Interface offset",
+            interface_offset,
+            range.str());
+  }
+
+  void MaterialParameters::declare(ParameterHandler &prm)
+  {
+    prm.declare_entry("Static friction",
+                      "0.38",
+                      Double(),
+                      "Quasi-static effective friction mu_s (dimensionless), "
+                      "> 0. Material 1 is the one holding the cut point A.");
+    prm.declare_entry("Friction increment",
+                      "0.26",
+                      Double(),
+                      "mu_2 - mu_s of the mu(I) law (dimensionless), >= 0; "
+                      "used only when Rheology/Model = mu(I).");
+    prm.declare_entry("Reference inertial number",
+                      "0.279",
+                      Double(),
+                      "I_0 of the mu(I) law (dimensionless), > 0.");
+    prm.declare_entry("Grain diameter", "1e-3", Double(), "d (m), > 0.");
+    prm.declare_entry("Grain density",
+                      "2500",
+                      Double(),
+                      "Density rho_s of the grain material (kg/m^3), > 0.");
+  }
+
+  void MaterialParameters::parse(ParameterHandler &prm, const std::string &s)
+  {
+    prm.enter_subsection(s);
+    law.mu_s = prm.get_double("Static friction");
+    law.mu_2 = law.mu_s + prm.get_double("Friction increment");
+    law.I_0 = prm.get_double("Reference inertial number");
+    grain_diameter = prm.get_double("Grain diameter");
+    grain_density = prm.get_double("Grain density");
+    prm.leave_subsection();
+  }
+
+  void MaterialParameters::check(const std::string &s) const
+  {
+    require(law.mu_s > 0., s, "Static friction", law.mu_s, "be > 0");
+    require(law.mu_2 >= law.mu_s,
+            s,
+            "Friction increment",
+            law.mu_2 - law.mu_s,
+            "be >= 0");
+    require(law.I_0 > 0., s, "Reference inertial number", law.I_0, "be > 0");
+    require(grain_diameter > 0., s, "Grain diameter", grain_diameter,
+            "be > 0 (m)");
+    require(grain_density > 0., s, "Grain density", grain_density,
+            "be > 0 (kg/m^3)");
+  }
+
+  void LoadingParameters::declare(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Rheology");
+    prm.declare_entry("Model",
+                      "quasi-static",
+                      Selection("quasi-static|mu(I)"),
+                      "quasi-static: mu = mu_s, independent of the shear "
+                      "rate; mu(I): mu_s + (mu_2 - mu_s)/(I_0/I + 1) with "
+                      "I = gamma_dot d / sqrt(p / rho_s).");
+    prm.leave_subsection();
+    prm.enter_subsection("Loading");
+    prm.declare_entry("Pressure", "1000", Double(), "Pressure p (Pa), > 0.");
+    prm.declare_entry("Wall speed",
+                      "0.01",
+                      Double(),
+                      "Relative speed V of the wall halves (m/s), > 0: "
+                      "u = +V/2 on y > 0 and -V/2 on y < 0.");
+    prm.leave_subsection();
+  }
+
+  void LoadingParameters::parse(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Rheology");
+    quasi_static = prm.get("Model") == "quasi-static";
+    prm.leave_subsection();
+    prm.enter_subsection("Loading");
+    pressure = prm.get_double("Pressure");
+    wall_speed = prm.get_double("Wall speed");
+    prm.leave_subsection();
+  }
+
+  void LoadingParameters::check() const
+  {
+    require(pressure > 0., "Loading", "Pressure", pressure, "be > 0 (Pa)");
+    require(wall_speed > 0., "Loading", "Wall speed", wall_speed,
+            "be > 0 (m/s)");
+  }
+
+  void SolverParameters::declare(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Nonlinear solver");
+    prm.declare_entry("Initial regularisation",
+                      "10",
+                      Double(),
+                      "First eps of the continuation (units of V/R), > 0. "
+                      "The shear rate is regularised as "
+                      "sqrt(|grad u|^2 + eps^2).");
+    prm.declare_entry("Final regularisation",
+                      "0.01",
+                      Double(),
+                      "Last eps of the continuation (units of V/R), > 0 and "
+                      "<= Initial regularisation.");
+    prm.declare_entry("Regularisation reduction",
+                      "0.1",
+                      Double(),
+                      "Factor between consecutive eps, in (0, 1).");
+    prm.declare_entry("Tolerance",
+                      "1e-10",
+                      Double(),
+                      "Newton stops when the decrement lambda^2/2 (the "
+                      "predicted decrease of the dissipation) is below this "
+                      "times p mu_max V R; > 0.");
+    prm.declare_entry("Maximum Newton iterations",
+                      "60",
+                      Integer(1),
+                      "Newton iterations allowed per continuation step.");
+    prm.declare_entry("Armijo constant",
+                      "1e-4",
+                      Double(),
+                      "Sufficient-decrease constant of the backtracking line "
+                      "search, in (0, 0.5).");
+    prm.declare_entry("Minimum step length",
+                      "1e-10",
+                      Double(),
+                      "The line search reports failure below this step, in "
+                      "(0, 1).");
+    prm.declare_entry("Linear solver",
+                      "direct",
+                      Selection("direct|cg-amg"),
+                      "direct: MUMPS; cg-amg: CG preconditioned by BoomerAMG.");
+    prm.leave_subsection();
+  }
+
+  void SolverParameters::parse(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Nonlinear solver");
+    initial_regularisation = prm.get_double("Initial regularisation");
+    final_regularisation = prm.get_double("Final regularisation");
+    regularisation_reduction = prm.get_double("Regularisation reduction");
+    tolerance = prm.get_double("Tolerance");
+    max_iterations = prm.get_integer("Maximum Newton iterations");
+    armijo = prm.get_double("Armijo constant");
+    min_step = prm.get_double("Minimum step length");
+    linear_solver = prm.get("Linear solver");
+    prm.leave_subsection();
+  }
+
+  void SolverParameters::check() const
+  {
+    const std::string s = "Nonlinear solver";
+    require(initial_regularisation > 0., s, "Initial regularisation",
+            initial_regularisation, "be > 0 (units of V/R)");
+    require(final_regularisation > 0. &&
+              final_regularisation <= initial_regularisation,
+            s, "Final regularisation", final_regularisation,
+            "be > 0 and <= Initial regularisation (units of V/R)");
+    require(regularisation_reduction > 0. && regularisation_reduction < 1.,
+            s, "Regularisation reduction", regularisation_reduction,
+            "lie in (0, 1)");
+    require(tolerance > 0., s, "Tolerance", tolerance, "be > 0");
+    require(armijo > 0. && armijo < 0.5, s, "Armijo constant", armijo,
+            "lie in (0, 0.5)");
+    require(min_step > 0. && min_step < 1., s, "Minimum step length",
+            min_step, "lie in (0, 1)");
+  }
+
+  void RefinementParameters::declare(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Mesh refinement");
+    prm.declare_entry("Coarse cell size",
+                      "0.25",
+                      Double(),
+                      "Target cell size of the generated coarse mesh (units "
+                      "of R), in (0, 1].");
+    prm.declare_entry("Initial refinements",
+                      "2",
+                      Integer(0, 12),
+                      "Global refinements of the coarse mesh before the "
+                      "first solve.");
+    prm.declare_entry("Adaptive cycles",
+                      "6",
+                      Integer(0, 20),
+                      "Cycles that refine the shear zone by one level each "
+                      "after the continuation on the initial mesh.");
+    prm.declare_entry("Zone threshold",
+                      "0.01",
+                      Double(),
+                      "A cell belongs to the zone when u varies over it by "
+                      "more than this fraction of V; in (0, 1).");
+    prm.declare_entry("Buffer layers",
+                      "2",
+                      Integer(0, 10),
+                      "Layers of cells around the zone refined with it, so "
+                      "that the zone can still move on the finer mesh.");
+    prm.leave_subsection();
+  }
+
+  void RefinementParameters::parse(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Mesh refinement");
+    coarse_cell_size = prm.get_double("Coarse cell size");
+    initial_refinements = prm.get_integer("Initial refinements");
+    adaptive_cycles = prm.get_integer("Adaptive cycles");
+    zone_threshold = prm.get_double("Zone threshold");
+    buffer_layers = prm.get_integer("Buffer layers");
+    prm.leave_subsection();
+  }
+
+  void RefinementParameters::check() const
+  {
+    const std::string s = "Mesh refinement";
+    require(coarse_cell_size > 0. && coarse_cell_size <= 1., s,
+            "Coarse cell size", coarse_cell_size, "lie in (0, 1] (units of R)");
+    require(zone_threshold > 0. && zone_threshold < 1., s, "Zone threshold",
+            zone_threshold, "lie in (0, 1)");
+  }
+
+  void OutputParameters::declare(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Output");
+    prm.declare_entry("Directory",
+                      "output",
+                      dealii::Patterns::DirectoryName(),
+                      "Output directory. It is staged as DIRECTORY.partial "
+                      "and renamed when the run has succeeded; an existing "
+                      "DIRECTORY is kept as DIRECTORY.previous.");
+    prm.declare_entry("Write fields", "true", Bool(),
+                      "Write VTU/PVTU fields for ParaView.");
+    prm.declare_entry("Write image", "true", Bool(),
+                      "Write shear_rate.png (Python 3 with matplotlib).");
+    prm.declare_entry("Verbosity", "1", Integer(0, 2),
+                      "0: continuation steps only; 1: Newton iterations; "
+                      "2: line-search details.");
+    prm.leave_subsection();
+  }
+
+  void OutputParameters::parse(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Output");
+    directory = prm.get("Directory");
+    write_fields = prm.get_bool("Write fields");
+    write_image = prm.get_bool("Write image");
+    verbosity = prm.get_integer("Verbosity");
+    prm.leave_subsection();
+  }
+
+  void OutputParameters::check() const
+  {
+    if (directory.empty() || directory == "/" || directory == ".")
+      throw InputError("Parameter 'Directory' in subsection 'Output' must "
+                       "name a directory of its own (got '" +
+                       directory + "'). Fix: set Directory = output/my-run.");
+  }
+
+  void RunParameters::declare(ParameterHandler &prm)
+  {
+    GeometryParameters::declare(prm);
+    for (const char *s : {"Material 1", "Material 2"})
+      {
+        prm.enter_subsection(s);
+        MaterialParameters::declare(prm);
+        prm.leave_subsection();
+      }
+    LoadingParameters::declare(prm);
+    SolverParameters::declare(prm);
+    RefinementParameters::declare(prm);
+    OutputParameters::declare(prm);
+  }
+
+  void RunParameters::parse(ParameterHandler &prm)
+  {
+    geometry.parse(prm);
+    material[0].parse(prm, "Material 1");
+    material[1].parse(prm, "Material 2");
+    loading.parse(prm);
+    solver.parse(prm);
+    refinement.parse(prm);
+    output.parse(prm);
+  }
+
+  void RunParameters::check() const
+  {
+    geometry.check();
+    material[0].check("Material 1");
+    material[1].check("Material 2");
+    loading.check();
+    solver.check();
+    refinement.check();
+    output.check();
+  }
+
+  rheology::DissipationPotential RunParameters::potential(unsigned int m) const
+  {
+    const MaterialParameters &mat = material[m];
+    const double k =
+      loading.quasi_static ?
+        0. :
+        mat.grain_diameter * std::sqrt(mat.grain_density / loading.pressure);
+    return rheology::DissipationPotential(mat.law, k);
+  }
+
+  void read_parameters(const std::string &file_or_text,
+                       ParameterHandler &prm,
+                       RunParameters &params,
+                       const bool is_text)
+  {
+    RunParameters::declare(prm);
+    try
+      {
+        if (is_text)
+          prm.parse_input_from_string(file_or_text, "", false);
+        else
+          {
+            std::ifstream in(file_or_text);
+            if (!in)
+              throw InputError("Cannot open the parameter file '" +
+                               file_or_text + "'. Fix: give an existing file.");
+            prm.parse_input(in, file_or_text, "", false);
+          }
+      }
+    catch (const dealii::ExceptionBase &e)
+      {
+        std::ostringstream info;
+        e.print_info(info);
+        throw InputError("Error in the parameter file '" +
+                         (is_text ? std::string("<text>") : file_or_text) +
+                         "':\n" + info.str() +
+                         "Fix the entry named above; `shearzone run --help` "
+                         "lists every parameter with its range.");
+      }
+    params.parse(prm);
+    params.check();
+  }
+} // namespace shearzone::continuum

@@ -1,0 +1,230 @@
+#include <deal.II/base/timer.h>
+
+#include <shearzone/continuum/output.h>
+#include <shearzone/continuum/run.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+namespace shearzone::continuum
+{
+  using namespace dealii;
+  using nlohmann::json;
+
+  std::string revision()
+  {
+    return SHEARZONE_REVISION;
+  }
+
+  namespace
+  {
+    double deg(const double rad)
+    {
+      return rad * 180. / M_PI;
+    }
+
+    json point(const geometry::Point2 &p)
+    {
+      return json::array({p[0], p[1]});
+    }
+
+    json zone_json(const ZoneMeasurement &z)
+    {
+      json j;
+      j["phi1_deg"] = deg(z.phi1);
+      j["phi2_deg"] = deg(z.phi2);
+      j["refraction_point"] = point(z.refraction_point);
+      j["sin_ratio"] = std::sin(z.phi1) / std::sin(z.phi2);
+      j["max_shear_rate"] = z.max_shear_rate;
+      j["zero_crossing"] =
+        z.zero_crossing ? point(*z.zero_crossing) : json(nullptr);
+      return j;
+    }
+  } // namespace
+
+  json make_summary(const AntiplaneSolver &solver,
+                    const std::vector<CycleRecord> &cycles,
+                    const double wall_seconds)
+  {
+    const RunParameters &p = solver.parameters();
+    const auto &g = solver.geometry();
+    const double mu1 = p.material[0].law.mu_s, mu2 = p.material[1].law.mu_s;
+    const geometry::ExactPath exact = geometry::exact_path(g, mu1, mu2);
+    const CycleRecord &last = cycles.back();
+    const double R = g.radius();
+
+    json j = zone_json(last.zone);
+    j["dissipation"] = last.dissipation;
+    j["cells"] = last.cells;
+    j["dofs"] = last.dofs;
+    j["wall_seconds"] = wall_seconds;
+    j["min_cell_size"] = last.min_cell_size;
+    j["newton_iterations"] = 0;
+    for (const auto &c : cycles)
+      j["newton_iterations"] = j["newton_iterations"].get<unsigned int>() +
+                               c.newton_iterations;
+    j["processes"] = Utilities::MPI::n_mpi_processes(
+      solver.triangulation().get_communicator());
+    j["revision"] = revision();
+    j["rheology"] = p.loading.quasi_static ? "quasi-static" : "mu(I)";
+    j["scene"] = {{"radius", R},
+                  {"interface_angle_deg", p.geometry.interface_angle_deg},
+                  {"interface_offset", p.geometry.interface_offset},
+                  {"static_friction", {mu1, mu2}},
+                  {"pressure", p.loading.pressure},
+                  {"wall_speed", p.loading.wall_speed}};
+
+    // The exact zero-width reference uses the static frictions; it is the
+    // limit of the quasi-static problem.
+    json e;
+    e["path"] = exact.kind_name();
+    json vertices = json::array();
+    for (const auto &v : exact.vertices)
+      vertices.push_back(point(v));
+    e["vertices"] = vertices;
+    e["phi1_deg"] = exact.phi1 ? json(deg(*exact.phi1)) : json(nullptr);
+    e["phi2_deg"] = exact.phi2 ? json(deg(*exact.phi2)) : json(nullptr);
+    e["refraction_point"] =
+      exact.refraction_point ? point(*exact.refraction_point) : json(nullptr);
+    e["exit_point"] = exact.exit_point ? point(*exact.exit_point) : json(nullptr);
+    e["dissipation"] = p.loading.pressure * p.loading.wall_speed * exact.cost;
+    e["snell_ratio"] = mu2 / mu1;
+    j["exact"] = e;
+
+    json err;
+    if (exact.kind == geometry::ExactPath::Kind::crossing)
+      {
+        err["phi1_deg"] = deg(last.zone.phi1 - *exact.phi1);
+        err["phi2_deg"] = deg(last.zone.phi2 - *exact.phi2);
+        err["refraction_point_over_R"] =
+          geometry::distance(last.zone.refraction_point,
+                             *exact.refraction_point) /
+          R;
+      }
+    err["dissipation_relative"] =
+      (last.dissipation - e["dissipation"].get<double>()) /
+      e["dissipation"].get<double>();
+    j["errors"] = err;
+
+    json cyc = json::array();
+    for (const auto &c : cycles)
+      {
+        json r = zone_json(c.zone);
+        r["cycle"] = c.cycle;
+        r["cells"] = c.cells;
+        r["dofs"] = c.dofs;
+        r["newton_iterations"] = c.newton_iterations;
+        r["min_cell_size"] = c.min_cell_size;
+        r["dissipation"] = c.dissipation;
+        r["wall_seconds"] = c.wall_seconds;
+        cyc.push_back(r);
+      }
+    j["cycles"] = cyc;
+    return j;
+  }
+
+  json run_scene(const std::string &file_or_text,
+                 MPI_Comm comm,
+                 const bool is_text,
+                 const bool write_output)
+  {
+    Timer timer(comm, true);
+    ParameterHandler prm;
+    RunParameters params;
+    read_parameters(file_or_text, prm, params, is_text);
+
+    AntiplaneSolver solver(params, comm);
+    solver.pcout << "shearzone run: alpha = "
+                 << params.geometry.interface_angle_deg
+                 << " deg, offset = " << params.geometry.interface_offset
+                 << ", mu_s = " << params.material[0].law.mu_s << " / "
+                 << params.material[1].law.mu_s << ", "
+                 << Utilities::MPI::n_mpi_processes(comm) << " process(es)"
+                 << std::endl;
+    const std::vector<CycleRecord> cycles = solver.run();
+    const double seconds = timer.wall_time();
+    json summary = make_summary(solver, cycles, seconds);
+
+    if (write_output)
+      {
+        const OutputParameters &out = params.output;
+        StagedDirectory dir(out.directory, comm);
+        if (out.write_fields)
+          write_fields(solver, dir.path());
+        if (out.write_image)
+          write_cell_table(solver, dir.path());
+        if (Utilities::MPI::this_mpi_process(comm) == 0)
+          {
+            std::ostringstream prm_text;
+            prm_text << "# Complete parameters of this run; shearzone "
+                     << revision() << "\n";
+            prm.print_parameters(prm_text, ParameterHandler::PRM);
+            write_file_atomically(dir.path() + "/parameters.prm",
+                                  prm_text.str());
+            write_file_atomically(dir.path() + "/revision.txt",
+                                  revision() + "\n");
+            write_file_atomically(dir.path() + "/summary.json",
+                                  summary.dump(2) + "\n");
+            if (out.write_image)
+              draw_shear_rate_image(dir.path());
+          }
+        dir.commit();
+        solver.pcout << "wrote " << out.directory << "/" << std::endl;
+      }
+
+    solver.pcout << std::fixed << std::setprecision(3)
+                 << "phi1 = " << summary["phi1_deg"].get<double>()
+                 << " deg, phi2 = " << summary["phi2_deg"].get<double>()
+                 << " deg, sin(phi1)/sin(phi2) = "
+                 << summary["sin_ratio"].get<double>() << std::endl;
+    if (summary["exact"]["phi1_deg"].is_number())
+      solver.pcout << "exact: phi1 = "
+                   << summary["exact"]["phi1_deg"].get<double>()
+                   << " deg, phi2 = "
+                   << summary["exact"]["phi2_deg"].get<double>()
+                   << " deg (path: "
+                   << summary["exact"]["path"].get<std::string>() << ")"
+                   << std::endl;
+    solver.pcout << "wall time " << std::setprecision(2) << seconds << " s"
+                 << std::defaultfloat << std::endl;
+    return summary;
+  }
+
+  int run_command(int argc, char **argv, MPI_Comm comm)
+  {
+    const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
+    if (argc < 1 || std::string(argv[0]) == "--help" ||
+        std::string(argv[0]) == "-h")
+      {
+        if (root)
+          {
+            std::cout << "usage: shearzone run FILE.prm\n\n"
+                         "Parameters (defaults, documentation, ranges):\n\n";
+            ParameterHandler prm;
+            RunParameters::declare(prm);
+            prm.print_parameters(std::cout, ParameterHandler::PRM);
+          }
+        return argc < 1 ? bad_input : success;
+      }
+    try
+      {
+        run_scene(argv[0], comm);
+        return success;
+      }
+    catch (const InputError &e)
+      {
+        if (root)
+          std::cerr << "shearzone run: bad input: " << e.what() << std::endl;
+        return bad_input;
+      }
+    catch (const NumericalFailure &e)
+      {
+        if (root)
+          std::cerr << "shearzone run: numerical failure, no result written: "
+                    << e.what() << std::endl;
+        return numerical_failure;
+      }
+  }
+} // namespace shearzone::continuum

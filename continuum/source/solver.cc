@@ -1,0 +1,459 @@
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/timer.h>
+
+#include <deal.II/dofs/dof_tools.h>
+
+#include <deal.II/fe/fe_values.h>
+
+#include <deal.II/grid/grid_tools.h>
+
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/petsc_precondition.h>
+#include <deal.II/lac/petsc_solver.h>
+#include <deal.II/lac/sparsity_tools.h>
+
+#include <deal.II/numerics/vector_tools.h>
+
+#include <shearzone/continuum/mesh.h>
+#include <shearzone/continuum/solver.h>
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace shearzone::continuum
+{
+  using namespace dealii;
+
+  namespace
+  {
+    /// u = +V/2 for y > 0, -V/2 for y < 0, 0 at the cut points.
+    class WallVelocity : public Function<2>
+    {
+    public:
+      WallVelocity(const double V, const double R)
+        : V(V)
+        , tol(1e-12 * R)
+      {}
+      double value(const Point<2> &p, const unsigned int = 0) const override
+      {
+        return p[1] > tol ? V / 2 : (p[1] < -tol ? -V / 2 : 0.);
+      }
+
+    private:
+      double V, tol;
+    };
+
+    /// s_eps(g), and the pointwise energy density, stress and tangent.
+    struct PointwiseLaw
+    {
+      double s, dphi_over_s, tangent_gg;
+    };
+
+    inline PointwiseLaw
+    evaluate(const rheology::DissipationPotential &phi,
+             const Tensor<1, 2> &g,
+             const double eps)
+    {
+      const double s = std::sqrt(g.norm_square() + eps * eps);
+      const double d1 = phi.first_derivative(s);
+      const double d2 = phi.second_derivative(s);
+      // d^2/dg^2 Phi(s) = Phi'/s (I - g g^T / s^2) + Phi'' g g^T / s^2
+      return {s, d1 / s, (d2 - d1 / s) / (s * s)};
+    }
+  } // namespace
+
+  AntiplaneSolver::AntiplaneSolver(const RunParameters &p, MPI_Comm comm)
+    : pcout(std::cout, Utilities::MPI::this_mpi_process(comm) == 0)
+    , params(p)
+    , comm(comm)
+    , geom(p.geometry.radius,
+           p.geometry.interface_angle_deg * M_PI / 180.,
+           p.geometry.interface_offset)
+    , phi{p.potential(0), p.potential(1)}
+    , rate_scale(p.loading.wall_speed / p.geometry.radius)
+    , tria(comm,
+           Triangulation<2>::limit_level_difference_at_vertices,
+           parallel::distributed::Triangulation<2>::default_setting)
+    , fe(1)
+    , map(1)
+    , dofs(tria)
+    , boundary_function(std::make_shared<WallVelocity>(p.loading.wall_speed,
+                                                       p.geometry.radius))
+  {}
+
+  void AntiplaneSolver::set_manufactured_problem(
+    std::shared_ptr<const Function<2>> bv,
+    std::shared_ptr<const Function<2>> f)
+  {
+    boundary_function = std::move(bv);
+    source = std::move(f);
+  }
+
+  void AntiplaneSolver::make_mesh()
+  {
+    make_split_cylinder_mesh(tria, geom, params.refinement.coarse_cell_size);
+  }
+
+  void AntiplaneSolver::refine_globally(const unsigned int times)
+  {
+    tria.refine_global(times);
+  }
+
+  void AntiplaneSolver::make_constraints()
+  {
+    for (AffineConstraints<double> *c : {&value_constraints, &zero_constraints})
+      {
+        c->clear();
+        c->reinit(relevant);
+        DoFTools::make_hanging_node_constraints(dofs, *c);
+      }
+    for (const types::boundary_id b : {upper_wall_id, lower_wall_id})
+      {
+        VectorTools::interpolate_boundary_values(
+          map, dofs, b, *boundary_function, value_constraints);
+        VectorTools::interpolate_boundary_values(
+          map, dofs, b, Functions::ZeroFunction<2>(), zero_constraints);
+      }
+    value_constraints.close();
+    zero_constraints.close();
+  }
+
+  void AntiplaneSolver::setup_system(const bool keep_solution)
+  {
+    dofs.distribute_dofs(fe);
+    owned = dofs.locally_owned_dofs();
+    DoFTools::extract_locally_relevant_dofs(dofs, relevant);
+    make_constraints();
+
+    DynamicSparsityPattern dsp(relevant);
+    DoFTools::make_sparsity_pattern(dofs, dsp, zero_constraints, false);
+    SparsityTools::distribute_sparsity_pattern(dsp, owned, comm, relevant);
+    system_matrix.reinit(owned, owned, dsp, comm);
+    system_rhs.reinit(owned, comm);
+    if (!keep_solution)
+      {
+        u.reinit(owned, comm);
+        u = 0.;
+        value_constraints.distribute(u);
+        u_ghosted.reinit(owned, relevant, comm);
+        u_ghosted = u;
+      }
+  }
+
+  void AntiplaneSolver::update_ghosts()
+  {
+    u_ghosted = u;
+  }
+
+  void AntiplaneSolver::assemble_system(const double eps)
+  {
+    system_matrix = 0.;
+    system_rhs = 0.;
+    const QGauss<2> quad(fe.degree + 1);
+    FEValues<2> fev(map, fe, quad,
+                    update_gradients | update_JxW_values |
+                      (source ? update_values | update_quadrature_points :
+                                update_default));
+    const unsigned int n = fe.n_dofs_per_cell();
+    FullMatrix<double> cell_matrix(n, n);
+    Vector<double> cell_rhs(n);
+    std::vector<types::global_dof_index> local_dofs(n);
+    std::vector<Tensor<1, 2>> grads(quad.size());
+    const double p = params.loading.pressure;
+
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fev.reinit(cell);
+          fev.get_function_gradients(u_ghosted, grads);
+          const auto &law = phi[cell->material_id() == 2 ? 1 : 0];
+          cell_matrix = 0.;
+          cell_rhs = 0.;
+          for (unsigned int q = 0; q < quad.size(); ++q)
+            {
+              const PointwiseLaw L = evaluate(law, grads[q], eps);
+              const double w = p * fev.JxW(q);
+              const double fq =
+                source ? source->value(fev.quadrature_point(q)) : 0.;
+              for (unsigned int i = 0; i < n; ++i)
+                {
+                  const Tensor<1, 2> &gi = fev.shape_grad(i, q);
+                  const double g_gi = grads[q] * gi;
+                  for (unsigned int j = 0; j < n; ++j)
+                    {
+                      const Tensor<1, 2> &gj = fev.shape_grad(j, q);
+                      cell_matrix(i, j) +=
+                        w * (L.dphi_over_s * (gi * gj) +
+                             L.tangent_gg * g_gi * (grads[q] * gj));
+                    }
+                  cell_rhs(i) -= w * L.dphi_over_s * g_gi;
+                  if (source)
+                    cell_rhs(i) += fq * fev.shape_value(i, q) * fev.JxW(q);
+                }
+            }
+          cell->get_dof_indices(local_dofs);
+          zero_constraints.distribute_local_to_global(
+            cell_matrix, cell_rhs, local_dofs, system_matrix, system_rhs);
+        }
+    system_matrix.compress(VectorOperation::add);
+    system_rhs.compress(VectorOperation::add);
+  }
+
+  double AntiplaneSolver::energy(const LA::MPI::Vector &v, const double eps) const
+  {
+    const QGauss<2> quad(fe.degree + 1);
+    FEValues<2> fev(map, fe, quad,
+                    update_gradients | update_JxW_values |
+                      (source ? update_values | update_quadrature_points :
+                                update_default));
+    std::vector<Tensor<1, 2>> grads(quad.size());
+    std::vector<double> vals(quad.size());
+    const double p = params.loading.pressure;
+    double local = 0.;
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fev.reinit(cell);
+          fev.get_function_gradients(v, grads);
+          if (source)
+            fev.get_function_values(v, vals);
+          const auto &law = phi[cell->material_id() == 2 ? 1 : 0];
+          for (unsigned int q = 0; q < quad.size(); ++q)
+            {
+              const double s = std::sqrt(grads[q].norm_square() + eps * eps);
+              local += p * law.value(s) * fev.JxW(q);
+              if (source)
+                local -= source->value(fev.quadrature_point(q)) * vals[q] *
+                         fev.JxW(q);
+            }
+        }
+    return Utilities::MPI::sum(local, comm);
+  }
+
+  double AntiplaneSolver::dissipation() const
+  {
+    const QGauss<2> quad(fe.degree + 1);
+    FEValues<2> fev(map, fe, quad, update_gradients | update_JxW_values);
+    std::vector<Tensor<1, 2>> grads(quad.size());
+    double local = 0.;
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fev.reinit(cell);
+          fev.get_function_gradients(u_ghosted, grads);
+          const auto &law = phi[cell->material_id() == 2 ? 1 : 0];
+          for (unsigned int q = 0; q < quad.size(); ++q)
+            local += law.value(grads[q].norm()) * fev.JxW(q);
+        }
+    return params.loading.pressure * Utilities::MPI::sum(local, comm);
+  }
+
+  NewtonReport AntiplaneSolver::solve_newton(const double eps)
+  {
+    const SolverParameters &sp = params.solver;
+    const double mu_max =
+      std::max(phi[0].friction_law().mu_2, phi[1].friction_law().mu_2);
+    const double scale = params.loading.pressure * mu_max *
+                         params.loading.wall_speed * params.geometry.radius;
+    NewtonReport report;
+    report.eps = eps;
+
+    LA::MPI::Vector delta(owned, comm), trial(owned, comm);
+    LA::MPI::Vector trial_ghosted(owned, relevant, comm);
+    double E = energy(u_ghosted, eps);
+    for (unsigned int it = 1; it <= sp.max_iterations; ++it)
+      {
+        assemble_system(eps);
+        report.residual = system_rhs.l2_norm();
+        if (!std::isfinite(report.residual))
+          throw NumericalFailure("Newton: the residual is not finite at eps = " +
+                                 std::to_string(eps / rate_scale) + " V/R.");
+
+        SolverControl control(10000, 1e-12 * report.residual);
+        delta = 0.;
+        if (sp.linear_solver == "direct")
+          {
+            PETScWrappers::SparseDirectMUMPS solver(control, comm);
+            solver.set_symmetric_mode(true);
+            solver.solve(system_matrix, delta, system_rhs);
+          }
+        else
+          {
+            PETScWrappers::SolverCG solver(control, comm);
+            PETScWrappers::PreconditionBoomerAMG::AdditionalData data;
+            data.symmetric_operator = true;
+            PETScWrappers::PreconditionBoomerAMG amg(system_matrix, data);
+            solver.solve(system_matrix, delta, system_rhs, amg);
+          }
+        zero_constraints.distribute(delta);
+
+        // Newton decrement: lambda^2 = -R . delta = predicted decrease x 2.
+        const double lambda2 = system_rhs * delta;
+        report.decrement = 0.5 * lambda2;
+        report.iterations = it;
+        if (!std::isfinite(lambda2) || lambda2 < -1e-12 * std::abs(E))
+          throw NumericalFailure(
+            "Newton: the direction is not a descent direction (decrement " +
+            std::to_string(lambda2) + ") at eps = " +
+            std::to_string(eps / rate_scale) + " V/R.");
+
+        // Backtracking Armijo line search on D_eps with safeguarded
+        // quadratic interpolation.
+        double t = 1., E_trial = 0.;
+        unsigned int backtracks = 0;
+        while (true)
+          {
+            trial = u;
+            trial.add(t, delta);
+            trial_ghosted = trial;
+            E_trial = energy(trial_ghosted, eps);
+            if (std::isfinite(E_trial) &&
+                E_trial <= E - sp.armijo * t * lambda2)
+              break;
+            // Below round-off the energy cannot decide; the decrement can.
+            if (0.5 * lambda2 <= 1e-13 * std::abs(E) && std::isfinite(E_trial))
+              break;
+            const double slope = -lambda2;
+            double t_new = std::isfinite(E_trial) ?
+                             -slope * t * t / (2. * (E_trial - E - slope * t)) :
+                             0.1 * t;
+            t = std::clamp(t_new, 0.1 * t, 0.5 * t);
+            ++backtracks;
+            if (t < sp.min_step)
+              {
+                std::ostringstream msg;
+                msg << "Newton: the line search found no decrease down to "
+                       "step length "
+                    << sp.min_step << " at eps = " << eps / rate_scale
+                    << " V/R (iteration " << it << ", decrement "
+                    << 0.5 * lambda2 << "). Fix: raise Nonlinear "
+                       "solver/Final regularisation or lower Regularisation "
+                       "reduction.";
+                throw NumericalFailure(msg.str());
+              }
+          }
+        u.add(t, delta);
+        u_ghosted = u;
+        E = E_trial;
+        if (params.output.verbosity >= 1)
+          pcout << "      Newton " << std::setw(2) << it
+                << "  |R| = " << std::scientific << std::setprecision(3)
+                << report.residual << "  decrement = " << 0.5 * lambda2
+                << "  step = " << std::defaultfloat << std::setprecision(4)
+                << t << (backtracks ? " (line search)" : "") << std::endl;
+        if (0.5 * lambda2 <= sp.tolerance * scale)
+          return report;
+      }
+    std::ostringstream msg;
+    msg << "Newton did not converge in " << sp.max_iterations
+        << " iterations at eps = " << eps / rate_scale
+        << " V/R (last decrement " << report.decrement << ", tolerance "
+        << sp.tolerance * scale
+        << "). Fix: raise Nonlinear solver/Maximum Newton iterations or "
+           "lower Regularisation reduction.";
+    throw NumericalFailure(msg.str());
+  }
+
+  unsigned int AntiplaneSolver::solve_continuation(const double eps_first,
+                                                   const double eps_final)
+  {
+    unsigned int iterations = 0;
+    double eps = eps_first;
+    unsigned int step = 0;
+    while (true)
+      {
+        ++step;
+        pcout << "    continuation step " << step << ": eps = " << eps
+              << " V/R" << std::endl;
+        iterations += solve_newton(eps * rate_scale).iterations;
+        if (eps <= eps_final * (1. + 1e-12))
+          break;
+        eps = std::max(eps * params.solver.regularisation_reduction, eps_final);
+      }
+    return iterations;
+  }
+
+  std::pair<double, double>
+  AntiplaneSolver::errors_against(const Function<2> &exact) const
+  {
+    Vector<float> cellwise(tria.n_active_cells());
+    VectorTools::integrate_difference(map, dofs, u_ghosted, exact, cellwise,
+                                      QGauss<2>(fe.degree + 2),
+                                      VectorTools::L2_norm);
+    const double l2 = VectorTools::compute_global_error(tria, cellwise,
+                                                        VectorTools::L2_norm);
+    VectorTools::integrate_difference(map, dofs, u_ghosted, exact, cellwise,
+                                      QGauss<2>(fe.degree + 2),
+                                      VectorTools::H1_seminorm);
+    const double h1 = VectorTools::compute_global_error(
+      tria, cellwise, VectorTools::H1_seminorm);
+    return {l2, h1};
+  }
+
+  unsigned int AntiplaneSolver::n_active_cells() const
+  {
+    return tria.n_global_active_cells();
+  }
+
+  types::global_dof_index AntiplaneSolver::n_dofs() const
+  {
+    return dofs.n_dofs();
+  }
+
+  double AntiplaneSolver::min_cell_size() const
+  {
+    double h = std::numeric_limits<double>::max();
+    for (const auto &cell : tria.active_cell_iterators())
+      if (cell->is_locally_owned())
+        h = std::min(h, cell->diameter() / std::sqrt(2.));
+    return Utilities::MPI::min(h, comm);
+  }
+
+  std::vector<CycleRecord> AntiplaneSolver::run()
+  {
+    Timer timer(comm, true);
+    const RefinementParameters &rp = params.refinement;
+    make_mesh();
+    refine_globally(rp.initial_refinements);
+    setup_system();
+    const unsigned int min_level = rp.initial_refinements;
+    const unsigned int cycles = rp.adaptive_cycles;
+    std::vector<CycleRecord> records;
+    for (unsigned int cycle = 0; cycle <= cycles; ++cycle)
+      {
+        const double t0 = timer.wall_time();
+        if (cycle > 0)
+          adapt_mesh(min_level + cycle, min_level);
+        pcout << "cycle " << cycle << "/" << cycles << ": "
+              << n_active_cells() << " cells, " << n_dofs() << " dofs"
+              << std::endl;
+        CycleRecord rec;
+        rec.cycle = cycle;
+        rec.newton_iterations =
+          cycle == 0 ?
+            solve_continuation(params.solver.initial_regularisation,
+                               params.solver.final_regularisation) :
+            solve_newton(params.solver.final_regularisation * rate_scale)
+              .iterations;
+        rec.cells = n_active_cells();
+        rec.dofs = n_dofs();
+        rec.min_cell_size = min_cell_size();
+        rec.dissipation = dissipation();
+        rec.zone = measure_zone();
+        rec.wall_seconds = timer.wall_time() - t0;
+        records.push_back(rec);
+        const double elapsed = timer.wall_time();
+        // Each cycle costs about twice the one before (twice the zone cells).
+        const double eta = rec.wall_seconds * ((1u << (cycles - cycle)) - 1) * 2;
+        pcout << "  cycle " << cycle << " done: phi1 = " << std::fixed
+              << std::setprecision(3) << rec.zone.phi1 * 180 / M_PI
+              << " deg, phi2 = " << rec.zone.phi2 * 180 / M_PI
+              << " deg, h_min = " << std::scientific << std::setprecision(2)
+              << rec.min_cell_size << ", elapsed " << std::fixed
+              << std::setprecision(1) << elapsed << " s, about " << eta
+              << " s to go" << std::defaultfloat << std::endl;
+      }
+    return records;
+  }
+} // namespace shearzone::continuum

@@ -1,0 +1,210 @@
+// Adaptive refinement of the shear zone and the measurement of the
+// refraction point on the interface.
+#include <deal.II/distributed/solution_transfer.h>
+
+#include <deal.II/fe/fe_values.h>
+
+#include <deal.II/grid/grid_tools.h>
+
+#include <shearzone/continuum/mesh.h>
+#include <shearzone/continuum/solver.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace shearzone::continuum
+{
+  using namespace dealii;
+
+  void AntiplaneSolver::adapt_mesh(const unsigned int max_level,
+                                   const unsigned int min_level)
+  {
+    const double V = params.loading.wall_speed;
+    const double threshold = params.refinement.zone_threshold * V;
+
+    // Zone cells: u varies over the cell by more than the threshold. Known
+    // on owned and ghost cells (the ghosted solution covers both).
+    std::vector<int> zone(tria.n_active_cells(), 0);
+    Vector<double> local(fe.n_dofs_per_cell());
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (!cell->is_artificial())
+        {
+          cell->get_dof_values(u_ghosted, local);
+          const auto [lo, hi] = std::minmax_element(local.begin(), local.end());
+          zone[cell->active_cell_index()] = (*hi - *lo > threshold);
+        }
+
+    // Buffer layers: grow the zone through shared vertices, one layer at a
+    // time, and give the ghost cells their owners' flags after each layer,
+    // so that the mesh does not depend on the partition.
+    std::vector<char> vertex_flag(tria.n_vertices());
+    for (unsigned int layer = 0; layer < params.refinement.buffer_layers;
+         ++layer)
+      {
+        std::fill(vertex_flag.begin(), vertex_flag.end(), 0);
+        for (const auto &cell : tria.active_cell_iterators())
+          if (!cell->is_artificial() && zone[cell->active_cell_index()])
+            for (const auto v : cell->vertex_indices())
+              vertex_flag[cell->vertex_index(v)] = 1;
+        for (const auto &cell : tria.active_cell_iterators())
+          if (cell->is_locally_owned())
+            for (const auto v : cell->vertex_indices())
+              if (vertex_flag[cell->vertex_index(v)])
+                zone[cell->active_cell_index()] = 1;
+        GridTools::exchange_cell_data_to_ghosts<int>(
+          tria,
+          [&](const auto &cell) -> std::optional<int> {
+            return zone[cell->active_cell_index()];
+          },
+          [&](const auto &cell, const int &flag) {
+            zone[cell->active_cell_index()] = flag;
+          });
+      }
+
+    for (const auto &cell : tria.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          if (zone[cell->active_cell_index()])
+            {
+              if (static_cast<unsigned int>(cell->level()) < max_level)
+                cell->set_refine_flag();
+            }
+          else if (static_cast<unsigned int>(cell->level()) > min_level)
+            cell->set_coarsen_flag();
+        }
+
+    parallel::distributed::SolutionTransfer<2, LA::MPI::Vector> transfer(dofs);
+    tria.prepare_coarsening_and_refinement();
+    transfer.prepare_for_coarsening_and_refinement(u_ghosted);
+    tria.execute_coarsening_and_refinement();
+
+    setup_system(true);
+    u.reinit(owned, comm);
+    transfer.interpolate(u);
+    // New boundary vertices take the wall data, hanging nodes their
+    // constrained values.
+    value_constraints.distribute(u);
+    u_ghosted.reinit(owned, relevant, comm);
+    u_ghosted = u;
+  }
+
+  ZoneMeasurement AntiplaneSolver::measure_zone() const
+  {
+    // Samples on the interface faces, taken from the finer side (or from
+    // material 1 where both sides are equally fine): the arc parameter s
+    // and the shear rate averaged over the two sides at Gauss points; the
+    // arc parameter and u at the face vertices.
+    const QGauss<1> face_quad(2);
+    FEFaceValues<2> fv(map, fe, face_quad,
+                       update_gradients | update_quadrature_points);
+    std::vector<Tensor<1, 2>> grads(face_quad.size());
+    std::vector<double> rate_samples, u_samples; // (s, value) pairs
+    Vector<double> cell_values(fe.n_dofs_per_cell());
+
+    const auto gradient_at = [&](const auto &cell, const Point<2> &x) {
+      const Point<2> xi = map.transform_real_to_unit_cell(cell, x);
+      Vector<double> v(fe.n_dofs_per_cell());
+      cell->get_dof_values(u_ghosted, v);
+      Tensor<1, 2> g_ref;
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        g_ref += v[i] * fe.shape_grad(i, xi);
+      // Jacobian of the (bilinear) map at xi, by the derivatives of the
+      // vertex positions.
+      Tensor<2, 2> J;
+      for (const auto vtx : cell->vertex_indices())
+        {
+          const Tensor<1, 2> dshape =
+            GeometryInfo<2>::d_linear_shape_function_gradient(xi, vtx);
+          for (unsigned int a = 0; a < 2; ++a)
+            for (unsigned int b = 0; b < 2; ++b)
+              J[a][b] += cell->vertex(vtx)[a] * dshape[b];
+        }
+      return transpose(invert(J)) * g_ref;
+    };
+
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (const auto f : cell->face_indices())
+          {
+            if (cell->at_boundary(f) || cell->neighbor(f)->has_children())
+              continue;
+            const auto nb = cell->neighbor(f);
+            if (nb->material_id() == cell->material_id())
+              continue;
+            if (!cell->neighbor_is_coarser(f) && cell->material_id() != 1)
+              continue;
+            fv.reinit(cell, f);
+            fv.get_function_gradients(u_ghosted, grads);
+            for (unsigned int q = 0; q < face_quad.size(); ++q)
+              {
+                const Point<2> &x = fv.quadrature_point(q);
+                const Tensor<1, 2> g_nb = gradient_at(nb, x);
+                rate_samples.push_back(
+                  geom.interface_coordinate(to_point2(x)));
+                rate_samples.push_back(0.5 * (grads[q].norm() + g_nb.norm()));
+              }
+            cell->get_dof_values(u_ghosted, cell_values);
+            for (unsigned int i = 0; i < 2; ++i)
+              {
+                // FE_Q(1): degree of freedom v sits at vertex v
+                const unsigned int v =
+                  GeometryInfo<2>::face_to_cell_vertices(f, i);
+                u_samples.push_back(
+                  geom.interface_coordinate(to_point2(cell->vertex(v))));
+                u_samples.push_back(cell_values[v]);
+              }
+          }
+
+    const auto gather_sorted = [&](const std::vector<double> &local) {
+      std::vector<std::pair<double, double>> all;
+      for (const auto &part : Utilities::MPI::all_gather(comm, local))
+        for (std::size_t i = 0; i + 1 < part.size(); i += 2)
+          all.emplace_back(part[i], part[i + 1]);
+      std::sort(all.begin(), all.end());
+      return all;
+    };
+    const auto rates = gather_sorted(rate_samples);
+    const auto values = gather_sorted(u_samples);
+
+    ZoneMeasurement m;
+    if (rates.empty())
+      throw NumericalFailure("measure_zone: no interface faces found");
+    const std::size_t k =
+      std::max_element(rates.begin(), rates.end(),
+                       [](const auto &a, const auto &b) {
+                         return a.second < b.second;
+                       }) -
+      rates.begin();
+    double s_peak = rates[k].first;
+    m.max_shear_rate = rates[k].second;
+    if (k > 0 && k + 1 < rates.size())
+      {
+        // Vertex of the parabola through the maximum and its neighbours.
+        const double x0 = rates[k - 1].first, x1 = rates[k].first,
+                     x2 = rates[k + 1].first;
+        const double y0 = rates[k - 1].second, y1 = rates[k].second,
+                     y2 = rates[k + 1].second;
+        const double d1 = (y1 - y0) / (x1 - x0), d2 = (y2 - y1) / (x2 - x1);
+        const double curv = (d2 - d1) / (x2 - x0);
+        if (x1 > x0 && x2 > x1 && curv < 0.)
+          s_peak = std::clamp(0.5 * (x0 + x1) - d1 / (2. * curv), x0, x2);
+      }
+    m.refraction_point = geom.interface_point(s_peak);
+    const auto ang = geom.angles_from_point(m.refraction_point);
+    m.phi1 = ang[0];
+    m.phi2 = ang[1];
+
+    for (std::size_t i = 0; i + 1 < values.size(); ++i)
+      {
+        const auto [s0, u0] = values[i];
+        const auto [s1, u1] = values[i + 1];
+        if ((u0 < 0.) != (u1 < 0.) && s1 > s0)
+          {
+            const double s = s0 + (s1 - s0) * (-u0) / (u1 - u0);
+            m.zero_crossing = geom.interface_point(s);
+            break;
+          }
+      }
+    return m;
+  }
+} // namespace shearzone::continuum
