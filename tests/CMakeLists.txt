@@ -1,1 +1,28 @@
+find_package(GTest REQUIRED)
+find_program(MPIEXEC_EXECUTABLE NAMES mpirun mpiexec)
 
+add_executable(test_geometry test_geometry.cc)
+target_link_libraries(test_geometry shearzone_geometry GTest::gtest_main)
+add_test(NAME unit.geometry COMMAND test_geometry)
+
+add_executable(shearzone_tests test_main.cc test_mesh.cc test_newton.cc
+  test_scene.cc)
+target_link_libraries(shearzone_tests shearzone_continuum GTest::gtest)
+target_compile_definitions(shearzone_tests PRIVATE
+  SHEARZONE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+deal_ii_setup_target(shearzone_tests)
+
+add_test(NAME unit.mesh COMMAND shearzone_tests --gtest_filter=Scenes/MeshForScene.*)
+add_test(NAME unit.newton_jacobian COMMAND shearzone_tests --gtest_filter=Newton.Jacobian*)
+add_test(NAME verification.manufactured_solution
+  COMMAND shearzone_tests --gtest_filter=Newton.ManufacturedSolution*)
+add_test(NAME regression.default_scene COMMAND shearzone_tests --gtest_filter=Regression.*)
+add_test(NAME input.bad_parameters COMMAND shearzone_tests --gtest_filter=Cases/BadInput.*)
+add_test(NAME input.newton_failure COMMAND shearzone_tests --gtest_filter=Failure.*)
+add_test(NAME mpi.two_processes
+  COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe -np 2
+          $<TARGET_FILE:shearzone_tests> --gtest_filter=Mpi.*)
+# The command line: a missing file is bad input (exit code 2).
+add_test(NAME input.cli_missing_file COMMAND shearzone run no-such-file.prm)
+set_tests_properties(input.cli_missing_file PROPERTIES WILL_FAIL TRUE)
+set_tests_properties(mpi.two_processes PROPERTIES PROCESSORS 2)

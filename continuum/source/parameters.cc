@@ -257,7 +257,7 @@ namespace shearzone::continuum
                       "Global refinements of the coarse mesh before the "
                       "first solve.");
     prm.declare_entry("Adaptive cycles",
-                      "6",
+                      "4",
                       Integer(0, 20),
                       "Cycles that refine the shear zone by one level each "
                       "after the continuation on the initial mesh.");
@@ -401,6 +401,23 @@ namespace shearzone::continuum
       {
         std::ostringstream info;
         e.print_info(info);
+        // Quote the offending line, which deal.II names only by number.
+        const std::string text = info.str();
+        const auto pos = text.find("Line <");
+        if (pos != std::string::npos)
+          {
+            const unsigned int line = std::atoi(text.c_str() + pos + 6);
+            std::istringstream all(is_text ? file_or_text : "");
+            std::ifstream file;
+            if (!is_text)
+              file.open(file_or_text);
+            std::istream &in = is_text ? static_cast<std::istream &>(all) :
+                                         static_cast<std::istream &>(file);
+            std::string l;
+            for (unsigned int k = 0; k < line && std::getline(in, l); ++k)
+              ;
+            info << "    The line reads: '" << l << "'\n";
+          }
         throw InputError("Error in the parameter file '" +
                          (is_text ? std::string("<text>") : file_or_text) +
                          "':\n" + info.str() +

@@ -104,7 +104,7 @@ namespace shearzone::continuum
     /// global refinements of the coarse mesh before the first solve
     unsigned int initial_refinements = 2;
     /// adaptive refinement cycles after the first solve
-    unsigned int adaptive_cycles = 6;
+    unsigned int adaptive_cycles = 4;
     /// a cell belongs to the zone if u varies over it by more than this
     /// fraction of V
     double zone_threshold = 0.01;

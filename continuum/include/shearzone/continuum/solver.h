@@ -24,6 +24,7 @@
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/function.h>
 #include <deal.II/base/index_set.h>
+#include <deal.II/base/timer.h>
 
 #include <deal.II/distributed/tria.h>
 
@@ -183,6 +184,9 @@ namespace shearzone::continuum
 
     /// Output stream that prints on the first process only.
     dealii::ConditionalOStream pcout;
+
+    /// Wall time per section (assembly, linear solve, line search, ...).
+    mutable dealii::TimerOutput timer;
 
   private:
     RunParameters params;

@@ -1,0 +1,227 @@
+// Verification of the nonlinear solver: the analytic Jacobian and residual
+// against finite differences, and a manufactured solution of the
+// regularised operator converging at the rates of Q1 elements.
+#include <deal.II/base/function.h>
+
+#include <gtest/gtest.h>
+#include <shearzone/continuum/solver.h>
+
+#include <cmath>
+#include <random>
+
+using namespace dealii;
+using namespace shearzone::continuum;
+
+namespace
+{
+  RunParameters parameters_from(const std::string &text)
+  {
+    ParameterHandler prm;
+    RunParameters p;
+    read_parameters(text, prm, p, true);
+    return p;
+  }
+
+  const std::string rate_dependent = R"(
+subsection Geometry
+  set Interface angle = 40
+  set Interface offset = 0.2
+end
+subsection Material 1
+  set Static friction = 0.2
+  set Grain diameter = 0.1
+  set Grain density = 1000
+end
+subsection Material 2
+  set Static friction = 0.45
+  set Friction increment = 0.4
+  set Grain diameter = 0.1
+  set Grain density = 1000
+end
+subsection Rheology
+  set Model = mu(I)
+end
+subsection Loading
+  set Pressure = 1
+  set Wall speed = 1
+end
+subsection Mesh refinement
+  set Initial refinements = 1
+end
+)";
+
+  /// Set u to random values (wall data kept) and check J v against central
+  /// differences of the residual, and the residual against central
+  /// differences of the energy.
+  void check_derivatives(const std::string &text, const double eps)
+  {
+    AntiplaneSolver s(parameters_from(text), MPI_COMM_WORLD);
+    s.make_mesh();
+    s.refine_globally(1);
+    s.setup_system();
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> U(-0.5, 0.5);
+    LA::MPI::Vector &u = s.owned_solution();
+    LA::MPI::Vector v(u), Jv(u), r_plus(u), r_minus(u);
+    for (const auto i : u.locally_owned_elements())
+      if (!s.update_constraints().is_constrained(i))
+        {
+          u[i] = U(rng);
+          v[i] = U(rng);
+        }
+      else
+        v[i] = 0.;
+    u.compress(VectorOperation::insert);
+    v.compress(VectorOperation::insert);
+    s.update_ghosts();
+    const LA::MPI::Vector u0(u);
+
+    s.assemble_system(eps);
+    s.jacobian().vmult(Jv, v);
+    const LA::MPI::Vector minus_r0(s.minus_residual());
+    const double h = 1e-6;
+    u.add(h, v);
+    s.update_ghosts();
+    s.assemble_system(eps);
+    r_plus = s.minus_residual();
+    const double e_plus = s.energy(s.solution(), eps);
+    u = u0;
+    u.add(-h, v);
+    s.update_ghosts();
+    s.assemble_system(eps);
+    r_minus = s.minus_residual();
+    const double e_minus = s.energy(s.solution(), eps);
+
+    // -(r_plus - r_minus) / 2h approximates J v
+    LA::MPI::Vector fd(r_minus);
+    fd.add(-1., r_plus);
+    fd /= 2 * h;
+    LA::MPI::Vector diff(fd);
+    diff.add(-1., Jv);
+    EXPECT_LT(diff.l2_norm(), 1e-6 * Jv.l2_norm());
+
+    // dE/dv = R . v
+    const double dE = (e_plus - e_minus) / (2 * h);
+    const double Rv = -(minus_r0 * v);
+    EXPECT_NEAR(dE, Rv, 1e-6 * std::abs(Rv));
+  }
+} // namespace
+
+TEST(Newton, JacobianMatchesFiniteDifferencesQuasiStatic)
+{
+  check_derivatives(R"(
+subsection Material 1
+  set Static friction = 0.1
+end
+subsection Material 2
+  set Static friction = 0.37
+end
+)", 0.3e-2 /* eps = 0.3 V/R with V = 0.01, R = 1 */);
+}
+
+TEST(Newton, JacobianMatchesFiniteDifferencesRateDependent)
+{
+  check_derivatives(rate_dependent, 0.2);
+}
+
+namespace
+{
+  // Manufactured solution on the unit disk: u = sin(1.3 x + 0.4) cos(0.9 y)
+  // + 0.5 x y, with |grad u| ~ eps so that the operator is truly nonlinear.
+  class Exact : public Function<2>
+  {
+  public:
+    double value(const Point<2> &p, const unsigned int = 0) const override
+    {
+      return std::sin(1.3 * p[0] + 0.4) * std::cos(0.9 * p[1]) +
+             0.5 * p[0] * p[1];
+    }
+    Tensor<1, 2> gradient(const Point<2> &p,
+                          const unsigned int = 0) const override
+    {
+      const double a = 1.3 * p[0] + 0.4, b = 0.9 * p[1];
+      return Tensor<1, 2>({1.3 * std::cos(a) * std::cos(b) + 0.5 * p[1],
+                           -0.9 * std::sin(a) * std::sin(b) + 0.5 * p[0]});
+    }
+    Tensor<2, 2> hessian(const Point<2> &p) const
+    {
+      const double a = 1.3 * p[0] + 0.4, b = 0.9 * p[1];
+      Tensor<2, 2> H;
+      H[0][0] = -1.69 * std::sin(a) * std::cos(b);
+      H[1][1] = -0.81 * std::sin(a) * std::cos(b);
+      H[0][1] = H[1][0] = -1.17 * std::cos(a) * std::sin(b) + 0.5;
+      return H;
+    }
+  };
+
+  /// f = -div(p mu grad u / s), s = sqrt(|grad u|^2 + eps^2).
+  class Source : public Function<2>
+  {
+  public:
+    Source(double p_mu, double eps)
+      : p_mu(p_mu)
+      , eps(eps)
+    {}
+    double value(const Point<2> &x, const unsigned int = 0) const override
+    {
+      const Tensor<1, 2> g = exact.gradient(x);
+      const Tensor<2, 2> H = exact.hessian(x);
+      const double s = std::sqrt(g.norm_square() + eps * eps);
+      return -p_mu * (trace(H) / s - (g * (H * g)) / (s * s * s));
+    }
+
+  private:
+    Exact exact;
+    double p_mu, eps;
+  };
+} // namespace
+
+TEST(Newton, ManufacturedSolutionConvergesAtQ1Rates)
+{
+  const RunParameters p = parameters_from(R"(
+subsection Material 1
+  set Static friction = 0.3
+end
+subsection Material 2
+  set Static friction = 0.3
+end
+subsection Loading
+  set Pressure = 2
+  set Wall speed = 1
+end
+subsection Output
+  set Verbosity = 0
+end
+)");
+  const double eps = 0.7;
+  std::vector<double> l2, h1, h;
+  for (unsigned int level = 0; level <= 3; ++level)
+    {
+      AntiplaneSolver s(p, MPI_COMM_WORLD);
+      s.set_manufactured_problem(std::make_shared<Exact>(),
+                                 std::make_shared<Source>(2 * 0.3, eps));
+      s.make_mesh();
+      s.refine_globally(level);
+      s.setup_system();
+      s.solve_newton(eps);
+      const auto [e0, e1] = s.errors_against(Exact());
+      l2.push_back(e0);
+      h1.push_back(e1);
+      h.push_back(s.min_cell_size());
+    }
+  for (std::size_t k = 1; k < l2.size(); ++k)
+    {
+      const double rate_l2 = std::log2(l2[k - 1] / l2[k]);
+      const double rate_h1 = std::log2(h1[k - 1] / h1[k]);
+      std::cout << "refinement " << k << ": L2 " << l2[k] << " (rate "
+                << rate_l2 << "), H1 " << h1[k] << " (rate " << rate_h1
+                << ")" << std::endl;
+      if (k >= 1) // asymptotic range
+        {
+          EXPECT_GT(rate_l2, 1.85);
+          EXPECT_LT(rate_l2, 2.2);
+          EXPECT_GT(rate_h1, 0.9);
+          EXPECT_LT(rate_h1, 1.2);
+        }
+    }
+}

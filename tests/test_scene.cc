@@ -1,0 +1,176 @@
+// Regression runs of real parameter files, bad input, failure reporting and
+// MPI consistency.
+#include <deal.II/base/mpi.h>
+
+#include <gtest/gtest.h>
+#include <shearzone/continuum/run.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace shearzone::continuum;
+namespace fs = std::filesystem;
+
+namespace
+{
+  std::string read_file(const std::string &name)
+  {
+    std::ifstream in(name);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+  std::string default_scene()
+  {
+    return read_file(SHEARZONE_SOURCE_DIR "/continuum/scenes/default.prm");
+  }
+
+  /// A fresh directory name under the system's temporary directory.
+  std::string scratch(const std::string &name)
+  {
+    const fs::path p = fs::temp_directory_path() / ("shearzone-test-" + name);
+    fs::remove_all(p);
+    fs::remove_all(p.string() + ".partial");
+    return p.string();
+  }
+
+  std::string with_output(const std::string &text, const std::string &dir)
+  {
+    return text + "\nsubsection Output\n  set Directory = " + dir +
+           "\n  set Verbosity = 0\nend\n";
+  }
+} // namespace
+
+TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "serial test";
+  const std::string dir = scratch("default");
+  const auto s = run_scene(with_output(default_scene(), dir), MPI_COMM_WORLD,
+                           true);
+  // exact: phi1 = 43.943, phi2 = 10.810 deg (physics.md)
+  EXPECT_NEAR(s["exact"]["phi1_deg"].get<double>(), 43.943, 1e-3);
+  EXPECT_NEAR(s["exact"]["phi2_deg"].get<double>(), 10.810, 1e-3);
+  EXPECT_NEAR(s["phi1_deg"].get<double>(), 43.943, 0.1);
+  EXPECT_NEAR(s["phi2_deg"].get<double>(), 10.810, 0.1);
+  EXPECT_NEAR(s["errors"]["dissipation_relative"].get<double>(), 0., 0.01);
+  for (const char *f : {"summary.json", "parameters.prm", "revision.txt",
+                        "solution_00.pvtu", "solution_00.0.vtu", "cells.csv"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  EXPECT_FALSE(fs::exists(dir + ".partial"));
+  // the complete parameters written out are themselves a valid input that
+  // names the same scene
+  dealii::ParameterHandler prm;
+  RunParameters p;
+  read_parameters(dir + "/parameters.prm", prm, p);
+  EXPECT_DOUBLE_EQ(p.geometry.interface_angle_deg, 30.);
+  EXPECT_DOUBLE_EQ(p.material[1].law.mu_s, 0.37);
+}
+
+TEST(Mpi, TwoProcessesGiveTheAnglesOfOne)
+{
+  const unsigned int n = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);
+  if (n < 2)
+    GTEST_SKIP() << "run with mpirun -np 2";
+  const std::string text =
+    default_scene() +
+    "\nsubsection Output\n  set Verbosity = 0\nend\n";
+  const auto parallel = run_scene(text, MPI_COMM_WORLD, true, false);
+  EXPECT_EQ(parallel["processes"].get<unsigned int>(), n);
+  // every process solves the same scene alone, too
+  const auto serial = run_scene(text, MPI_COMM_SELF, true, false);
+  EXPECT_EQ(serial["processes"].get<unsigned int>(), 1u);
+  // The meshes may differ by a few cells where p4est cannot coarsen a
+  // family split between processes.
+  EXPECT_NEAR(parallel["cells"].get<double>() / serial["cells"].get<double>(),
+              1., 0.01);
+  EXPECT_NEAR(parallel["phi1_deg"].get<double>(),
+              serial["phi1_deg"].get<double>(), 0.01);
+  EXPECT_NEAR(parallel["phi2_deg"].get<double>(),
+              serial["phi2_deg"].get<double>(), 0.01);
+}
+
+struct BadCase
+{
+  std::string name, text, must_mention;
+};
+
+class BadInput : public ::testing::TestWithParam<BadCase>
+{};
+
+TEST_P(BadInput, StopsBeforeComputingAndNamesTheParameter)
+{
+  const BadCase &c = GetParam();
+  const std::string dir = scratch("bad-" + c.name);
+  try
+    {
+      run_scene(c.text + "\nsubsection Output\n  set Directory = " + dir +
+                  "\nend\n",
+                MPI_COMM_WORLD,
+                true);
+      ADD_FAILURE() << "no error for " << c.name;
+    }
+  catch (const InputError &e)
+    {
+      EXPECT_NE(std::string(e.what()).find(c.must_mention), std::string::npos)
+        << e.what();
+    }
+  EXPECT_FALSE(fs::exists(dir));
+  EXPECT_FALSE(fs::exists(dir + ".partial"));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+  Cases,
+  BadInput,
+  ::testing::Values(
+    BadCase{"malformed", "subsection Geometry\n  set Radius 1\nend\n",
+            "set Radius 1"},
+    BadCase{"unknown", "subsection Geometry\n  set Radios = 1\nend\n",
+            "Radios"},
+    BadCase{"unknown_section", "subsection Geometri\nend\n", "Geometri"},
+    BadCase{"alpha_90", "subsection Geometry\n set Interface angle = 90\nend",
+            "Interface angle"},
+    BadCase{"alpha_negative",
+            "subsection Geometry\n set Interface angle = -5\nend",
+            "Interface angle"},
+    BadCase{"offset_R", "subsection Geometry\n set Interface offset = 1\nend",
+            "Interface offset"},
+    BadCase{"offset_beyond",
+            "subsection Geometry\n set Radius = 2\n set Interface offset = "
+            "-2.5\nend",
+            "Interface offset"},
+    BadCase{"friction_negative",
+            "subsection Material 2\n set Static friction = -0.1\nend",
+            "Static friction"},
+    BadCase{"radius_zero", "subsection Geometry\n set Radius = 0\nend",
+            "Radius"},
+    BadCase{"pressure_zero", "subsection Loading\n set Pressure = 0\nend",
+            "Pressure"},
+    BadCase{"eps_zero",
+            "subsection Nonlinear solver\n set Final regularisation = 0\nend",
+            "Final regularisation"},
+    BadCase{"eps_negative",
+            "subsection Nonlinear solver\n set Initial regularisation = "
+            "-1\nend",
+            "Initial regularisation"},
+    BadCase{"not_a_number",
+            "subsection Material 1\n set Static friction = abc\nend",
+            "Static friction"}),
+  [](const auto &info) { return info.param.name; });
+
+TEST(Failure, NewtonThatDoesNotConvergeIsReportedNotWritten)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "serial test";
+  const std::string dir = scratch("newton-failure");
+  const std::string text =
+    default_scene() +
+    "\nsubsection Nonlinear solver\n  set Maximum Newton iterations = 2\n"
+    "end\nsubsection Output\n  set Directory = " +
+    dir + "\n  set Verbosity = 0\nend\n";
+  EXPECT_THROW(run_scene(text, MPI_COMM_WORLD, true), NumericalFailure);
+  EXPECT_FALSE(fs::exists(dir));
+  EXPECT_FALSE(fs::exists(dir + "/summary.json"));
+}
