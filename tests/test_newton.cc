@@ -7,6 +7,7 @@
 #include <shearzone/continuum/solver.h>
 
 #include <cmath>
+#include <iomanip>
 #include <random>
 
 using namespace dealii;
@@ -104,6 +105,20 @@ end
     const double dE = (e_plus - e_minus) / (2 * h);
     const double Rv = -(minus_r0 * v);
     EXPECT_NEAR(dE, Rv, 1e-6 * std::abs(Rv));
+
+    // The primal-dual tangent with its dual variable at w = grad u / s is
+    // the Jacobian, and its residual is the primal one.
+    u = u0;
+    s.update_ghosts();
+    s.initialise_dual(eps);
+    s.assemble_system(eps);
+    LA::MPI::Vector Jv_pd(Jv);
+    s.jacobian().vmult(Jv_pd, v);
+    Jv_pd.add(-1., Jv);
+    EXPECT_LT(Jv_pd.l2_norm(), 1e-12 * Jv.l2_norm());
+    LA::MPI::Vector r_pd(s.minus_residual());
+    r_pd.add(-1., minus_r0);
+    EXPECT_LT(r_pd.l2_norm(), 1e-13 * minus_r0.l2_norm());
   }
 } // namespace
 
@@ -122,6 +137,35 @@ end
 TEST(Newton, JacobianMatchesFiniteDifferencesRateDependent)
 {
   check_derivatives(rate_dependent, 0.2);
+}
+
+TEST(Newton, PrimalAndPrimalDualReachTheSameMinimiser)
+{
+  std::vector<double> phi1, dissipation;
+  for (const char *variant : {"primal", "primal-dual"})
+    {
+      const RunParameters p = parameters_from(std::string(R"(
+subsection Material 1
+  set Static friction = 0.1
+end
+subsection Material 2
+  set Static friction = 0.37
+end
+subsection Mesh refinement
+  set Adaptive cycles = 1
+end
+subsection Output
+  set Verbosity = 0
+end
+subsection Nonlinear solver
+  set Newton variant = )") + variant + "\nend\n");
+      AntiplaneSolver s(p, MPI_COMM_WORLD);
+      const auto records = s.run();
+      phi1.push_back(records.back().zone.phi1);
+      dissipation.push_back(records.back().dissipation);
+    }
+  EXPECT_NEAR(phi1[0], phi1[1], 1e-6);
+  EXPECT_NEAR(dissipation[0], dissipation[1], 1e-8 * dissipation[0]);
 }
 
 namespace
@@ -213,7 +257,7 @@ end
     {
       const double rate_l2 = std::log2(l2[k - 1] / l2[k]);
       const double rate_h1 = std::log2(h1[k - 1] / h1[k]);
-      std::cout << "refinement " << k << ": L2 " << l2[k] << " (rate "
+      std::cout << std::defaultfloat << std::setprecision(4) << "refinement " << k << ": L2 " << l2[k] << " (rate "
                 << rate_l2 << "), H1 " << h1[k] << " (rate " << rate_h1
                 << ")" << std::endl;
       if (k >= 1) // asymptotic range

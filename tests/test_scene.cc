@@ -53,8 +53,9 @@ TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
   // exact: phi1 = 43.943, phi2 = 10.810 deg (physics.md)
   EXPECT_NEAR(s["exact"]["phi1_deg"].get<double>(), 43.943, 1e-3);
   EXPECT_NEAR(s["exact"]["phi2_deg"].get<double>(), 10.810, 1e-3);
-  EXPECT_NEAR(s["phi1_deg"].get<double>(), 43.943, 0.1);
-  EXPECT_NEAR(s["phi2_deg"].get<double>(), 10.810, 0.1);
+  // measured with the default settings: errors 0.005 and 0.009 deg
+  EXPECT_NEAR(s["phi1_deg"].get<double>(), 43.943, 0.05);
+  EXPECT_NEAR(s["phi2_deg"].get<double>(), 10.810, 0.05);
   EXPECT_NEAR(s["errors"]["dissipation_relative"].get<double>(), 0., 0.01);
   for (const char *f : {"summary.json", "parameters.prm", "revision.txt",
                         "solution_00.pvtu", "solution_00.0.vtu", "cells.csv"})

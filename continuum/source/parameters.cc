@@ -189,6 +189,12 @@ namespace shearzone::continuum
                       "Newton stops when the decrement lambda^2/2 (the "
                       "predicted decrease of the dissipation) is below this "
                       "times p mu_max V R; > 0.");
+    prm.declare_entry("Intermediate tolerance",
+                      "1e-7",
+                      Double(),
+                      "Tolerance of the intermediate eps of the continuation "
+                      "and of the meshes before the last, whose solutions "
+                      "only start the next solve; >= Tolerance.");
     prm.declare_entry("Maximum Newton iterations",
                       "60",
                       Integer(1),
@@ -203,6 +209,15 @@ namespace shearzone::continuum
                       Double(),
                       "The line search reports failure below this step, in "
                       "(0, 1).");
+    prm.declare_entry("Newton variant",
+                      "primal-dual",
+                      Selection("primal-dual|primal"),
+                      "primal: Newton on the Euler-Lagrange equations; "
+                      "primal-dual: the tangent uses a dual variable "
+                      "w ~ grad u / s updated by its own Newton step "
+                      "(Chan, Golub, Mulet 1999), which needs far fewer "
+                      "iterations when eps is small. Both use the same "
+                      "residual and line search on the dissipation.");
     prm.declare_entry("Linear solver",
                       "direct",
                       Selection("direct|cg-amg"),
@@ -217,10 +232,12 @@ namespace shearzone::continuum
     final_regularisation = prm.get_double("Final regularisation");
     regularisation_reduction = prm.get_double("Regularisation reduction");
     tolerance = prm.get_double("Tolerance");
+    intermediate_tolerance = prm.get_double("Intermediate tolerance");
     max_iterations = prm.get_integer("Maximum Newton iterations");
     armijo = prm.get_double("Armijo constant");
     min_step = prm.get_double("Minimum step length");
     linear_solver = prm.get("Linear solver");
+    newton_variant = prm.get("Newton variant");
     prm.leave_subsection();
   }
 
@@ -237,6 +254,8 @@ namespace shearzone::continuum
             s, "Regularisation reduction", regularisation_reduction,
             "lie in (0, 1)");
     require(tolerance > 0., s, "Tolerance", tolerance, "be > 0");
+    require(intermediate_tolerance >= tolerance, s, "Intermediate tolerance",
+            intermediate_tolerance, "be >= Tolerance");
     require(armijo > 0. && armijo < 0.5, s, "Armijo constant", armijo,
             "lie in (0, 0.5)");
     require(min_step > 0. && min_step < 1., s, "Minimum step length",
@@ -257,12 +276,12 @@ namespace shearzone::continuum
                       "Global refinements of the coarse mesh before the "
                       "first solve.");
     prm.declare_entry("Adaptive cycles",
-                      "4",
+                      "5",
                       Integer(0, 20),
                       "Cycles that refine the shear zone by one level each "
                       "after the continuation on the initial mesh.");
     prm.declare_entry("Zone threshold",
-                      "0.01",
+                      "0.1",
                       Double(),
                       "A cell belongs to the zone when u varies over it by "
                       "more than this fraction of V; in (0, 1).");

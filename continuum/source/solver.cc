@@ -44,10 +44,10 @@ namespace shearzone::continuum
       double V, tol;
     };
 
-    /// s_eps(g), and the pointwise energy density, stress and tangent.
+    /// s_eps(g) and Phi'(s)/s.
     struct PointwiseLaw
     {
-      double s, dphi_over_s, tangent_gg;
+      double s, dphi_over_s;
     };
 
     inline PointwiseLaw
@@ -56,10 +56,8 @@ namespace shearzone::continuum
              const double eps)
     {
       const double s = std::sqrt(g.norm_square() + eps * eps);
-      const double d1 = phi.first_derivative(s);
-      const double d2 = phi.second_derivative(s);
       // d^2/dg^2 Phi(s) = Phi'/s (I - g g^T / s^2) + Phi'' g g^T / s^2
-      return {s, d1 / s, (d2 - d1 / s) / (s * s)};
+      return {s, phi.first_derivative(s) / s};
     }
   } // namespace
 
@@ -133,6 +131,7 @@ namespace shearzone::continuum
     SparsityTools::distribute_sparsity_pattern(dsp, owned, comm, relevant);
     system_matrix.reinit(owned, owned, dsp, comm);
     system_rhs.reinit(owned, comm);
+    dual.clear();
     if (!keep_solution)
       {
         u.reinit(owned, comm);
@@ -164,6 +163,7 @@ namespace shearzone::continuum
     std::vector<types::global_dof_index> local_dofs(n);
     std::vector<Tensor<1, 2>> grads(quad.size());
     const double p = params.loading.pressure;
+    const bool use_dual = !dual.empty();
 
     for (const auto &cell : dofs.active_cell_iterators())
       if (cell->is_locally_owned())
@@ -179,16 +179,27 @@ namespace shearzone::continuum
               const double w = p * fev.JxW(q);
               const double fq =
                 source ? source->value(fev.quadrature_point(q)) : 0.;
+              // Tangent p [Phi'/s (I - a b^T / s) + Phi'' g g^T / s^2]:
+              // primal a = b = g / s; primal-dual a, b = w, g / s
+              // symmetrised.
+              const Tensor<1, 2> gs = grads[q] / L.s;
+              const Tensor<1, 2> wq =
+                use_dual ? dual[cell->active_cell_index() * quad.size() + q] :
+                           gs;
+              const double d2 = law.second_derivative(L.s) / (L.s * L.s);
               for (unsigned int i = 0; i < n; ++i)
                 {
                   const Tensor<1, 2> &gi = fev.shape_grad(i, q);
                   const double g_gi = grads[q] * gi;
+                  const double w_gi = wq * gi, s_gi = gs * gi;
                   for (unsigned int j = 0; j < n; ++j)
                     {
                       const Tensor<1, 2> &gj = fev.shape_grad(j, q);
                       cell_matrix(i, j) +=
-                        w * (L.dphi_over_s * (gi * gj) +
-                             L.tangent_gg * g_gi * (grads[q] * gj));
+                        w * (L.dphi_over_s *
+                               ((gi * gj) -
+                                0.5 * (w_gi * (gs * gj) + s_gi * (wq * gj))) +
+                             d2 * g_gi * (grads[q] * gj));
                     }
                   cell_rhs(i) -= w * L.dphi_over_s * g_gi;
                   if (source)
@@ -201,6 +212,58 @@ namespace shearzone::continuum
         }
     system_matrix.compress(VectorOperation::add);
     system_rhs.compress(VectorOperation::add);
+  }
+
+  void AntiplaneSolver::initialise_dual(const double eps)
+  {
+    const QGauss<2> quad(fe.degree + 1);
+    FEValues<2> fev(map, fe, quad, update_gradients);
+    std::vector<Tensor<1, 2>> grads(quad.size());
+    dual.assign(tria.n_active_cells() * quad.size(), Tensor<1, 2>());
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fev.reinit(cell);
+          fev.get_function_gradients(u_ghosted, grads);
+          for (unsigned int q = 0; q < quad.size(); ++q)
+            dual[cell->active_cell_index() * quad.size() + q] =
+              grads[q] / std::sqrt(grads[q].norm_square() + eps * eps);
+        }
+  }
+
+  void AntiplaneSolver::update_dual(const LA::MPI::Vector &delta,
+                                    const double eps)
+  {
+    const QGauss<2> quad(fe.degree + 1);
+    FEValues<2> fev(map, fe, quad, update_gradients);
+    std::vector<Tensor<1, 2>> grads(quad.size()), dgrads(quad.size());
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fev.reinit(cell);
+          fev.get_function_gradients(u_ghosted, grads);
+          fev.get_function_gradients(delta, dgrads);
+          for (unsigned int q = 0; q < quad.size(); ++q)
+            {
+              Tensor<1, 2> &w = dual[cell->active_cell_index() * quad.size() + q];
+              const Tensor<1, 2> &g = grads[q];
+              const double s = std::sqrt(g.norm_square() + eps * eps);
+              // linearisation of s w - grad u = 0
+              const Tensor<1, 2> dw =
+                (dgrads[q] - w * (g * dgrads[q]) / s) / s - (w - g / s);
+              // largest t with |w + t dw| <= 1, shortened by 1 %
+              double t = 1.;
+              const double a = dw.norm_square(), b = w * dw,
+                           c = w.norm_square() - 1.;
+              if (a > 0.)
+                {
+                  const double tmax =
+                    (-b + std::sqrt(std::max(b * b - a * c, 0.))) / a;
+                  t = std::min(1., 0.99 * tmax);
+                }
+              w += t * dw;
+            }
+        }
   }
 
   double AntiplaneSolver::energy(const LA::MPI::Vector &v, const double eps) const
@@ -253,9 +316,11 @@ namespace shearzone::continuum
     return params.loading.pressure * Utilities::MPI::sum(local, comm);
   }
 
-  NewtonReport AntiplaneSolver::solve_newton(const double eps)
+  NewtonReport AntiplaneSolver::solve_newton(const double eps,
+                                             const double tolerance)
   {
     const SolverParameters &sp = params.solver;
+    const double tol = tolerance > 0. ? tolerance : sp.tolerance;
     const double mu_max =
       std::max(phi[0].friction_law().mu_2, phi[1].friction_law().mu_2);
     const double scale = params.loading.pressure * mu_max *
@@ -265,6 +330,9 @@ namespace shearzone::continuum
 
     LA::MPI::Vector delta(owned, comm), trial(owned, comm);
     LA::MPI::Vector trial_ghosted(owned, relevant, comm);
+    const bool primal_dual = sp.newton_variant == "primal-dual";
+    if (primal_dual && dual.empty())
+      initialise_dual(eps);
     double E = energy(u_ghosted, eps);
     for (unsigned int it = 1; it <= sp.max_iterations; ++it)
       {
@@ -312,25 +380,28 @@ namespace shearzone::continuum
             std::to_string(eps / rate_scale) + " V/R.");
 
         // Backtracking Armijo line search on D_eps with safeguarded
-        // quadratic interpolation.
-        double t = 1., E_trial = 0.;
+        // quadratic interpolation; a step that had to be shortened is then
+        // lengthened while D_eps keeps falling (D_eps is convex along the
+        // line, so this approaches the exact line minimum).
+        const auto energy_at = [&](const double step) {
+          trial = u;
+          trial.add(step, delta);
+          trial_ghosted = trial;
+          return energy(trial_ghosted, eps);
+        };
+        double t = 1., E_trial = energy_at(t);
         unsigned int backtracks = 0;
-        while (true)
+        while (!(std::isfinite(E_trial) &&
+                 E_trial <= E - sp.armijo * t * lambda2))
           {
-            trial = u;
-            trial.add(t, delta);
-            trial_ghosted = trial;
-            E_trial = energy(trial_ghosted, eps);
-            if (std::isfinite(E_trial) &&
-                E_trial <= E - sp.armijo * t * lambda2)
-              break;
             // Below round-off the energy cannot decide; the decrement can.
             if (0.5 * lambda2 <= 1e-13 * std::abs(E) && std::isfinite(E_trial))
               break;
             const double slope = -lambda2;
-            double t_new = std::isfinite(E_trial) ?
-                             -slope * t * t / (2. * (E_trial - E - slope * t)) :
-                             0.1 * t;
+            const double t_new =
+              std::isfinite(E_trial) ?
+                -slope * t * t / (2. * (E_trial - E - slope * t)) :
+                0.1 * t;
             t = std::clamp(t_new, 0.1 * t, 0.5 * t);
             ++backtracks;
             if (t < sp.min_step)
@@ -345,6 +416,20 @@ namespace shearzone::continuum
                        "reduction.";
                 throw NumericalFailure(msg.str());
               }
+            E_trial = energy_at(t);
+          }
+        while (backtracks > 0 && t < 0.5)
+          {
+            const double E_longer = energy_at(2. * t);
+            if (!(E_longer < E_trial))
+              break;
+            t *= 2.;
+            E_trial = E_longer;
+          }
+        if (primal_dual)
+          {
+            trial_ghosted = delta;
+            update_dual(trial_ghosted, eps);
           }
         u.add(t, delta);
         u_ghosted = u;
@@ -355,21 +440,22 @@ namespace shearzone::continuum
                 << report.residual << "  decrement = " << 0.5 * lambda2
                 << "  step = " << std::defaultfloat << std::setprecision(4)
                 << t << (backtracks ? " (line search)" : "") << std::endl;
-        if (0.5 * lambda2 <= sp.tolerance * scale)
+        if (0.5 * lambda2 <= tol * scale)
           return report;
       }
     std::ostringstream msg;
     msg << "Newton did not converge in " << sp.max_iterations
         << " iterations at eps = " << eps / rate_scale
         << " V/R (last decrement " << report.decrement << ", tolerance "
-        << sp.tolerance * scale
+        << tol * scale
         << "). Fix: raise Nonlinear solver/Maximum Newton iterations or "
            "lower Regularisation reduction.";
     throw NumericalFailure(msg.str());
   }
 
   unsigned int AntiplaneSolver::solve_continuation(const double eps_first,
-                                                   const double eps_final)
+                                                   const double eps_final,
+                                                   const double final_tolerance)
   {
     unsigned int iterations = 0;
     double eps = eps_first;
@@ -379,8 +465,13 @@ namespace shearzone::continuum
         ++step;
         pcout << "    continuation step " << step << ": eps = " << eps
               << " V/R" << std::endl;
-        iterations += solve_newton(eps * rate_scale).iterations;
-        if (eps <= eps_final * (1. + 1e-12))
+        const bool last = eps <= eps_final * (1. + 1e-12);
+        iterations +=
+          solve_newton(eps * rate_scale,
+                       last ? final_tolerance :
+                              params.solver.intermediate_tolerance)
+            .iterations;
+        if (last)
           break;
         eps = std::max(eps * params.solver.regularisation_reduction, eps_final);
       }
@@ -449,11 +540,15 @@ namespace shearzone::continuum
               << std::endl;
         CycleRecord rec;
         rec.cycle = cycle;
+        const double tol = cycle == cycles ?
+                             params.solver.tolerance :
+                             params.solver.intermediate_tolerance;
         rec.newton_iterations =
           cycle == 0 ?
             solve_continuation(params.solver.initial_regularisation,
-                               params.solver.final_regularisation) :
-            solve_newton(params.solver.final_regularisation * rate_scale)
+                               params.solver.final_regularisation,
+                               tol) :
+            solve_newton(params.solver.final_regularisation * rate_scale, tol)
               .iterations;
         rec.cells = n_active_cells();
         rec.dofs = n_dofs();

@@ -82,12 +82,17 @@ namespace shearzone::continuum
     /// Newton stops when the decrement lambda^2/2 falls below this times
     /// the dissipation scale p mu_max V R
     double tolerance = 1e-10;
+    /// the same for the intermediate eps and the coarser meshes, whose
+    /// solutions only start the next solve
+    double intermediate_tolerance = 1e-7;
     /// Newton iterations allowed per continuation step
     unsigned int max_iterations = 60;
     /// Armijo sufficient-decrease constant of the line search
     double armijo = 1e-4;
     /// the line search gives up below this step length
     double min_step = 1e-10;
+    /// "primal-dual" (Chan-Golub-Mulet) or "primal" Newton
+    std::string newton_variant = "primal-dual";
     /// "direct" (MUMPS) or "cg-amg" (CG with BoomerAMG)
     std::string linear_solver = "direct";
 
@@ -104,10 +109,10 @@ namespace shearzone::continuum
     /// global refinements of the coarse mesh before the first solve
     unsigned int initial_refinements = 2;
     /// adaptive refinement cycles after the first solve
-    unsigned int adaptive_cycles = 4;
+    unsigned int adaptive_cycles = 5;
     /// a cell belongs to the zone if u varies over it by more than this
     /// fraction of V
-    double zone_threshold = 0.01;
+    double zone_threshold = 0.1;
     /// layers of cells around the zone refined with it (room to move)
     unsigned int buffer_layers = 2;
 

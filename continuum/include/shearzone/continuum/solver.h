@@ -121,11 +121,15 @@ namespace shearzone::continuum
     void setup_system(bool keep_solution = false);
 
     /// Continuation over eps on the current mesh, ending at eps_final
-    /// (units of V/R). Returns the total Newton iterations.
-    unsigned int solve_continuation(double eps_first, double eps_final);
+    /// (units of V/R) solved to @p final_tolerance (the intermediate eps
+    /// to the intermediate tolerance). Returns the total Newton iterations.
+    unsigned int solve_continuation(double eps_first,
+                                    double eps_final,
+                                    double final_tolerance);
 
-    /// Newton's method at fixed eps (physical shear-rate units).
-    NewtonReport solve_newton(double eps);
+    /// Newton's method at fixed eps (physical shear-rate units), to the
+    /// relative @p tolerance (Nonlinear solver/Tolerance if negative).
+    NewtonReport solve_newton(double eps, double tolerance = -1.);
 
     /// Refine the zone and buffer, coarsen the rest, transfer u.
     void adapt_mesh(unsigned int max_level, unsigned int min_level);
@@ -139,6 +143,12 @@ namespace shearzone::continuum
     /// Assemble the Jacobian into system_matrix and -residual into
     /// system_rhs at u = current solution.
     void assemble_system(double eps);
+
+    /**
+     * Set the dual variable w = grad u / s_eps(grad u) at every quadrature
+     * point of the owned cells (the primal-dual Newton variant).
+     */
+    void initialise_dual(double eps);
 
     /// Unregularised dissipation integral of p Phi(|grad u|) (W/m).
     double dissipation() const;
@@ -206,6 +216,16 @@ namespace shearzone::continuum
     LA::MPI::Vector u, u_ghosted, system_rhs;
 
     std::shared_ptr<const dealii::Function<2>> boundary_function, source;
+
+    /// Primal-dual Newton (Chan, Golub, Mulet 1999): the normalised
+    /// gradient w = grad u / s at each quadrature point of the owned cells,
+    /// indexed by active cell index times quadrature points; empty when
+    /// not yet set for the current mesh.
+    std::vector<dealii::Tensor<1, 2>> dual;
+
+    /// Newton update of the dual variable for the primal step @p delta
+    /// (ghosted), each point's step shortened to keep |w| < 1.
+    void update_dual(const LA::MPI::Vector &delta, double eps);
 
     void make_constraints();
   };
