@@ -42,7 +42,8 @@ def main(directory):
 
     fig, ax = plt.subplots(figsize=(6.4, 6.0), dpi=150)
     coll = PolyCollection(polygons, array=np.clip(rate, vmax * 1e-4, None),
-                          cmap="inferno", norm=norm, edgecolors="none")
+                          cmap="inferno", norm=norm, edgecolors="face",
+                          linewidths=0.2, antialiaseds=False)
     ax.add_collection(coll)
     fig.colorbar(coll, ax=ax, label="shear rate |grad u| (1/s)", shrink=0.8)
 
@@ -65,6 +66,23 @@ def main(directory):
             % (summary["phi1_deg"], summary["phi2_deg"]))
     phi = np.linspace(0, 2 * math.pi, 400)
     ax.plot(R * np.cos(phi), R * np.sin(phi), color="0.5", lw=0.8)
+
+    # Zoom on the refraction point, with the cell edges.
+    zoom = ax.inset_axes([0.62, 0.03, 0.36, 0.36])
+    zcoll = PolyCollection(polygons, array=np.clip(rate, vmax * 1e-4, None),
+                           cmap="inferno", norm=norm, edgecolors="0.6",
+                           linewidths=0.15)
+    zoom.add_collection(zcoll)
+    zoom.plot(chord[:, 0], chord[:, 1], color="cyan", lw=0.8)
+    zoom.plot(exact[:, 0], exact[:, 1], "--", color="lime", lw=0.8)
+    zoom.plot(P[0], P[1], "o", ms=3, mfc="none", color="white")
+    half = 0.06 * R
+    zoom.set_xlim(P[0] - half, P[0] + half)
+    zoom.set_ylim(P[1] - half, P[1] + half)
+    zoom.set_aspect("equal")
+    zoom.set_xticks([])
+    zoom.set_yticks([])
+    ax.indicate_inset_zoom(zoom, edgecolor="white")
 
     ax.set_aspect("equal")
     ax.set_xlim(-1.05 * R, 1.05 * R)
