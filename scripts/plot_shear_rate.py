@@ -57,13 +57,18 @@ def main(directory):
     exact = np.array(summary["exact"]["vertices"])
     ax.plot(exact[:, 0], exact[:, 1], "--", color="lime", lw=1.0,
             label="exact path (%s)" % summary["exact"]["path"])
-    P = np.array(summary["refraction_point"])
     A, B = np.array([-R, 0.0]), np.array([R, 0.0])
-    ax.plot([A[0], P[0], B[0]], [A[1], P[1], B[1]], ":", color="white",
-            lw=0.8)
-    ax.plot(P[0], P[1], "o", ms=4, mfc="none", color="white",
-            label="refraction point: phi1 = %.3f, phi2 = %.3f deg"
-            % (summary["phi1_deg"], summary["phi2_deg"]))
+    if summary["refraction_point"] is not None:
+        P = np.array(summary["refraction_point"])
+        ax.plot([A[0], P[0], B[0]], [A[1], P[1], B[1]], ":", color="white",
+                lw=0.8)
+        ax.plot(P[0], P[1], "o", ms=4, mfc="none", color="white",
+                label="refraction point: phi1 = %.3f, phi2 = %.3f deg"
+                % (summary["phi1_deg"], summary["phi2_deg"]))
+    else:
+        # no refraction point: zoom where the exact path is closest to the
+        # interface
+        P = exact[len(exact) // 2]
     phi = np.linspace(0, 2 * math.pi, 400)
     ax.plot(R * np.cos(phi), R * np.sin(phi), color="0.5", lw=0.8)
 
@@ -75,7 +80,8 @@ def main(directory):
     zoom.add_collection(zcoll)
     zoom.plot(chord[:, 0], chord[:, 1], color="cyan", lw=0.8)
     zoom.plot(exact[:, 0], exact[:, 1], "--", color="lime", lw=0.8)
-    zoom.plot(P[0], P[1], "o", ms=3, mfc="none", color="white")
+    if summary["refraction_point"] is not None:
+        zoom.plot(P[0], P[1], "o", ms=3, mfc="none", color="white")
     half = 0.06 * R
     zoom.set_xlim(P[0] - half, P[0] + half)
     zoom.set_ylim(P[1] - half, P[1] + half)

@@ -62,7 +62,9 @@ TEST_P(MeshForScene, ConformsAreaConvergesIdsAreRight)
               found = true;
               if (X == g.point_a() &&
                   std::abs(g.signed_distance(X)) > 1e-9)
-                EXPECT_EQ(cell->material_id(), 1u);
+                {
+                  EXPECT_EQ(cell->material_id(), 1u);
+                }
             }
       EXPECT_TRUE(found);
     }

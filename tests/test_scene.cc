@@ -70,6 +70,46 @@ TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
   EXPECT_DOUBLE_EQ(p.material[1].law.mu_s, 0.37);
 }
 
+namespace
+{
+  nlohmann::json run_offset_scene(double alpha, double c, double mu1,
+                                  double mu2)
+  {
+    std::ostringstream text;
+    text << "subsection Geometry\n set Interface angle = " << alpha
+         << "\n set Interface offset = " << c
+         << "\nend\nsubsection Material 1\n set Static friction = " << mu1
+         << "\nend\nsubsection Material 2\n set Static friction = " << mu2
+         << "\nend\nsubsection Output\n set Verbosity = 0\nend\n";
+    return run_scene(text.str(), MPI_COMM_WORLD, true, false);
+  }
+} // namespace
+
+TEST(Regression, ZoneThatMissesTheInterface)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "serial test";
+  // both cut points in material 1, which is the weaker: the straight cut
+  const auto s = run_offset_scene(30, 0.9, 0.1, 0.37);
+  EXPECT_EQ(s["exact"]["path"], "straight");
+  EXPECT_FALSE(s["zone_crosses_interface"].get<bool>());
+  EXPECT_TRUE(s["phi1_deg"].is_null());
+  // measured: +0.43 %
+  EXPECT_NEAR(s["errors"]["dissipation_relative"].get<double>(), 0., 0.01);
+}
+
+TEST(Regression, ZoneAlongTheInterface)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "serial test";
+  // both cut points in material 1, material 2 much weaker: the zone runs
+  // along the interface; only the dissipation identifies the path
+  const auto s = run_offset_scene(60, 0.7, 0.5, 0.1);
+  EXPECT_EQ(s["exact"]["path"], "along_interface");
+  // measured: +0.52 %; the straight cut would cost 14.8 % more
+  EXPECT_NEAR(s["errors"]["dissipation_relative"].get<double>(), 0., 0.01);
+}
+
 TEST(Mpi, TwoProcessesGiveTheAnglesOfOne)
 {
   const unsigned int n = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);

@@ -30,13 +30,20 @@ namespace shearzone::continuum
       return json::array({p[0], p[1]});
     }
 
+    /// The measured zone; where u does not change sign along the interface
+    /// the zone does not cross it, and no refraction point or angles are
+    /// reported (null).
     json zone_json(const ZoneMeasurement &z)
     {
       json j;
-      j["phi1_deg"] = deg(z.phi1);
-      j["phi2_deg"] = deg(z.phi2);
-      j["refraction_point"] = point(z.refraction_point);
-      j["sin_ratio"] = std::sin(z.phi1) / std::sin(z.phi2);
+      const bool crosses = z.zero_crossing.has_value();
+      j["zone_crosses_interface"] = crosses;
+      j["phi1_deg"] = crosses ? json(deg(z.phi1)) : json(nullptr);
+      j["phi2_deg"] = crosses ? json(deg(z.phi2)) : json(nullptr);
+      j["refraction_point"] =
+        crosses ? point(z.refraction_point) : json(nullptr);
+      j["sin_ratio"] =
+        crosses ? json(std::sin(z.phi1) / std::sin(z.phi2)) : json(nullptr);
       j["max_shear_rate"] = z.max_shear_rate;
       j["zero_crossing"] =
         z.zero_crossing ? point(*z.zero_crossing) : json(nullptr);
@@ -94,7 +101,8 @@ namespace shearzone::continuum
     j["exact"] = e;
 
     json err;
-    if (exact.kind == geometry::ExactPath::Kind::crossing)
+    if (exact.kind == geometry::ExactPath::Kind::crossing &&
+        last.zone.zero_crossing)
       {
         err["phi1_deg"] = deg(last.zone.phi1 - *exact.phi1);
         err["phi2_deg"] = deg(last.zone.phi2 - *exact.phi2);
@@ -174,19 +182,29 @@ namespace shearzone::continuum
         solver.pcout << "wrote " << out.directory << "/" << std::endl;
       }
 
-    solver.pcout << std::fixed << std::setprecision(3)
-                 << "phi1 = " << summary["phi1_deg"].get<double>()
-                 << " deg, phi2 = " << summary["phi2_deg"].get<double>()
-                 << " deg, sin(phi1)/sin(phi2) = "
-                 << summary["sin_ratio"].get<double>() << std::endl;
+    if (summary["zone_crosses_interface"].get<bool>())
+      solver.pcout << std::fixed << std::setprecision(3)
+                   << "phi1 = " << summary["phi1_deg"].get<double>()
+                   << " deg, phi2 = " << summary["phi2_deg"].get<double>()
+                   << " deg, sin(phi1)/sin(phi2) = "
+                   << summary["sin_ratio"].get<double>() << std::endl;
+    else
+      solver.pcout << "the zone does not cross the interface" << std::endl;
     if (summary["exact"]["phi1_deg"].is_number())
-      solver.pcout << "exact: phi1 = "
+      solver.pcout << std::fixed << std::setprecision(3) << "exact: phi1 = "
                    << summary["exact"]["phi1_deg"].get<double>()
                    << " deg, phi2 = "
                    << summary["exact"]["phi2_deg"].get<double>()
                    << " deg (path: "
                    << summary["exact"]["path"].get<std::string>() << ")"
                    << std::endl;
+    else
+      solver.pcout << "exact: the straight cut (path: straight)" << std::endl;
+    solver.pcout << std::scientific << std::setprecision(6)
+                 << "dissipation = " << summary["dissipation"].get<double>()
+                 << " W/m, exact "
+                 << summary["exact"]["dissipation"].get<double>() << std::endl
+                 << std::fixed;
     solver.pcout << "wall time " << std::setprecision(2) << seconds << " s"
                  << std::defaultfloat << std::endl;
     return summary;

@@ -16,7 +16,7 @@ namespace shearzone::geometry
 
     Point2 minus(const Point2 &a, const Point2 &b)
     {
-      return {a[0] - b[0], a[1] - b[1]};
+      return {{a[0] - b[0], a[1] - b[1]}};
     }
 
     /// Angle between the line through direction d and the normal n (|n| = 1).
@@ -63,7 +63,7 @@ namespace shearzone::geometry
 
   Point2 SplitCylinder::interface_point(const double s) const
   {
-    return {c * n[0] + s * t[0], c * n[1] + s * t[1]};
+    return {{c * n[0] + s * t[0], c * n[1] + s * t[1]}};
   }
 
   double SplitCylinder::interface_coordinate(const Point2 &x) const
@@ -98,8 +98,8 @@ namespace shearzone::geometry
 
   std::array<double, 2> SplitCylinder::angles_from_point(const Point2 &p) const
   {
-    return {angle_to_normal(minus(point_a(), p), n),
-            angle_to_normal(minus(point_b(), p), n)};
+    return {{angle_to_normal(minus(point_a(), p), n),
+             angle_to_normal(minus(point_b(), p), n)}};
   }
 
   std::string ExactPath::kind_name() const

@@ -40,6 +40,6 @@ namespace shearzone::continuum
   /// Convert a deal.II point.
   inline geometry::Point2 to_point2(const dealii::Point<2> &p)
   {
-    return {p[0], p[1]};
+    return {{p[0], p[1]}};
   }
 } // namespace shearzone::continuum

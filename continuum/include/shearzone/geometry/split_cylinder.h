@@ -50,9 +50,9 @@ namespace shearzone::geometry
     Point2 normal() const { return n; }
 
     /// Cut point A = (-R, 0).
-    Point2 point_a() const { return {-R, 0.}; }
+    Point2 point_a() const { return {{-R, 0.}}; }
     /// Cut point B = (R, 0).
-    Point2 point_b() const { return {R, 0.}; }
+    Point2 point_b() const { return {{R, 0.}}; }
 
     /// Point of the interface line at arc parameter s: c n + s t.
     Point2 interface_point(double s) const;
