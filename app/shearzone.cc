@@ -17,6 +17,9 @@ namespace
       << "commands:\n"
       << "  run FILE.prm    continuum solve of a split-cylinder scene\n"
       << "  run --help      every parameter of `run`, with documentation\n"
+      << "  study refinement FILE.prm\n"
+      << "                  refinement study: errors and observed rates per\n"
+      << "                  refinement cycle (refinement.csv, .png)\n"
       << "  version         the git revision of this build\n";
   }
 } // namespace
@@ -37,6 +40,9 @@ int main(int argc, char **argv)
       if (command == "run")
         return shearzone::continuum::run_command(argc - 2, argv + 2,
                                                  MPI_COMM_WORLD);
+      if (command == "study")
+        return shearzone::continuum::study_command(argc - 2, argv + 2,
+                                                   MPI_COMM_WORLD);
       if (command == "version")
         {
           if (root)

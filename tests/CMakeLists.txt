@@ -18,6 +18,9 @@ add_test(NAME unit.newton_variants COMMAND shearzone_tests --gtest_filter=Newton
 add_test(NAME verification.manufactured_solution
   COMMAND shearzone_tests --gtest_filter=Newton.ManufacturedSolution*)
 add_test(NAME regression.default_scene COMMAND shearzone_tests --gtest_filter=Regression.*)
+add_test(NAME regression.refinement_study COMMAND shearzone_tests --gtest_filter=Study.*)
+add_test(NAME regression.study_command
+  COMMAND shearzone study refinement ${CMAKE_CURRENT_SOURCE_DIR}/prm/study_short.prm)
 add_test(NAME input.bad_parameters COMMAND shearzone_tests --gtest_filter=Cases/BadInput.*)
 add_test(NAME input.newton_failure COMMAND shearzone_tests --gtest_filter=Failure.*)
 add_test(NAME mpi.two_processes

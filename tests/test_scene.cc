@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <shearzone/continuum/run.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -108,6 +109,43 @@ TEST(Regression, ZoneAlongTheInterface)
   EXPECT_EQ(s["exact"]["path"], "along_interface");
   // measured: +0.52 %; the straight cut would cost 14.8 % more
   EXPECT_NEAR(s["errors"]["dissipation_relative"].get<double>(), 0., 0.01);
+}
+
+TEST(Study, RefinementTableHasOneRowPerCycleAndTheZoneConverges)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "serial test";
+  const std::string text =
+    default_scene() + "\nsubsection Mesh refinement\n set Adaptive cycles "
+                      "= 3\nend\nsubsection Output\n set Verbosity = 0\nend\n";
+  const auto summary = run_scene(text, MPI_COMM_WORLD, true, false);
+  std::istringstream table(refinement_table(summary));
+  std::string line;
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(table, line))
+    if (!line.empty() && line[0] != '#')
+      {
+        std::vector<std::string> cols;
+        std::stringstream ls(line);
+        for (std::string c; std::getline(ls, c, ',');)
+          cols.push_back(c);
+        rows.push_back(cols);
+      }
+  ASSERT_EQ(rows.size(), 5u); // header and cycles 0..3
+  const auto col = [&](const std::string &name) {
+    return std::find(rows[0].begin(), rows[0].end(), name) - rows[0].begin();
+  };
+  const auto l1 = col("u_l1_error"), rate = col("rate_u_l1_error");
+  ASSERT_LT(l1, rows[0].size());
+  // The L1 error of u falls with every cycle (measured: 0.101, 0.073,
+  // 0.055, 0.043). The observed rates (0.58, 0.42, 0.39) fall towards the
+  // plateau that the regularised zone's finite width sets with the default
+  // eps (results/continuum-refinement-study); only the decrease is asserted.
+  for (std::size_t k = 2; k < rows.size(); ++k)
+    {
+      EXPECT_LT(std::stod(rows[k][l1]), std::stod(rows[k - 1][l1]));
+      EXPECT_GT(std::stod(rows[k][rate]), 0.);
+    }
 }
 
 TEST(Mpi, TwoProcessesGiveTheAnglesOfOne)

@@ -164,21 +164,26 @@ namespace shearzone::continuum
     write_file_atomically(dir + "/cells.csv", out.str());
   }
 
-  bool draw_shear_rate_image(const std::string &dir)
+  bool draw_with_script(const std::string &script, const std::string &dir)
   {
     const char *env = std::getenv("SHEARZONE_PYTHON");
     const std::string python = env ? env : SHEARZONE_PYTHON;
-    const std::string cmd = "'" + python + "' '" SHEARZONE_PLOT_SCRIPT "' '" +
-                            dir + "' > '" + dir + "/plot.log' 2>&1";
+    const std::string cmd = "'" + python + "' '" + script + "' '" + dir +
+                            "' > '" + dir + "/plot.log' 2>&1";
     if (std::system(cmd.c_str()) != 0)
       {
-        std::cerr << "warning: shear_rate.png was not drawn (" << cmd
-                  << " failed; see plot.log). The fields and summary are "
-                     "complete."
+        std::cerr << "warning: " << cmd
+                  << " failed (see plot.log); the picture is missing, the "
+                     "data are complete."
                   << std::endl;
         return false;
       }
     fs::remove(dir + "/plot.log");
     return true;
+  }
+
+  bool draw_shear_rate_image(const std::string &dir)
+  {
+    return draw_with_script(SHEARZONE_SCRIPT_DIR "/plot_shear_rate.py", dir);
   }
 } // namespace shearzone::continuum

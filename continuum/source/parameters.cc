@@ -278,8 +278,15 @@ namespace shearzone::continuum
     prm.declare_entry("Adaptive cycles",
                       "5",
                       Integer(0, 20),
-                      "Cycles that refine the shear zone by one level each "
-                      "after the continuation on the initial mesh.");
+                      "Refinement cycles after the continuation on the "
+                      "initial mesh; each refines the shear zone by one "
+                      "level (every cell with Strategy = uniform).");
+    prm.declare_entry("Strategy",
+                      "adaptive",
+                      Selection("adaptive|uniform"),
+                      "adaptive: each cycle refines the zone and its buffer "
+                      "and coarsens the rest; uniform: each cycle refines "
+                      "every cell (for refinement studies).");
     prm.declare_entry("Zone threshold",
                       "0.1",
                       Double(),
@@ -299,6 +306,7 @@ namespace shearzone::continuum
     coarse_cell_size = prm.get_double("Coarse cell size");
     initial_refinements = prm.get_integer("Initial refinements");
     adaptive_cycles = prm.get_integer("Adaptive cycles");
+    uniform = prm.get("Strategy") == "uniform";
     zone_threshold = prm.get_double("Zone threshold");
     buffer_layers = prm.get_integer("Buffer layers");
     prm.leave_subsection();

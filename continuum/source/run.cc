@@ -49,6 +49,33 @@ namespace shearzone::continuum
         z.zero_crossing ? point(*z.zero_crossing) : json(nullptr);
       return j;
     }
+
+    /// Errors of a cycle's measurement against the exact reference.
+    json errors_json(const CycleRecord &c,
+                     const geometry::ExactPath &exact,
+                     const double exact_dissipation,
+                     const double R)
+    {
+      json err;
+      if (exact.kind == geometry::ExactPath::Kind::crossing &&
+          c.zone.zero_crossing)
+        {
+          err["phi1_deg"] = deg(c.zone.phi1 - *exact.phi1);
+          err["phi2_deg"] = deg(c.zone.phi2 - *exact.phi2);
+          err["refraction_point_over_R"] =
+            geometry::distance(c.zone.refraction_point,
+                               *exact.refraction_point) /
+            R;
+          err["zero_crossing_over_R"] =
+            geometry::distance(*c.zone.zero_crossing,
+                               *exact.refraction_point) /
+            R;
+        }
+      err["dissipation_relative"] =
+        (c.dissipation - exact_dissipation) / exact_dissipation;
+      err["u_l1"] = c.l1_error;
+      return err;
+    }
   } // namespace
 
   json make_summary(const AntiplaneSolver &solver,
@@ -58,7 +85,7 @@ namespace shearzone::continuum
     const RunParameters &p = solver.parameters();
     const auto &g = solver.geometry();
     const double mu1 = p.material[0].law.mu_s, mu2 = p.material[1].law.mu_s;
-    const geometry::ExactPath exact = geometry::exact_path(g, mu1, mu2);
+    const geometry::ExactPath &exact = solver.exact_reference();
     const CycleRecord &last = cycles.back();
     const double R = g.radius();
 
@@ -100,21 +127,8 @@ namespace shearzone::continuum
     e["snell_ratio"] = mu2 / mu1;
     j["exact"] = e;
 
-    json err;
-    if (exact.kind == geometry::ExactPath::Kind::crossing &&
-        last.zone.zero_crossing)
-      {
-        err["phi1_deg"] = deg(last.zone.phi1 - *exact.phi1);
-        err["phi2_deg"] = deg(last.zone.phi2 - *exact.phi2);
-        err["refraction_point_over_R"] =
-          geometry::distance(last.zone.refraction_point,
-                             *exact.refraction_point) /
-          R;
-      }
-    err["dissipation_relative"] =
-      (last.dissipation - e["dissipation"].get<double>()) /
-      e["dissipation"].get<double>();
-    j["errors"] = err;
+    const double exact_dissipation = e["dissipation"].get<double>();
+    j["errors"] = errors_json(last, exact, exact_dissipation, R);
 
     json cyc = json::array();
     for (const auto &c : cycles)
@@ -127,6 +141,7 @@ namespace shearzone::continuum
         r["min_cell_size"] = c.min_cell_size;
         r["dissipation"] = c.dissipation;
         r["wall_seconds"] = c.wall_seconds;
+        r["errors"] = errors_json(c, exact, exact_dissipation, R);
         cyc.push_back(r);
       }
     j["cycles"] = cyc;
@@ -136,7 +151,8 @@ namespace shearzone::continuum
   json run_scene(const std::string &file_or_text,
                  MPI_Comm comm,
                  const bool is_text,
-                 const bool write_output)
+                 const bool write_output,
+                 const ExtraOutput &extra)
   {
     Timer timer(comm, true);
     ParameterHandler prm;
@@ -177,6 +193,8 @@ namespace shearzone::continuum
                                   summary.dump(2) + "\n");
             if (out.write_image)
               draw_shear_rate_image(dir.path());
+            if (extra)
+              extra(dir.path(), summary);
           }
         dir.commit();
         solver.pcout << "wrote " << out.directory << "/" << std::endl;
@@ -226,22 +244,33 @@ namespace shearzone::continuum
           }
         return argc < 1 ? bad_input : success;
       }
+    return run_reporting_errors("run", argv[0], comm);
+  }
+
+  int run_reporting_errors(const std::string &command,
+                           const std::string &file,
+                           MPI_Comm comm,
+                           const ExtraOutput &extra)
+  {
+    const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
     try
       {
-        run_scene(argv[0], comm);
+        run_scene(file, comm, false, true, extra);
         return success;
       }
     catch (const InputError &e)
       {
         if (root)
-          std::cerr << "shearzone run: bad input: " << e.what() << std::endl;
+          std::cerr << "shearzone " << command << ": bad input: " << e.what()
+                    << std::endl;
         return bad_input;
       }
     catch (const NumericalFailure &e)
       {
         if (root)
-          std::cerr << "shearzone run: numerical failure, no result written: "
-                    << e.what() << std::endl;
+          std::cerr << "shearzone " << command
+                    << ": numerical failure, no result written: " << e.what()
+                    << std::endl;
         return numerical_failure;
       }
   }

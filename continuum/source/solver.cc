@@ -69,6 +69,9 @@ namespace shearzone::continuum
     , geom(p.geometry.radius,
            p.geometry.interface_angle_deg * M_PI / 180.,
            p.geometry.interface_offset)
+    , exact(geometry::exact_path(geom,
+                                 p.material[0].law.mu_s,
+                                 p.material[1].law.mu_s))
     , phi{p.potential(0), p.potential(1)}
     , rate_scale(p.loading.wall_speed / p.geometry.radius)
     , tria(comm,
@@ -296,6 +299,32 @@ namespace shearzone::continuum
             }
         }
     return Utilities::MPI::sum(local, comm);
+  }
+
+  double AntiplaneSolver::l1_error() const
+  {
+    // Gauss points of a high order: the integrand jumps across the exact
+    // path inside the cells it crosses.
+    const QGauss<2> quad(6);
+    FEValues<2> fev(map, fe, quad,
+                    update_values | update_quadrature_points |
+                      update_JxW_values);
+    std::vector<double> vals(quad.size());
+    const double V = params.loading.wall_speed;
+    double local = 0.;
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fev.reinit(cell);
+          fev.get_function_values(u_ghosted, vals);
+          for (unsigned int q = 0; q < quad.size(); ++q)
+            {
+              const Point<2> &x = fev.quadrature_point(q);
+              const double u_exact = x[1] > exact.height(x[0]) ? V / 2 : -V / 2;
+              local += std::abs(vals[q] - u_exact) * fev.JxW(q);
+            }
+        }
+    return Utilities::MPI::sum(local, comm) / (V * params.geometry.radius);
   }
 
   double AntiplaneSolver::dissipation() const
@@ -533,7 +562,7 @@ namespace shearzone::continuum
         if (cycle > 0)
           {
             TimerOutput::Scope scope(timer, "adaptive refinement");
-            adapt_mesh(min_level + cycle, min_level);
+            adapt_mesh(min_level + cycle, min_level, rp.uniform);
           }
         pcout << "cycle " << cycle << "/" << cycles << ": "
               << n_active_cells() << " cells, " << n_dofs() << " dofs"
@@ -554,6 +583,7 @@ namespace shearzone::continuum
         rec.dofs = n_dofs();
         rec.min_cell_size = min_cell_size();
         rec.dissipation = dissipation();
+        rec.l1_error = l1_error();
         {
           TimerOutput::Scope scope(timer, "measurement");
           rec.zone = measure_zone();

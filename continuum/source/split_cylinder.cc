@@ -116,6 +116,22 @@ namespace shearzone::geometry
     return "unknown";
   }
 
+  double ExactPath::height(const double x) const
+  {
+    for (std::size_t i = 0; i + 1 < vertices.size(); ++i)
+      {
+        const Point2 &a = vertices[i], &b = vertices[i + 1];
+        if (x <= b[0] || i + 2 == vertices.size())
+          {
+            if (b[0] <= a[0])
+              return std::max(a[1], b[1]);
+            const double t = std::clamp((x - a[0]) / (b[0] - a[0]), 0., 1.);
+            return a[1] + t * (b[1] - a[1]);
+          }
+      }
+    return 0.;
+  }
+
   ExactPath exact_path(const SplitCylinder &g, const double mu1, const double mu2)
   {
     if (!(mu1 > 0.) || !(mu2 > 0.))

@@ -17,7 +17,8 @@ namespace shearzone::continuum
   using namespace dealii;
 
   void AntiplaneSolver::adapt_mesh(const unsigned int max_level,
-                                   const unsigned int min_level)
+                                   const unsigned int min_level,
+                                   const bool uniform)
   {
     const double V = params.loading.wall_speed;
     const double threshold = params.refinement.zone_threshold * V;
@@ -64,7 +65,9 @@ namespace shearzone::continuum
     for (const auto &cell : tria.active_cell_iterators())
       if (cell->is_locally_owned())
         {
-          if (zone[cell->active_cell_index()])
+          if (uniform)
+            cell->set_refine_flag();
+          else if (zone[cell->active_cell_index()])
             {
               if (static_cast<unsigned int>(cell->level()) < max_level)
                 cell->set_refine_flag();

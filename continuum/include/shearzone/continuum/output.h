@@ -52,4 +52,11 @@ namespace shearzone::continuum
    * Python or matplotlib is unavailable.
    */
   bool draw_shear_rate_image(const std::string &dir);
+
+  /**
+   * Run a plotting script of scripts/ on an output directory (Python 3
+   * with matplotlib; SHEARZONE_PYTHON overrides the interpreter found at
+   * configure time). Returns false, with a warning, if it fails.
+   */
+  bool draw_with_script(const std::string &script, const std::string &dir);
 } // namespace shearzone::continuum

@@ -108,8 +108,10 @@ namespace shearzone::continuum
     double coarse_cell_size = 0.25;
     /// global refinements of the coarse mesh before the first solve
     unsigned int initial_refinements = 2;
-    /// adaptive refinement cycles after the first solve
+    /// refinement cycles after the first solve
     unsigned int adaptive_cycles = 5;
+    /// refine every cell in each cycle instead of the zone (studies)
+    bool uniform = false;
     /// a cell belongs to the zone if u varies over it by more than this
     /// fraction of V
     double zone_threshold = 0.1;

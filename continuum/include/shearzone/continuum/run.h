@@ -10,6 +10,7 @@
 #include <shearzone/continuum/solver.h>
 
 #include <nlohmann/json.hpp>
+#include <functional>
 #include <string>
 
 namespace shearzone::continuum
@@ -31,18 +32,48 @@ namespace shearzone::continuum
                               const std::vector<CycleRecord> &cycles,
                               double wall_seconds);
 
+  /// Writes further files into the staged output directory (first
+  /// process only), given the directory and the summary.
+  using ExtraOutput =
+    std::function<void(const std::string &, const nlohmann::json &)>;
+
   /**
    * Run the scene of a parameter file (or parameter text, if @p is_text) on
-   * @p comm. Writes the output directory unless @p write_output is false.
+   * @p comm. Writes the output directory unless @p write_output is false,
+   * with @p extra adding its files before the directory is committed.
    * Returns the summary; throws InputError or NumericalFailure.
    */
   nlohmann::json run_scene(const std::string &file_or_text,
                            MPI_Comm comm,
                            bool is_text = false,
-                           bool write_output = true);
+                           bool write_output = true,
+                           const ExtraOutput &extra = {});
+
+  /**
+   * `shearzone study refinement FILE.prm`: the run of FILE.prm, with one
+   * row per refinement cycle in refinement.csv (errors against the exact
+   * reference and observed rates) and refinement.png.
+   */
+  int study_command(int argc, char **argv, MPI_Comm comm);
+
+  /**
+   * The content of refinement.csv for a run's summary: one row per cycle
+   * (sizes, time, angles, errors against the exact reference) with the
+   * observed rates log(e_{k-1}/e_k) / log(h_{k-1}/h_k) in the finest cell
+   * size h.
+   */
+  std::string refinement_table(const nlohmann::json &summary);
 
   /// The command-line entry: returns an ExitCode.
   int run_command(int argc, char **argv, MPI_Comm comm);
+
+  /// Run a parameter file with @p extra outputs; report bad input and
+  /// numerical failure on the first process, as `shearzone COMMAND`.
+  /// Returns an ExitCode.
+  int run_reporting_errors(const std::string &command,
+                           const std::string &file,
+                           MPI_Comm comm,
+                           const ExtraOutput &extra = {});
 
   /// The git revision the executable was built from.
   std::string revision();

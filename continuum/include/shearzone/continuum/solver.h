@@ -90,6 +90,10 @@ namespace shearzone::continuum
     double min_cell_size = 0.;
     double dissipation = 0.;
     double wall_seconds = 0.;
+    /// integral of |u - u_exact| dA / (V R), u_exact = +-V/2 on either side
+    /// of the exact path: about the area between the computed and the exact
+    /// zone, over R
+    double l1_error = 0.;
     ZoneMeasurement zone;
   };
 
@@ -131,8 +135,11 @@ namespace shearzone::continuum
     /// relative @p tolerance (Nonlinear solver/Tolerance if negative).
     NewtonReport solve_newton(double eps, double tolerance = -1.);
 
-    /// Refine the zone and buffer, coarsen the rest, transfer u.
-    void adapt_mesh(unsigned int max_level, unsigned int min_level);
+    /// Refine the zone and buffer, coarsen the rest, transfer u; with
+    /// @p uniform refine every cell instead.
+    void adapt_mesh(unsigned int max_level,
+                    unsigned int min_level,
+                    bool uniform = false);
 
     /// The full run: continuation, adaptive cycles, measurements.
     std::vector<CycleRecord> run();
@@ -155,6 +162,12 @@ namespace shearzone::continuum
 
     /// Measure refraction point and angles on the interface.
     ZoneMeasurement measure_zone() const;
+
+    /// The exact zero-width reference of the scene (static frictions).
+    const geometry::ExactPath &exact_reference() const { return exact; }
+
+    /// integral of |u - u_exact| dA / (V R) against the exact reference.
+    double l1_error() const;
 
     /// L2 and H1-seminorm errors against @p exact.
     std::pair<double, double>
@@ -202,6 +215,7 @@ namespace shearzone::continuum
     RunParameters params;
     MPI_Comm comm;
     geometry::SplitCylinder geom;
+    geometry::ExactPath exact;
     rheology::DissipationPotential phi[2];
     /// shear-rate scale V/R (1/s); eps parameters are in these units
     double rate_scale;

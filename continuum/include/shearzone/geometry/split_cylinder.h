@@ -126,6 +126,13 @@ namespace shearzone::geometry
 
     /// "straight", "crossing" or "along_interface".
     std::string kind_name() const;
+
+    /**
+     * Height of the path above abscissa x in [-R, R]: the polyline is a
+     * graph over x (its vertices have increasing x), so the exact
+     * two-valued velocity is +V/2 above it and -V/2 below.
+     */
+    double height(double x) const;
   };
 
   /**

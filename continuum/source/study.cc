@@ -1,0 +1,110 @@
+// `shearzone study refinement FILE.prm`: refinement studies.
+#include <deal.II/base/mpi.h>
+
+#include <shearzone/continuum/output.h>
+#include <shearzone/continuum/run.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace shearzone::continuum
+{
+  using nlohmann::json;
+
+  namespace
+  {
+    /// Error columns of refinement.csv: name and key in a cycle's errors.
+    const std::vector<std::pair<std::string, std::string>> error_columns = {
+      {"refraction_point_error", "refraction_point_over_R"},
+      {"zero_crossing_error", "zero_crossing_over_R"},
+      {"u_l1_error", "u_l1"},
+      {"dissipation_error", "dissipation_relative"}};
+
+    double value_or_nan(const json &j, const std::string &key)
+    {
+      return j.contains(key) && j[key].is_number() ? j[key].get<double>() :
+                                                      std::nan("");
+    }
+
+  } // namespace
+
+  std::string refinement_table(const json &summary)
+  {
+      std::ostringstream out;
+      out << "# shearzone study refinement, revision "
+          << summary["revision"].get<std::string>() << "\n"
+          << "cycle,cells,dofs,min_cell_size,newton_iterations,"
+             "cycle_seconds,cumulative_seconds,phi1_deg,phi2_deg,"
+             "phi1_error_deg,phi2_error_deg";
+      for (const auto &[name, key] : error_columns)
+        out << ',' << name;
+      for (const auto &[name, key] : error_columns)
+        out << ",rate_" << name;
+      out << '\n' << std::setprecision(8);
+      double cumulative = 0.;
+      const json *previous = nullptr;
+      for (const json &c : summary["cycles"])
+        {
+          cumulative += c["wall_seconds"].get<double>();
+          const json &e = c["errors"];
+          out << c["cycle"] << ',' << c["cells"] << ',' << c["dofs"] << ','
+              << c["min_cell_size"].get<double>() << ','
+              << c["newton_iterations"] << ','
+              << c["wall_seconds"].get<double>() << ',' << cumulative << ','
+              << value_or_nan(c, "phi1_deg") << ','
+              << value_or_nan(c, "phi2_deg") << ','
+              << value_or_nan(e, "phi1_deg") << ','
+              << value_or_nan(e, "phi2_deg");
+          for (const auto &[name, key] : error_columns)
+            out << ',' << std::abs(value_or_nan(e, key));
+          for (const auto &[name, key] : error_columns)
+            {
+              out << ',';
+              if (previous)
+                {
+                  const double e0 =
+                    std::abs(value_or_nan((*previous)["errors"], key));
+                  const double e1 = std::abs(value_or_nan(e, key));
+                  const double h0 = (*previous)["min_cell_size"].get<double>();
+                  const double h1 = c["min_cell_size"].get<double>();
+                  out << std::log(e0 / e1) / std::log(h0 / h1);
+                }
+            }
+          out << '\n';
+          previous = &c;
+        }
+      return out.str();
+  }
+
+  int study_command(int argc, char **argv, MPI_Comm comm)
+  {
+    const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
+    if (argc < 2 || std::string(argv[0]) != "refinement")
+      {
+        if (root)
+          std::cerr
+            << "usage: shearzone study refinement FILE.prm\n\n"
+               "Runs the scene of FILE.prm and writes, besides the run's "
+               "output, refinement.csv (one row per refinement cycle:\n"
+               "errors of the refraction point, of the zone's centre line "
+               "on the interface, L1 error of u against the exact\n"
+               "two-valued field, dissipation error, observed rates) and "
+               "refinement.png. The resolutions are the cycles of\n"
+               "subsection Mesh refinement (Strategy = adaptive or uniform, "
+               "Adaptive cycles); the eps schedule is that of\n"
+               "subsection Nonlinear solver.\n";
+        return bad_input;
+      }
+    return run_reporting_errors(
+      "study refinement", argv[1], comm,
+      [](const std::string &dir, const json &summary) {
+        write_file_atomically(dir + "/refinement.csv",
+                              refinement_table(summary));
+        std::cout << "refinement study:\n" << refinement_table(summary);
+        draw_with_script(SHEARZONE_SCRIPT_DIR "/plot_refinement.py", dir);
+      });
+  }
+} // namespace shearzone::continuum
