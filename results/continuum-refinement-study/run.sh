@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Refinement studies of the default scene: adaptive with the default eps,
+# adaptive with eps = 1e-4 V/R, and uniform. Regenerates the folders
+# default-eps/, eps-1e-4/ and uniform/ next to this script.
+#   usage: results/continuum-refinement-study/run.sh [SHEARZONE]
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+exe="${1:-$here/../../build/bin/shearzone}"
+scene="$here/../../continuum/scenes/default.prm"
+study() {
+  local name="$1"; shift
+  { cat "$scene"; printf '%s\n' "$@"
+    printf 'subsection Output\n set Directory = %s\n set Verbosity = 0\n set Write fields = false\nend\n' "$here/$name"; } > "$here/$name.prm"
+  "$exe" study refinement "$here/$name.prm" > /dev/null
+  rm -rf "$here/$name.previous" "$here/$name/cells.csv"
+  echo "$name: $(grep -c '^[0-9]' "$here/$name/refinement.csv") cycles"
+}
+study default-eps 'subsection Mesh refinement' ' set Adaptive cycles = 6' 'end'
+study eps-1e-4 'subsection Mesh refinement' ' set Adaptive cycles = 6' 'end' \
+  'subsection Nonlinear solver' ' set Final regularisation = 1e-4' 'end'
+study uniform 'subsection Mesh refinement' ' set Strategy = uniform' \
+  ' set Adaptive cycles = 3' 'end'
