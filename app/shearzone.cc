@@ -60,6 +60,9 @@ int main(int argc, char **argv)
     {
       std::cerr << "shearzone " << command << ": error: " << e.what()
                 << std::endl;
+      // Other processes may be waiting in a collective call.
+      if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+        MPI_Abort(MPI_COMM_WORLD, 1);
       return 1;
     }
 }

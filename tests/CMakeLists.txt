@@ -19,14 +19,17 @@ add_test(NAME verification.manufactured_solution
   COMMAND shearzone_tests --gtest_filter=Newton.ManufacturedSolution*)
 add_test(NAME regression.default_scene COMMAND shearzone_tests --gtest_filter=Regression.*)
 add_test(NAME regression.refinement_study COMMAND shearzone_tests --gtest_filter=Study.*)
+# The command line end to end: a study writes one row per cycle.
 add_test(NAME regression.study_command
-  COMMAND shearzone study refinement ${CMAKE_CURRENT_SOURCE_DIR}/prm/study_short.prm)
+  COMMAND sh -c "rm -rf study-short study-short.previous && \"$0\" study refinement \"$1\" > study-short.log && test $(grep -c '^[0-9]' study-short/refinement.csv) -eq 3 && test -s study-short/refinement.png"
+          $<TARGET_FILE:shearzone> ${CMAKE_CURRENT_SOURCE_DIR}/prm/study_short.prm)
 add_test(NAME input.bad_parameters COMMAND shearzone_tests --gtest_filter=Cases/BadInput.*)
 add_test(NAME input.newton_failure COMMAND shearzone_tests --gtest_filter=Failure.*)
 add_test(NAME mpi.two_processes
   COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe -np 2
           $<TARGET_FILE:shearzone_tests> --gtest_filter=Mpi.*)
 # The command line: a missing file is bad input (exit code 2).
-add_test(NAME input.cli_missing_file COMMAND shearzone run no-such-file.prm)
-set_tests_properties(input.cli_missing_file PROPERTIES WILL_FAIL TRUE)
+add_test(NAME input.cli_missing_file
+  COMMAND sh -c "\"$0\" run no-such-file.prm; test $? -eq 2"
+          $<TARGET_FILE:shearzone>)
 set_tests_properties(mpi.two_processes PROPERTIES PROCESSORS 2)

@@ -54,12 +54,22 @@ end
   /// Set u to random values (wall data kept) and check J v against central
   /// differences of the residual, and the residual against central
   /// differences of the energy.
-  void check_derivatives(const std::string &text, const double eps)
+  void check_derivatives(const std::string &text,
+                         const double eps,
+                         const bool hanging_nodes = false)
   {
     AntiplaneSolver s(parameters_from(text), MPI_COMM_WORLD);
     s.make_mesh();
     s.refine_globally(1);
     s.setup_system();
+    if (hanging_nodes)
+      {
+        // refine the cells at the walls (u varies over them), not the
+        // interior: hanging nodes where the levels meet
+        s.adapt_mesh(2, 1);
+        ASSERT_GT(s.update_constraints().n_constraints(),
+                  s.triangulation().n_vertices() / 20);
+      }
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> U(-0.5, 0.5);
     LA::MPI::Vector &u = s.owned_solution();
@@ -74,11 +84,18 @@ end
         v[i] = 0.;
     u.compress(VectorOperation::insert);
     v.compress(VectorOperation::insert);
+    // hanging values follow their parents (walls set to 0, which is as
+    // good a state as any for this check)
+    s.update_constraints().distribute(u);
+    s.update_constraints().distribute(v);
     s.update_ghosts();
     const LA::MPI::Vector u0(u);
 
     s.assemble_system(eps);
     s.jacobian().vmult(Jv, v);
+    // rows of constrained degrees of freedom hold the condensation's
+    // diagonal, not the derivative of the (zero) residual there
+    s.update_constraints().set_zero(Jv);
     const LA::MPI::Vector minus_r0(s.minus_residual());
     const double h = 1e-6;
     u.add(h, v);
@@ -114,11 +131,28 @@ end
     s.assemble_system(eps);
     LA::MPI::Vector Jv_pd(Jv);
     s.jacobian().vmult(Jv_pd, v);
+    s.update_constraints().set_zero(Jv_pd);
     Jv_pd.add(-1., Jv);
     EXPECT_LT(Jv_pd.l2_norm(), 1e-12 * Jv.l2_norm());
     LA::MPI::Vector r_pd(s.minus_residual());
     r_pd.add(-1., minus_r0);
     EXPECT_LT(r_pd.l2_norm(), 1e-13 * minus_r0.l2_norm());
+
+    // With w no longer grad u / s (u moved, w kept) the primal-dual tangent
+    // differs from the Jacobian but stays symmetric positive definite.
+    u.add(0.3, v);
+    s.update_ghosts();
+    s.assemble_system(eps);
+    LA::MPI::Vector w2(v), Av(v), Aw(v);
+    for (const auto i : w2.locally_owned_elements())
+      w2[i] = s.update_constraints().is_constrained(i) ? 0. : U(rng);
+    w2.compress(VectorOperation::insert);
+    s.update_constraints().distribute(w2);
+    s.jacobian().vmult(Av, v);
+    s.jacobian().vmult(Aw, w2);
+    EXPECT_NEAR(w2 * Av, v * Aw, 1e-12 * std::abs(v * Av));
+    EXPECT_GT(v * Av, 0.);
+    EXPECT_GT(w2 * Aw, 0.);
   }
 } // namespace
 
@@ -137,6 +171,11 @@ end
 TEST(Newton, JacobianMatchesFiniteDifferencesRateDependent)
 {
   check_derivatives(rate_dependent, 0.2);
+}
+
+TEST(Newton, JacobianMatchesFiniteDifferencesWithHangingNodes)
+{
+  check_derivatives(rate_dependent, 0.2, true);
 }
 
 TEST(Newton, PrimalAndPrimalDualReachTheSameMinimiser)
@@ -260,12 +299,10 @@ end
       std::cout << std::defaultfloat << std::setprecision(4) << "refinement " << k << ": L2 " << l2[k] << " (rate "
                 << rate_l2 << "), H1 " << h1[k] << " (rate " << rate_h1
                 << ")" << std::endl;
-      if (k >= 1) // asymptotic range
-        {
-          EXPECT_GT(rate_l2, 1.85);
-          EXPECT_LT(rate_l2, 2.2);
-          EXPECT_GT(rate_h1, 0.9);
-          EXPECT_LT(rate_h1, 1.2);
-        }
+      // measured: 1.97 .. 2.00 and 0.99 .. 1.00 from the first refinement
+      EXPECT_GT(rate_l2, 1.85);
+      EXPECT_LT(rate_l2, 2.2);
+      EXPECT_GT(rate_h1, 0.9);
+      EXPECT_LT(rate_h1, 1.2);
     }
 }

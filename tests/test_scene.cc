@@ -3,6 +3,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <gtest/gtest.h>
+#include <shearzone/continuum/output.h>
 #include <shearzone/continuum/run.h>
 
 #include <algorithm>
@@ -185,8 +186,9 @@ TEST_P(BadInput, StopsBeforeComputingAndNamesTheParameter)
   const std::string dir = scratch("bad-" + c.name);
   try
     {
-      run_scene(c.text + "\nsubsection Output\n  set Directory = " + dir +
-                  "\nend\n",
+      // the case's own text comes last, so that it may set the directory
+      run_scene("subsection Output\n  set Directory = " + dir + "\nend\n" +
+                  c.text,
                 MPI_COMM_WORLD,
                 true);
       ADD_FAILURE() << "no error for " << c.name;
@@ -234,10 +236,24 @@ INSTANTIATE_TEST_SUITE_P(
             "subsection Nonlinear solver\n set Initial regularisation = "
             "-1\nend",
             "Initial regularisation"},
+    BadCase{"directory_parent",
+            "subsection Output\n set Directory = results/..\nend", "Directory"},
     BadCase{"not_a_number",
             "subsection Material 1\n set Static friction = abc\nend",
             "Static friction"}),
   [](const auto &info) { return info.param.name; });
+
+TEST(Failure, UnwritableOutputIsReported)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "serial test";
+  const std::string text =
+    default_scene() +
+    "\nsubsection Mesh refinement\n set Adaptive cycles = 0\nend\n"
+    "subsection Output\n set Directory = /proc/shearzone-test\n"
+    " set Verbosity = 0\nend\n";
+  EXPECT_THROW(run_scene(text, MPI_COMM_WORLD, true), OutputError);
+}
 
 TEST(Failure, NewtonThatDoesNotConvergeIsReportedNotWritten)
 {

@@ -7,7 +7,15 @@
 
 #include <shearzone/continuum/output.h>
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
 #include <cstdlib>
+
+extern char **environ;
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -18,26 +26,39 @@ namespace shearzone::continuum
   using namespace dealii;
   namespace fs = std::filesystem;
 
+  namespace
+  {
+    /// Make a rename or a new file in @p dir durable.
+    void sync_directory(const std::string &dir)
+    {
+      const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+      if (fd >= 0)
+        {
+          ::fsync(fd);
+          ::close(fd);
+        }
+    }
+  } // namespace
+
   StagedDirectory::StagedDirectory(const std::string &directory, MPI_Comm comm)
-    : final_dir(fs::path(directory).lexically_normal().string())
+    : final_dir(output_directory_name(directory))
     , staging(final_dir + ".partial")
     , comm(comm)
   {
-    if (final_dir.back() == '/')
-      final_dir.pop_back(), staging = final_dir + ".partial";
     std::string error;
     if (Utilities::MPI::this_mpi_process(comm) == 0)
       {
         std::error_code ec;
         fs::remove_all(staging, ec);
-        fs::create_directories(staging, ec);
+        if (!ec)
+          fs::create_directories(staging, ec);
         if (ec)
           error = "Cannot create the output directory '" + staging +
                   "': " + ec.message() + ". Fix: Output/Directory.";
       }
     error = Utilities::MPI::broadcast(comm, error, 0);
     if (!error.empty())
-      throw std::runtime_error(error);
+      throw OutputError(error);
   }
 
   void StagedDirectory::commit()
@@ -47,34 +68,69 @@ namespace shearzone::continuum
     if (Utilities::MPI::this_mpi_process(comm) == 0)
       {
         std::error_code ec;
+        const std::string previous = final_dir + ".previous";
         if (fs::exists(final_dir))
           {
-            const std::string previous = final_dir + ".previous";
             fs::remove_all(previous, ec);
-            fs::rename(final_dir, previous, ec);
+            if (!ec)
+              fs::rename(final_dir, previous, ec);
+            if (ec)
+              error = "Cannot keep the earlier '" + final_dir + "' as '" +
+                      previous + "': " + ec.message();
           }
-        if (!ec)
-          fs::rename(staging, final_dir, ec);
-        if (ec)
-          error = "Cannot rename '" + staging + "' to '" + final_dir +
-                  "': " + ec.message();
+        if (error.empty())
+          {
+            fs::rename(staging, final_dir, ec);
+            if (ec)
+              error = "Cannot rename '" + staging + "' to '" + final_dir +
+                      "': " + ec.message();
+            else
+              sync_directory(fs::path(final_dir).parent_path().empty() ?
+                               "." :
+                               fs::path(final_dir).parent_path().string());
+          }
       }
     error = Utilities::MPI::broadcast(comm, error, 0);
     if (!error.empty())
-      throw std::runtime_error(error);
+      throw OutputError(error);
+  }
+
+  std::string output_directory_name(const std::string &directory)
+  {
+    std::string d = fs::path(directory).lexically_normal().string();
+    while (d.size() > 1 && d.back() == '/')
+      d.pop_back();
+    const std::string last = fs::path(d).filename().string();
+    if (d.empty() || d == "/" || last == "." || last == "..")
+      throw InputError(
+        "Parameter 'Directory' in subsection 'Output' must name a directory "
+        "of its own, not '" +
+        directory +
+        "' (which is the current, a parent or the root directory). Fix: "
+        "set Directory = output/my-run.");
+    return d;
   }
 
   void write_file_atomically(const std::string &file, const std::string &text)
   {
     const std::string tmp = file + ".tmp";
-    {
-      std::ofstream out(tmp);
-      out << text;
-      out.close();
-      if (!out)
-        throw std::runtime_error("Cannot write '" + tmp + "'");
-    }
-    fs::rename(tmp, file);
+    FILE *out = std::fopen(tmp.c_str(), "wb");
+    bool ok = out != nullptr;
+    if (ok)
+      {
+        ok = std::fwrite(text.data(), 1, text.size(), out) == text.size();
+        ok = (std::fflush(out) == 0) && ok;
+        ok = (::fsync(::fileno(out)) == 0) && ok;
+        ok = (std::fclose(out) == 0) && ok;
+      }
+    std::error_code ec;
+    if (ok)
+      fs::rename(tmp, file, ec);
+    if (!ok || ec)
+      {
+        fs::remove(tmp, ec);
+        throw OutputError("Cannot write '" + file + "'");
+      }
   }
 
   namespace
@@ -168,17 +224,35 @@ namespace shearzone::continuum
   {
     const char *env = std::getenv("SHEARZONE_PYTHON");
     const std::string python = env ? env : SHEARZONE_PYTHON;
-    const std::string cmd = "'" + python + "' '" + script + "' '" + dir +
-                            "' > '" + dir + "/plot.log' 2>&1";
-    if (std::system(cmd.c_str()) != 0)
+    const std::string log = dir + "/plot.log";
+    // No shell: the directory name reaches the script as one argument.
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    std::vector<std::string> args = {python, script, dir};
+    std::vector<char *> argv;
+    for (std::string &a : args)
+      argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    int status = -1;
+    const int rc = posix_spawnp(&pid, python.c_str(), &actions, nullptr,
+                                argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc == 0)
+      waitpid(pid, &status, 0);
+    if (rc != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
       {
-        std::cerr << "warning: " << cmd
-                  << " failed (see plot.log); the picture is missing, the "
-                     "data are complete."
+        std::cerr << "warning: " << python << " " << script << " " << dir
+                  << " failed (see " << log
+                  << "); the picture is missing, the data are complete."
                   << std::endl;
         return false;
       }
-    fs::remove(dir + "/plot.log");
+    std::error_code ec;
+    fs::remove(log, ec);
     return true;
   }
 

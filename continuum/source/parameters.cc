@@ -1,5 +1,6 @@
 #include <deal.II/base/exceptions.h>
 
+#include <shearzone/continuum/output.h>
 #include <shearzone/continuum/parameters.h>
 
 #include <cmath>
@@ -352,10 +353,7 @@ namespace shearzone::continuum
 
   void OutputParameters::check() const
   {
-    if (directory.empty() || directory == "/" || directory == ".")
-      throw InputError("Parameter 'Directory' in subsection 'Output' must "
-                       "name a directory of its own (got '" +
-                       directory + "'). Fix: set Directory = output/my-run.");
+    output_directory_name(directory);
   }
 
   void RunParameters::declare(ParameterHandler &prm)

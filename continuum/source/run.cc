@@ -78,6 +78,11 @@ namespace shearzone::continuum
     }
   } // namespace
 
+  std::string errors_key(const bool quasi_static)
+  {
+    return quasi_static ? "errors" : "deviation_from_quasi_static_limit";
+  }
+
   json make_summary(const AntiplaneSolver &solver,
                     const std::vector<CycleRecord> &cycles,
                     const double wall_seconds)
@@ -128,7 +133,10 @@ namespace shearzone::continuum
     j["exact"] = e;
 
     const double exact_dissipation = e["dissipation"].get<double>();
-    j["errors"] = errors_json(last, exact, exact_dissipation, R);
+    // With the rate-dependent law the zero-width reference is only the
+    // quasi-static limit: the differences are physics, not errors.
+    const std::string key = errors_key(p.loading.quasi_static);
+    j[key] = errors_json(last, exact, exact_dissipation, R);
 
     json cyc = json::array();
     for (const auto &c : cycles)
@@ -141,7 +149,7 @@ namespace shearzone::continuum
         r["min_cell_size"] = c.min_cell_size;
         r["dissipation"] = c.dissipation;
         r["wall_seconds"] = c.wall_seconds;
-        r["errors"] = errors_json(c, exact, exact_dissipation, R);
+        r[key] = errors_json(c, exact, exact_dissipation, R);
         cyc.push_back(r);
       }
     j["cycles"] = cyc;
@@ -175,27 +183,56 @@ namespace shearzone::continuum
       {
         const OutputParameters &out = params.output;
         StagedDirectory dir(out.directory, comm);
-        if (out.write_fields)
-          write_fields(solver, dir.path());
-        if (out.write_image)
-          write_cell_table(solver, dir.path());
+        {
+          // collective writes: agree on success before going on
+          std::string local_error;
+          try
+            {
+              if (out.write_fields)
+                write_fields(solver, dir.path());
+              if (out.write_image)
+                write_cell_table(solver, dir.path());
+            }
+          catch (const std::exception &e)
+            {
+              local_error = e.what();
+            }
+          if (Utilities::MPI::max(local_error.empty() ? 0 : 1, comm) > 0)
+            throw OutputError("writing the fields or the cell table failed" +
+                              (local_error.empty() ? std::string() :
+                                                     ": " + local_error));
+        }
+        // The first process writes the small files; an error there is
+        // broadcast so that every process stops with it (no process may
+        // be left waiting in commit()).
+        std::string error;
         if (Utilities::MPI::this_mpi_process(comm) == 0)
           {
-            std::ostringstream prm_text;
-            prm_text << "# Complete parameters of this run; shearzone "
-                     << revision() << "\n";
-            prm.print_parameters(prm_text, ParameterHandler::PRM);
-            write_file_atomically(dir.path() + "/parameters.prm",
-                                  prm_text.str());
-            write_file_atomically(dir.path() + "/revision.txt",
-                                  revision() + "\n");
-            write_file_atomically(dir.path() + "/summary.json",
-                                  summary.dump(2) + "\n");
-            if (out.write_image)
-              draw_shear_rate_image(dir.path());
-            if (extra)
-              extra(dir.path(), summary);
+            try
+              {
+                std::ostringstream prm_text;
+                prm_text << "# Complete parameters of this run; shearzone "
+                         << revision() << "\n";
+                prm.print_parameters(prm_text, ParameterHandler::PRM);
+                write_file_atomically(dir.path() + "/parameters.prm",
+                                      prm_text.str());
+                write_file_atomically(dir.path() + "/revision.txt",
+                                      revision() + "\n");
+                write_file_atomically(dir.path() + "/summary.json",
+                                      summary.dump(2) + "\n");
+                if (out.write_image)
+                  draw_shear_rate_image(dir.path());
+                if (extra)
+                  extra(dir.path(), summary);
+              }
+            catch (const std::exception &e)
+              {
+                error = e.what();
+              }
           }
+        error = Utilities::MPI::broadcast(comm, error, 0);
+        if (!error.empty())
+          throw OutputError(error);
         dir.commit();
         solver.pcout << "wrote " << out.directory << "/" << std::endl;
       }
@@ -205,7 +242,9 @@ namespace shearzone::continuum
                    << "phi1 = " << summary["phi1_deg"].get<double>()
                    << " deg, phi2 = " << summary["phi2_deg"].get<double>()
                    << " deg, sin(phi1)/sin(phi2) = "
-                   << summary["sin_ratio"].get<double>() << std::endl;
+                   << summary["sin_ratio"].get<double>()
+                   << " (from the largest shear rate on the interface)"
+                   << std::endl;
     else
       solver.pcout << "the zone does not cross the interface" << std::endl;
     if (summary["exact"]["phi1_deg"].is_number())
@@ -218,6 +257,16 @@ namespace shearzone::continuum
                    << std::endl;
     else
       solver.pcout << "exact: the straight cut (path: straight)" << std::endl;
+    if (summary["exact"]["path"] == "along_interface")
+      solver.pcout << "  (the exact zone runs along the interface: its phi1 is "
+                      "taken at the entry point, its phi2 at the exit point, "
+                      "and the measured angles from one point are not "
+                      "comparable with them; compare the dissipation)"
+                   << std::endl;
+    if (!params.loading.quasi_static)
+      solver.pcout << "  (exact: the quasi-static limit, mu = mu_s; the "
+                      "rate-dependent solution differs from it by physics)"
+                   << std::endl;
     solver.pcout << std::scientific << std::setprecision(6)
                  << "dissipation = " << summary["dissipation"].get<double>()
                  << " W/m, exact "
@@ -272,6 +321,14 @@ namespace shearzone::continuum
                     << ": numerical failure, no result written: " << e.what()
                     << std::endl;
         return numerical_failure;
+      }
+    catch (const OutputError &e)
+      {
+        if (root)
+          std::cerr << "shearzone " << command
+                    << ": the output could not be written: " << e.what()
+                    << std::endl;
+        return output_failure;
       }
   }
 } // namespace shearzone::continuum

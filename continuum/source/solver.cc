@@ -350,8 +350,12 @@ namespace shearzone::continuum
   {
     const SolverParameters &sp = params.solver;
     const double tol = tolerance > 0. ? tolerance : sp.tolerance;
-    const double mu_max =
-      std::max(phi[0].friction_law().mu_2, phi[1].friction_law().mu_2);
+    // the largest friction the law can reach
+    const auto largest = [](const rheology::DissipationPotential &law) {
+      return law.rate_independent() ? law.friction_law().mu_s :
+                                      law.friction_law().mu_2;
+    };
+    const double mu_max = std::max(largest(phi[0]), largest(phi[1]));
     const double scale = params.loading.pressure * mu_max *
                          params.loading.wall_speed * params.geometry.radius;
     NewtonReport report;
@@ -374,26 +378,38 @@ namespace shearzone::continuum
         SolverControl control(10000, 1e-12 * report.residual);
         delta = 0.;
         TimerOutput::Scope linear_scope(timer, "linear solve");
-        if (sp.linear_solver == "direct")
+        try
           {
-            // Approximate minimum degree ordering: measured 2.7 times
-            // faster than MUMPS's default (METIS) on these 2D meshes. A
-            // user's PETSC_OPTIONS take precedence.
-            PetscBool set = PETSC_FALSE;
-            PetscOptionsHasName(nullptr, nullptr, "-mat_mumps_icntl_7", &set);
-            if (!set)
-              PetscOptionsSetValue(nullptr, "-mat_mumps_icntl_7", "0");
-            PETScWrappers::SparseDirectMUMPS solver(control, comm);
-            solver.set_symmetric_mode(true);
-            solver.solve(system_matrix, delta, system_rhs);
+            if (sp.linear_solver == "direct")
+              {
+                // Approximate minimum degree ordering: measured 2.7 times
+                // faster than MUMPS's default (METIS) on these 2D meshes. A
+                // user's PETSC_OPTIONS take precedence.
+                PetscBool set = PETSC_FALSE;
+                PetscOptionsHasName(nullptr, nullptr, "-mat_mumps_icntl_7", &set);
+                if (!set)
+                  PetscOptionsSetValue(nullptr, "-mat_mumps_icntl_7", "0");
+                PETScWrappers::SparseDirectMUMPS solver(control, comm);
+                solver.set_symmetric_mode(true);
+                solver.solve(system_matrix, delta, system_rhs);
+              }
+            else
+              {
+                PETScWrappers::SolverCG solver(control, comm);
+                PETScWrappers::PreconditionBoomerAMG::AdditionalData data;
+                data.symmetric_operator = true;
+                PETScWrappers::PreconditionBoomerAMG amg(system_matrix, data);
+                solver.solve(system_matrix, delta, system_rhs, amg);
+              }
           }
-        else
+        catch (const std::exception &e)
           {
-            PETScWrappers::SolverCG solver(control, comm);
-            PETScWrappers::PreconditionBoomerAMG::AdditionalData data;
-            data.symmetric_operator = true;
-            PETScWrappers::PreconditionBoomerAMG amg(system_matrix, data);
-            solver.solve(system_matrix, delta, system_rhs, amg);
+            // every process fails in the same collective solve
+            throw NumericalFailure(
+              "Newton: the linear solver failed at eps = " +
+              std::to_string(eps / rate_scale) + " V/R (iteration " +
+              std::to_string(it) + "): " + e.what() +
+              " Fix: Nonlinear solver/Linear solver = direct.");
           }
         zero_constraints.distribute(delta);
         linear_scope.stop();
@@ -446,6 +462,9 @@ namespace shearzone::continuum
                 throw NumericalFailure(msg.str());
               }
             E_trial = energy_at(t);
+            if (params.output.verbosity >= 2)
+              pcout << "        line search: step " << t << ", D_eps - D = "
+                    << E_trial - E << std::endl;
           }
         while (backtracks > 0 && t < 0.5)
           {

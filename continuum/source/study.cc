@@ -39,17 +39,19 @@ namespace shearzone::continuum
           << "cycle,cells,dofs,min_cell_size,newton_iterations,"
              "cycle_seconds,cumulative_seconds,phi1_deg,phi2_deg,"
              "phi1_error_deg,phi2_error_deg";
-      for (const auto &[name, key] : error_columns)
-        out << ',' << name;
-      for (const auto &[name, key] : error_columns)
-        out << ",rate_" << name;
+      for (const auto &column : error_columns)
+        out << ',' << column.first;
+      for (const auto &column : error_columns)
+        out << ",rate_" << column.first;
       out << '\n' << std::setprecision(8);
       double cumulative = 0.;
       const json *previous = nullptr;
+      const std::string key =
+        errors_key(summary["rheology"].get<std::string>() == "quasi-static");
       for (const json &c : summary["cycles"])
         {
           cumulative += c["wall_seconds"].get<double>();
-          const json &e = c["errors"];
+          const json e = c.value(key, json::object());
           out << c["cycle"] << ',' << c["cells"] << ',' << c["dofs"] << ','
               << c["min_cell_size"].get<double>() << ','
               << c["newton_iterations"] << ','
@@ -58,16 +60,17 @@ namespace shearzone::continuum
               << value_or_nan(c, "phi2_deg") << ','
               << value_or_nan(e, "phi1_deg") << ','
               << value_or_nan(e, "phi2_deg");
-          for (const auto &[name, key] : error_columns)
-            out << ',' << std::abs(value_or_nan(e, key));
-          for (const auto &[name, key] : error_columns)
+          for (const auto &[name, name_key] : error_columns)
+            out << ',' << std::abs(value_or_nan(e, name_key));
+          for (const auto &[name, name_key] : error_columns)
             {
               out << ',';
               if (previous)
                 {
                   const double e0 =
-                    std::abs(value_or_nan((*previous)["errors"], key));
-                  const double e1 = std::abs(value_or_nan(e, key));
+                    std::abs(value_or_nan(previous->value(key, json::object()),
+                                          name_key));
+                  const double e1 = std::abs(value_or_nan(e, name_key));
                   const double h0 = (*previous)["min_cell_size"].get<double>();
                   const double h1 = c["min_cell_size"].get<double>();
                   out << std::log(e0 / e1) / std::log(h0 / h1);

@@ -11,6 +11,19 @@
 
 namespace shearzone::continuum
 {
+  /// The output could not be written (file system full, no permission).
+  class OutputError : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /**
+   * The normalised output directory name; throws InputError for the
+   * current, a parent or the root directory.
+   */
+  std::string output_directory_name(const std::string &directory);
+
   /**
    * An output directory written atomically: files go to DIR.partial, and
    * commit() renames it to DIR (an existing DIR is kept as DIR.previous).
@@ -31,7 +44,8 @@ namespace shearzone::continuum
     MPI_Comm comm;
   };
 
-  /// Write @p text to @p file atomically (write a temporary, then rename).
+  /// Write @p text to @p file atomically and durably (write a temporary,
+  /// fsync, rename); throws OutputError.
   void write_file_atomically(const std::string &file, const std::string &text);
 
   /**

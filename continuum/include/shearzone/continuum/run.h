@@ -24,6 +24,11 @@ namespace shearzone::continuum
     output_failure = 4
   };
 
+  /// Key of the differences from the exact reference in summary.json:
+  /// "errors" for the quasi-static model, of which the reference is the
+  /// exact limit, else "deviation_from_quasi_static_limit".
+  std::string errors_key(bool quasi_static);
+
   /**
    * The summary of a finished run (the content of summary.json): measured
    * and exact angles, refraction points, dissipation, sizes and timings.
