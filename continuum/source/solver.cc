@@ -269,14 +269,17 @@ namespace shearzone::continuum
         }
   }
 
-  double AntiplaneSolver::energy(const LA::MPI::Vector &v, const double eps) const
+  double AntiplaneSolver::energy(const LA::MPI::Vector &v,
+                                 const double eps,
+                                 const bool with_source) const
   {
-    TimerOutput::Scope scope(timer, "energy (line search)");
+    TimerOutput::Scope scope(timer, "energy");
+    const bool work = with_source && source;
     const QGauss<2> quad(fe.degree + 1);
     FEValues<2> fev(map, fe, quad,
                     update_gradients | update_JxW_values |
-                      (source ? update_values | update_quadrature_points :
-                                update_default));
+                      (work ? update_values | update_quadrature_points :
+                              update_default));
     std::vector<Tensor<1, 2>> grads(quad.size());
     std::vector<double> vals(quad.size());
     const double p = params.loading.pressure;
@@ -286,14 +289,14 @@ namespace shearzone::continuum
         {
           fev.reinit(cell);
           fev.get_function_gradients(v, grads);
-          if (source)
+          if (work)
             fev.get_function_values(v, vals);
           const auto &law = phi[cell->material_id() == 2 ? 1 : 0];
           for (unsigned int q = 0; q < quad.size(); ++q)
             {
               const double s = std::sqrt(grads[q].norm_square() + eps * eps);
               local += p * law.value(s) * fev.JxW(q);
-              if (source)
+              if (work)
                 local -= source->value(fev.quadrature_point(q)) * vals[q] *
                          fev.JxW(q);
             }
@@ -329,20 +332,7 @@ namespace shearzone::continuum
 
   double AntiplaneSolver::dissipation() const
   {
-    const QGauss<2> quad(fe.degree + 1);
-    FEValues<2> fev(map, fe, quad, update_gradients | update_JxW_values);
-    std::vector<Tensor<1, 2>> grads(quad.size());
-    double local = 0.;
-    for (const auto &cell : dofs.active_cell_iterators())
-      if (cell->is_locally_owned())
-        {
-          fev.reinit(cell);
-          fev.get_function_gradients(u_ghosted, grads);
-          const auto &law = phi[cell->material_id() == 2 ? 1 : 0];
-          for (unsigned int q = 0; q < quad.size(); ++q)
-            local += law.value(grads[q].norm()) * fev.JxW(q);
-        }
-    return params.loading.pressure * Utilities::MPI::sum(local, comm);
+    return energy(u_ghosted, 0., false);
   }
 
   NewtonReport AntiplaneSolver::solve_newton(const double eps,

@@ -144,8 +144,11 @@ namespace shearzone::continuum
     /// The full run: continuation, adaptive cycles, measurements.
     std::vector<CycleRecord> run();
 
-    /// Regularised dissipation D_eps[u] (minus the source work).
-    double energy(const LA::MPI::Vector &u_ghosted, double eps) const;
+    /// Regularised dissipation D_eps[u], minus the work of the source
+    /// unless @p with_source is false (eps = 0: the dissipation itself).
+    double energy(const LA::MPI::Vector &u_ghosted,
+                  double eps,
+                  bool with_source = true) const;
 
     /// Assemble the Jacobian into system_matrix and -residual into
     /// system_rhs at u = current solution.
