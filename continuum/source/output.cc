@@ -177,7 +177,8 @@ namespace shearzone::continuum
     out.add_data_vector(friction, "static_friction");
     out.add_data_vector(level, "level");
     out.add_data_vector(rank, "mpi_rank");
-    out.build_patches(solver.mapping());
+    out.build_patches(solver.mapping(),
+                      solver.dof_handler().get_fe().degree);
     out.write_vtu_with_pvtu_record(dir + "/", "solution", 0,
                                    tria.get_communicator(), 2, 0);
   }

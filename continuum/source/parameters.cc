@@ -298,6 +298,12 @@ namespace shearzone::continuum
                       Integer(0, 10),
                       "Layers of cells around the zone refined with it, so "
                       "that the zone can still move on the finer mesh.");
+    prm.declare_entry("Polynomial degree",
+                      "1",
+                      Integer(1, 4),
+                      "Degree p of the continuous Lagrange elements Q_p for "
+                      "u, 1 to 4. Higher degrees narrow the discrete zone "
+                      "at a given cell size (see results/continuum-bench).");
     prm.leave_subsection();
   }
 
@@ -310,6 +316,7 @@ namespace shearzone::continuum
     uniform = prm.get("Strategy") == "uniform";
     zone_threshold = prm.get_double("Zone threshold");
     buffer_layers = prm.get_integer("Buffer layers");
+    polynomial_degree = prm.get_integer("Polynomial degree");
     prm.leave_subsection();
   }
 

@@ -77,7 +77,7 @@ namespace shearzone::continuum
     , tria(comm,
            Triangulation<2>::limit_level_difference_at_vertices,
            parallel::distributed::Triangulation<2>::default_setting)
-    , fe(1)
+    , fe(p.refinement.polynomial_degree)
     , map(1)
     , dofs(tria)
     , boundary_function(std::make_shared<WallVelocity>(p.loading.wall_speed,
@@ -134,6 +134,7 @@ namespace shearzone::continuum
     SparsityTools::distribute_sparsity_pattern(dsp, owned, comm, relevant);
     system_matrix.reinit(owned, owned, dsp, comm);
     system_rhs.reinit(owned, comm);
+    direct_solver.reset();
     dual.clear();
     if (!keep_solution)
       {
@@ -335,6 +336,61 @@ namespace shearzone::continuum
     return energy(u_ghosted, 0., false);
   }
 
+  namespace
+  {
+    /// Throw with PETSc's message if @p ierr reports an error.
+    void check_petsc(const PetscErrorCode ierr, const char *call)
+    {
+      if (ierr != 0)
+        {
+          const char *text = nullptr;
+          PetscErrorMessage(ierr, &text, nullptr);
+          throw std::runtime_error(std::string("PETSc ") + call + ": " +
+                                   (text ? text : "unknown error"));
+        }
+    }
+  } // namespace
+
+  AntiplaneSolver::DirectSolver::DirectSolver(MPI_Comm comm)
+  {
+    // Approximate minimum degree ordering: measured 2.7 times faster than
+    // MUMPS's default (METIS) on these 2D meshes. A user's PETSC_OPTIONS
+    // take precedence (KSPSetFromOptions below).
+    PetscBool set = PETSC_FALSE;
+    PetscOptionsHasName(nullptr, nullptr, "-mat_mumps_icntl_7", &set);
+    if (!set)
+      PetscOptionsSetValue(nullptr, "-mat_mumps_icntl_7", "0");
+    check_petsc(KSPCreate(comm, &ksp), "KSPCreate");
+    check_petsc(KSPSetType(ksp, KSPPREONLY), "KSPSetType");
+    PC pc;
+    check_petsc(KSPGetPC(ksp, &pc), "KSPGetPC");
+    check_petsc(PCSetType(pc, PCCHOLESKY), "PCSetType");
+    check_petsc(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS),
+                "PCFactorSetMatSolverType");
+    check_petsc(KSPSetFromOptions(ksp), "KSPSetFromOptions");
+  }
+
+  AntiplaneSolver::DirectSolver::~DirectSolver()
+  {
+    KSPDestroy(&ksp);
+  }
+
+  void AntiplaneSolver::DirectSolver::solve(const LA::MPI::SparseMatrix &A,
+                                            LA::MPI::Vector &x,
+                                            const LA::MPI::Vector &b)
+  {
+    // Same Mat object and nonzero pattern each call: PCSetUp reuses the
+    // symbolic factorisation and refactors numerically.
+    check_petsc(KSPSetOperators(ksp, A, A), "KSPSetOperators");
+    check_petsc(KSPSolve(ksp, b, x), "KSPSolve");
+    KSPConvergedReason reason;
+    check_petsc(KSPGetConvergedReason(ksp, &reason), "KSPGetConvergedReason");
+    if (reason < 0)
+      throw std::runtime_error(std::string("MUMPS factorisation or solve "
+                                           "failed (KSP reason ") +
+                               KSPConvergedReasons[reason] + ")");
+  }
+
   NewtonReport AntiplaneSolver::solve_newton(const double eps,
                                              const double tolerance)
   {
@@ -372,16 +428,9 @@ namespace shearzone::continuum
           {
             if (sp.linear_solver == "direct")
               {
-                // Approximate minimum degree ordering: measured 2.7 times
-                // faster than MUMPS's default (METIS) on these 2D meshes. A
-                // user's PETSC_OPTIONS take precedence.
-                PetscBool set = PETSC_FALSE;
-                PetscOptionsHasName(nullptr, nullptr, "-mat_mumps_icntl_7", &set);
-                if (!set)
-                  PetscOptionsSetValue(nullptr, "-mat_mumps_icntl_7", "0");
-                PETScWrappers::SparseDirectMUMPS solver(control, comm);
-                solver.set_symmetric_mode(true);
-                solver.solve(system_matrix, delta, system_rhs);
+                if (!direct_solver)
+                  direct_solver = std::make_unique<DirectSolver>(comm);
+                direct_solver->solve(system_matrix, delta, system_rhs);
               }
             else
               {

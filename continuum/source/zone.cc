@@ -94,15 +94,16 @@ namespace shearzone::continuum
   ZoneMeasurement AntiplaneSolver::measure_zone() const
   {
     // Samples on the interface faces, taken from the finer side (or from
-    // material 1 where both sides are equally fine): the arc parameter s
-    // and the shear rate averaged over the two sides at Gauss points; the
-    // arc parameter and u at the face vertices.
-    const QGauss<1> face_quad(2);
+    // material 1 where both sides are equally fine): at the Gauss points
+    // (p + 1 per face for Q_p), the arc parameter s, the shear rate
+    // averaged over the two sides, and u.
+    const QGauss<1> face_quad(fe.degree + 1);
     FEFaceValues<2> fv(map, fe, face_quad,
-                       update_gradients | update_quadrature_points);
+                       update_values | update_gradients |
+                         update_quadrature_points);
     std::vector<Tensor<1, 2>> grads(face_quad.size());
+    std::vector<double> face_u(face_quad.size());
     std::vector<double> rate_samples, u_samples; // (s, value) pairs
-    Vector<double> cell_values(fe.n_dofs_per_cell());
 
     const auto gradient_at = [&](const auto &cell, const Point<2> &x) {
       const Point<2> xi = map.transform_real_to_unit_cell(cell, x);
@@ -138,23 +139,16 @@ namespace shearzone::continuum
               continue;
             fv.reinit(cell, f);
             fv.get_function_gradients(u_ghosted, grads);
+            fv.get_function_values(u_ghosted, face_u);
             for (unsigned int q = 0; q < face_quad.size(); ++q)
               {
                 const Point<2> &x = fv.quadrature_point(q);
                 const Tensor<1, 2> g_nb = gradient_at(nb, x);
-                rate_samples.push_back(
-                  geom.interface_coordinate(to_point2(x)));
+                const double s = geom.interface_coordinate(to_point2(x));
+                rate_samples.push_back(s);
                 rate_samples.push_back(0.5 * (grads[q].norm() + g_nb.norm()));
-              }
-            cell->get_dof_values(u_ghosted, cell_values);
-            for (unsigned int i = 0; i < 2; ++i)
-              {
-                // FE_Q(1): degree of freedom v sits at vertex v
-                const unsigned int v =
-                  GeometryInfo<2>::face_to_cell_vertices(f, i);
-                u_samples.push_back(
-                  geom.interface_coordinate(to_point2(cell->vertex(v))));
-                u_samples.push_back(cell_values[v]);
+                u_samples.push_back(s);
+                u_samples.push_back(face_u[q]);
               }
           }
 

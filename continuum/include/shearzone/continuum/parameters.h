@@ -117,6 +117,8 @@ namespace shearzone::continuum
     double zone_threshold = 0.1;
     /// layers of cells around the zone refined with it (room to move)
     unsigned int buffer_layers = 2;
+    /// degree p of the Lagrange elements Q_p for u
+    unsigned int polynomial_degree = 1;
 
     static void declare(dealii::ParameterHandler &prm);
     void parse(dealii::ParameterHandler &prm);

@@ -36,6 +36,8 @@
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/generic_linear_algebra.h>
 
+#include <petscksp.h>
+
 #include <shearzone/continuum/parameters.h>
 #include <shearzone/geometry/split_cylinder.h>
 
@@ -233,6 +235,30 @@ namespace shearzone::continuum
     LA::MPI::Vector u, u_ghosted, system_rhs;
 
     std::shared_ptr<const dealii::Function<2>> boundary_function, source;
+
+    /**
+     * MUMPS Cholesky factorisation kept for one mesh: the Newton steps on a
+     * mesh share the sparsity pattern, so PETSc redoes only the numerical
+     * factorisation and MUMPS's analysis (ordering, symbolic) runs once per
+     * mesh. Reset by setup_system().
+     */
+    class DirectSolver
+    {
+    public:
+      explicit DirectSolver(MPI_Comm comm);
+      ~DirectSolver();
+      DirectSolver(const DirectSolver &) = delete;
+      DirectSolver &operator=(const DirectSolver &) = delete;
+      /// Factorise @p A (numerically only after the first call) and solve
+      /// A x = b; throws std::runtime_error with PETSc's reason on failure.
+      void solve(const LA::MPI::SparseMatrix &A,
+                 LA::MPI::Vector &x,
+                 const LA::MPI::Vector &b);
+
+    private:
+      KSP ksp;
+    };
+    std::unique_ptr<DirectSolver> direct_solver;
 
     /// Primal-dual Newton (Chan, Golub, Mulet 1999): the normalised
     /// gradient w = grad u / s at each quadrature point of the owned cells,
