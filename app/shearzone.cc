@@ -3,6 +3,7 @@
 
 #include <shearzone/continuum/run.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -20,12 +21,30 @@ namespace
       << "  study refinement FILE.prm\n"
       << "                  refinement study: errors and observed rates per\n"
       << "                  refinement cycle (refinement.csv, .png)\n"
+      << "  bench continuum [SCENE.prm] [--output DIR] [--quick]\n"
+      << "                  error against run time and peak memory of the\n"
+      << "                  solver's strategies and the peers (bench.csv, .png)\n"
       << "  version         the git revision of this build\n";
+  }
+
+  /**
+   * A run started without mpirun is a single process: Open MPI's default
+   * point-to-point layer would still initialise UCX and its network
+   * transports, measured at about 0.25 s of the start-up. Choose the plain
+   * ob1 layer then, unless the user set one.
+   */
+  void configure_singleton_mpi()
+  {
+    for (const char *launched : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK"})
+      if (std::getenv(launched))
+        return;
+    setenv("OMPI_MCA_pml", "ob1", 0);
   }
 } // namespace
 
 int main(int argc, char **argv)
 {
+  configure_singleton_mpi();
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))
@@ -42,6 +61,9 @@ int main(int argc, char **argv)
                                                  MPI_COMM_WORLD);
       if (command == "study")
         return shearzone::continuum::study_command(argc - 2, argv + 2,
+                                                   MPI_COMM_WORLD);
+      if (command == "bench")
+        return shearzone::continuum::bench_command(argc - 2, argv + 2,
                                                    MPI_COMM_WORLD);
       if (command == "version")
         {

@@ -16,7 +16,7 @@ add_test(NAME unit.mesh COMMAND shearzone_tests --gtest_filter=Scenes/MeshForSce
 add_test(NAME unit.newton_jacobian COMMAND shearzone_tests --gtest_filter=Newton.Jacobian*)
 add_test(NAME unit.newton_variants COMMAND shearzone_tests --gtest_filter=Newton.PrimalAndPrimalDual*)
 add_test(NAME verification.manufactured_solution
-  COMMAND shearzone_tests --gtest_filter=Newton.ManufacturedSolution*)
+  COMMAND shearzone_tests --gtest_filter=Degrees/ManufacturedRates.*)
 add_test(NAME regression.default_scene COMMAND shearzone_tests --gtest_filter=Regression.*)
 add_test(NAME regression.refinement_study COMMAND shearzone_tests --gtest_filter=Study.*)
 # The command line end to end: a study writes one row per cycle.

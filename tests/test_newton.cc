@@ -259,9 +259,17 @@ namespace
   };
 } // namespace
 
-TEST(Newton, ManufacturedSolutionConvergesAtQ1Rates)
+/// Q_p elements converge at rates p + 1 in L2 and p in H1.
+class ManufacturedRates : public ::testing::TestWithParam<unsigned int>
+{};
+
+TEST_P(ManufacturedRates, ConvergeAtTheOptimalRates)
 {
-  const RunParameters p = parameters_from(R"(
+  const unsigned int degree = GetParam();
+  const RunParameters p = parameters_from("subsection Mesh refinement\n"
+                                          "  set Polynomial degree = " +
+                                          std::to_string(degree) +
+                                          "\nend\n" + R"(
 subsection Material 1
   set Static friction = 0.3
 end
@@ -299,10 +307,13 @@ end
       std::cout << std::defaultfloat << std::setprecision(4) << "refinement " << k << ": L2 " << l2[k] << " (rate "
                 << rate_l2 << "), H1 " << h1[k] << " (rate " << rate_h1
                 << ")" << std::endl;
-      // measured: 1.97 .. 2.00 and 0.99 .. 1.00 from the first refinement
-      EXPECT_GT(rate_l2, 1.85);
-      EXPECT_LT(rate_l2, 2.2);
-      EXPECT_GT(rate_h1, 0.9);
-      EXPECT_LT(rate_h1, 1.2);
+      // measured from the first refinement: Q1 1.97 .. 2.00 and
+      // 0.99 .. 1.00, Q2 3.01 .. 3.02 and 2.00 .. 2.01
+      EXPECT_GT(rate_l2, degree + 1 - 0.15);
+      EXPECT_LT(rate_l2, degree + 1 + 0.2);
+      EXPECT_GT(rate_h1, degree - 0.1);
+      EXPECT_LT(rate_h1, degree + 0.2);
     }
 }
+
+INSTANTIATE_TEST_SUITE_P(Degrees, ManufacturedRates, ::testing::Values(1u, 2u));

@@ -6,16 +6,14 @@
 #include <deal.II/numerics/data_postprocessor.h>
 
 #include <shearzone/continuum/output.h>
+#include <shearzone/continuum/process.h>
 
 #include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 
-extern char **environ;
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -226,25 +224,7 @@ namespace shearzone::continuum
     const char *env = std::getenv("SHEARZONE_PYTHON");
     const std::string python = env ? env : SHEARZONE_PYTHON;
     const std::string log = dir + "/plot.log";
-    // No shell: the directory name reaches the script as one argument.
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    std::vector<std::string> args = {python, script, dir};
-    std::vector<char *> argv;
-    for (std::string &a : args)
-      argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    int status = -1;
-    const int rc = posix_spawnp(&pid, python.c_str(), &actions, nullptr,
-                                argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc == 0)
-      waitpid(pid, &status, 0);
-    if (rc != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    if (!run_process({python, script, dir}, log).ok())
       {
         std::cerr << "warning: " << python << " " << script << " " << dir
                   << " failed (see " << log

@@ -185,13 +185,13 @@ namespace shearzone::continuum
                       Double(),
                       "Factor between consecutive eps, in (0, 1).");
     prm.declare_entry("Tolerance",
-                      "1e-10",
+                      "1e-7",
                       Double(),
                       "Newton stops when the decrement lambda^2/2 (the "
                       "predicted decrease of the dissipation) is below this "
                       "times p mu_max V R; > 0.");
     prm.declare_entry("Intermediate tolerance",
-                      "1e-7",
+                      "1e-3",
                       Double(),
                       "Tolerance of the intermediate eps of the continuation "
                       "and of the meshes before the last, whose solutions "
@@ -277,7 +277,7 @@ namespace shearzone::continuum
                       "Global refinements of the coarse mesh before the "
                       "first solve.");
     prm.declare_entry("Adaptive cycles",
-                      "5",
+                      "4",
                       Integer(0, 20),
                       "Refinement cycles after the continuation on the "
                       "initial mesh; each refines the shear zone by one "
@@ -289,17 +289,17 @@ namespace shearzone::continuum
                       "and coarsens the rest; uniform: each cycle refines "
                       "every cell (for refinement studies).");
     prm.declare_entry("Zone threshold",
-                      "0.1",
+                      "0.25",
                       Double(),
                       "A cell belongs to the zone when u varies over it by "
                       "more than this fraction of V; in (0, 1).");
     prm.declare_entry("Buffer layers",
-                      "2",
+                      "1",
                       Integer(0, 10),
                       "Layers of cells around the zone refined with it, so "
                       "that the zone can still move on the finer mesh.");
     prm.declare_entry("Polynomial degree",
-                      "1",
+                      "2",
                       Integer(1, 4),
                       "Degree p of the continuous Lagrange elements Q_p for "
                       "u, 1 to 4. Higher degrees narrow the discrete zone "

@@ -47,6 +47,11 @@ namespace shearzone::continuum
       j["max_shear_rate"] = z.max_shear_rate;
       j["zero_crossing"] =
         z.zero_crossing ? point(*z.zero_crossing) : json(nullptr);
+      // the same angles seen from the zone's centre line (u = 0)
+      j["centre_line_phi1_deg"] =
+        crosses ? json(deg(z.centre_phi1)) : json(nullptr);
+      j["centre_line_phi2_deg"] =
+        crosses ? json(deg(z.centre_phi2)) : json(nullptr);
       return j;
     }
 
@@ -70,6 +75,8 @@ namespace shearzone::continuum
             geometry::distance(*c.zone.zero_crossing,
                                *exact.refraction_point) /
             R;
+          err["centre_line_phi1_deg"] = deg(c.zone.centre_phi1 - *exact.phi1);
+          err["centre_line_phi2_deg"] = deg(c.zone.centre_phi2 - *exact.phi2);
         }
       err["dissipation_relative"] =
         (c.dissipation - exact_dissipation) / exact_dissipation;

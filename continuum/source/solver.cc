@@ -191,25 +191,28 @@ namespace shearzone::continuum
                 use_dual ? dual[cell->active_cell_index() * quad.size() + q] :
                            gs;
               const double d2 = law.second_derivative(L.s) / (L.s * L.s);
-              for (unsigned int i = 0; i < n; ++i)
+              // The 2x2 tangent K at this point, then K_ij = gi . K gj.
+              const Tensor<2, 2> K =
+                w * (L.dphi_over_s *
+                       (unit_symmetric_tensor<2>() -
+                        0.5 * (outer_product(wq, gs) + outer_product(gs, wq))) +
+                     d2 * outer_product(grads[q], grads[q]));
+              const double r = w * L.dphi_over_s;
+              for (unsigned int j = 0; j < n; ++j)
                 {
-                  const Tensor<1, 2> &gi = fev.shape_grad(i, q);
-                  const double g_gi = grads[q] * gi;
-                  const double w_gi = wq * gi, s_gi = gs * gi;
-                  for (unsigned int j = 0; j < n; ++j)
-                    {
-                      const Tensor<1, 2> &gj = fev.shape_grad(j, q);
-                      cell_matrix(i, j) +=
-                        w * (L.dphi_over_s *
-                               ((gi * gj) -
-                                0.5 * (w_gi * (gs * gj) + s_gi * (wq * gj))) +
-                             d2 * g_gi * (grads[q] * gj));
-                    }
-                  cell_rhs(i) -= w * L.dphi_over_s * g_gi;
+                  const Tensor<1, 2> &gj = fev.shape_grad(j, q);
+                  const Tensor<1, 2> Kgj = K * gj;
+                  // K is symmetric: fill the upper triangle only
+                  for (unsigned int i = 0; i <= j; ++i)
+                    cell_matrix(i, j) += fev.shape_grad(i, q) * Kgj;
+                  cell_rhs(j) -= r * (grads[q] * gj);
                   if (source)
-                    cell_rhs(i) += fq * fev.shape_value(i, q) * fev.JxW(q);
+                    cell_rhs(j) += fq * fev.shape_value(j, q) * fev.JxW(q);
                 }
             }
+          for (unsigned int j = 0; j < n; ++j)
+            for (unsigned int i = j + 1; i < n; ++i)
+              cell_matrix(i, j) = cell_matrix(j, i);
           cell->get_dof_indices(local_dofs);
           zero_constraints.distribute_local_to_global(
             cell_matrix, cell_rhs, local_dofs, system_matrix, system_rhs);

@@ -199,6 +199,9 @@ namespace shearzone::continuum
           {
             const double s = s0 + (s1 - s0) * (-u0) / (u1 - u0);
             m.zero_crossing = geom.interface_point(s);
+            const auto a = geom.angles_from_point(*m.zero_crossing);
+            m.centre_phi1 = a[0];
+            m.centre_phi2 = a[1];
             break;
           }
       }

@@ -81,10 +81,10 @@ namespace shearzone::continuum
     double regularisation_reduction = 0.1;
     /// Newton stops when the decrement lambda^2/2 falls below this times
     /// the dissipation scale p mu_max V R
-    double tolerance = 1e-10;
+    double tolerance = 1e-7;
     /// the same for the intermediate eps and the coarser meshes, whose
     /// solutions only start the next solve
-    double intermediate_tolerance = 1e-7;
+    double intermediate_tolerance = 1e-3;
     /// Newton iterations allowed per continuation step
     unsigned int max_iterations = 60;
     /// Armijo sufficient-decrease constant of the line search
@@ -109,16 +109,16 @@ namespace shearzone::continuum
     /// global refinements of the coarse mesh before the first solve
     unsigned int initial_refinements = 2;
     /// refinement cycles after the first solve
-    unsigned int adaptive_cycles = 5;
+    unsigned int adaptive_cycles = 4;
     /// refine every cell in each cycle instead of the zone (studies)
     bool uniform = false;
     /// a cell belongs to the zone if u varies over it by more than this
     /// fraction of V
-    double zone_threshold = 0.1;
+    double zone_threshold = 0.25;
     /// layers of cells around the zone refined with it (room to move)
-    unsigned int buffer_layers = 2;
+    unsigned int buffer_layers = 1;
     /// degree p of the Lagrange elements Q_p for u
-    unsigned int polynomial_degree = 1;
+    unsigned int polynomial_degree = 2;
 
     static void declare(dealii::ParameterHandler &prm);
     void parse(dealii::ParameterHandler &prm);

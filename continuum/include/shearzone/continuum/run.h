@@ -69,6 +69,14 @@ namespace shearzone::continuum
    */
   std::string refinement_table(const nlohmann::json &summary);
 
+  /**
+   * `shearzone bench continuum [SCENE.prm] [--output DIR] [--quick]`: runs
+   * the scene with each of the solver's strategies (and the peers found on
+   * this machine), one process at a time, and prints and writes (bench.csv,
+   * bench.png) the errors against wall time, CPU time and peak memory.
+   */
+  int bench_command(int argc, char **argv, MPI_Comm comm);
+
   /// The command-line entry: returns an ExitCode.
   int run_command(int argc, char **argv, MPI_Comm comm);
 

@@ -71,6 +71,9 @@ namespace shearzone::continuum
     double max_shear_rate = 0.;
     /// first point of the interface where u changes sign (zone centre line)
     std::optional<geometry::Point2> zero_crossing;
+    /// angles (radians) from the centre-line point to A and to B (set with
+    /// zero_crossing)
+    double centre_phi1 = 0., centre_phi2 = 0.;
   };
 
   /// One Newton solve at fixed eps.

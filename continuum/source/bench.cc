@@ -1,0 +1,270 @@
+// `shearzone bench continuum`: error against run time and peak memory for
+// the solver's strategies and for independent peers on the same scene.
+#include <shearzone/continuum/files.h>
+#include <shearzone/continuum/parameters.h>
+#include <shearzone/continuum/process.h>
+#include <shearzone/continuum/run.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace shearzone::continuum
+{
+  using nlohmann::json;
+  namespace fs = std::filesystem;
+
+  namespace
+  {
+    /// One point of the benchmark: a solver, its setting and how to run it.
+    struct BenchCase
+    {
+      /// "shearzone Q1", "freefem-regularised", ...
+      std::string solver;
+      /// the resolution or setting, e.g. "cycles 4" or "h 0.025"
+      std::string setting;
+      /// lines appended to the scene for `shearzone run` (own solver), or
+      /// empty for a peer
+      std::string overrides;
+      /// the peer's command line (without its output directory argument)
+      std::vector<std::string> peer_command;
+    };
+
+    /// What one case produced.
+    struct BenchResult
+    {
+      ProcessResult process;
+      /// time of the solver itself, from its summary (s)
+      double solver_seconds = std::nan("");
+      json summary;
+      std::string status = "ok";
+    };
+
+    std::string read_text(const std::string &file)
+    {
+      std::ifstream in(file);
+      if (!in)
+        throw InputError("Cannot read the scene file '" + file +
+                         "'. Fix: give an existing parameter file.");
+      std::stringstream s;
+      s << in.rdbuf();
+      return s.str();
+    }
+
+    std::string self_executable()
+    {
+      std::error_code ec;
+      const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+      return ec ? std::string("shearzone") : p.string();
+    }
+
+    /// The own solver's cases: polynomial degree p with increasing cycles.
+    std::vector<BenchCase> own_cases(const bool quick)
+    {
+      struct Family
+      {
+        unsigned int degree;
+        std::vector<unsigned int> cycles;
+      };
+      const std::vector<Family> families =
+        quick ? std::vector<Family>{{1, {3, 4}}, {2, {2, 3}}} :
+                std::vector<Family>{{1, {3, 4, 5, 6}},
+                                    {2, {2, 3, 4, 5}},
+                                    {3, {1, 2, 3, 4}}};
+      std::vector<BenchCase> cases;
+      for (const Family &f : families)
+        for (const unsigned int c : f.cycles)
+          {
+            std::ostringstream o;
+            o << "subsection Mesh refinement\n  set Polynomial degree = "
+              << f.degree << "\n  set Adaptive cycles = " << c << "\nend\n";
+            cases.push_back({"shearzone Q" + std::to_string(f.degree),
+                             "cycles " + std::to_string(c),
+                             o.str(),
+                             {}});
+          }
+      return cases;
+    }
+
+    double number_or_nan(const json &j, const std::string &key)
+    {
+      return j.is_object() && j.contains(key) && j[key].is_number() ?
+               j[key].get<double>() :
+               std::nan("");
+    }
+
+    BenchResult run_own(const BenchCase &c,
+                        const std::string &scene,
+                        const std::string &dir)
+    {
+      const std::string run_dir = dir + "/run";
+      const std::string prm = dir + "/scene.prm";
+      write_file_atomically(prm,
+                            scene + "\n" + c.overrides +
+                              "subsection Output\n  set Directory = " +
+                              run_dir +
+                              "\n  set Verbosity = 0\n  set Write fields = "
+                              "false\n  set Write image = false\nend\n");
+      BenchResult r;
+      r.process = run_process({self_executable(), "run", prm}, dir + "/log.txt");
+      if (!r.process.ok())
+        {
+          r.status = "failed (exit " + std::to_string(r.process.exit_code) +
+                     ", see " + dir + "/log.txt)";
+          return r;
+        }
+      std::ifstream in(run_dir + "/summary.json");
+      r.summary = json::parse(in);
+      r.solver_seconds = number_or_nan(r.summary, "wall_seconds");
+      return r;
+    }
+
+    /// The header and one row of bench.csv.
+    const std::vector<std::string> error_keys = {"phi1_deg",
+                                                 "phi2_deg",
+                                                 "refraction_point_over_R",
+                                                 "zero_crossing_over_R",
+                                                 "u_l1",
+                                                 "dissipation_relative"};
+
+    std::string csv_row(const BenchCase &c, const BenchResult &r)
+    {
+      std::ostringstream o;
+      o << std::setprecision(6) << '"' << c.solver << "\",\"" << c.setting
+        << "\"," << number_or_nan(r.summary, "cells") << ','
+        << number_or_nan(r.summary, "dofs") << ',' << r.process.wall_seconds
+        << ',' << r.solver_seconds << ',' << r.process.cpu_seconds << ','
+        << r.process.peak_memory_mib;
+      const json errors = r.summary.is_object() ?
+                            r.summary.value(errors_key(true), json::object()) :
+                            json::object();
+      for (const std::string &k : error_keys)
+        o << ',' << number_or_nan(errors, k);
+      o << ",\"" << r.status << "\"\n";
+      return o.str();
+    }
+
+    void print_row(const BenchCase &c, const BenchResult &r)
+    {
+      const json errors = r.summary.is_object() ?
+                            r.summary.value(errors_key(true), json::object()) :
+                            json::object();
+      std::cout << std::left << std::setw(22) << c.solver << std::setw(11)
+                << c.setting << std::right << std::fixed << std::setw(8)
+                << std::setprecision(0) << number_or_nan(r.summary, "cells")
+                << std::setw(8) << std::setprecision(2)
+                << r.process.wall_seconds << std::setw(8) << r.solver_seconds
+                << std::setw(8) << r.process.cpu_seconds << std::setw(7)
+                << std::setprecision(0) << r.process.peak_memory_mib
+                << std::setprecision(3) << std::setw(9)
+                << number_or_nan(errors, "phi1_deg") << std::setw(9)
+                << number_or_nan(errors, "phi2_deg") << std::scientific
+                << std::setprecision(1) << std::setw(9)
+                << number_or_nan(errors, "refraction_point_over_R")
+                << std::setw(9) << number_or_nan(errors, "u_l1")
+                << std::defaultfloat << "  " << r.status << std::endl;
+    }
+  } // namespace
+
+  int bench_command(int argc, char **argv, MPI_Comm comm)
+  {
+    int n_processes = 1;
+    MPI_Comm_size(comm, &n_processes);
+    std::string scene_file =
+      std::string(SHEARZONE_SOURCE_DIR) + "/continuum/scenes/default.prm";
+    std::string output = "output/bench-continuum";
+    bool quick = false;
+    const std::string usage =
+      "usage: shearzone bench continuum [SCENE.prm] [--output DIR] "
+      "[--quick]\n";
+    if (argc < 1 || std::string(argv[0]) != "continuum")
+      {
+        std::cerr << usage;
+        return bad_input;
+      }
+    for (int i = 1; i < argc; ++i)
+      {
+        const std::string a = argv[i];
+        if (a == "--output" && i + 1 < argc)
+          output = argv[++i];
+        else if (a == "--quick")
+          quick = true;
+        else if (!a.empty() && a[0] != '-')
+          scene_file = a;
+        else
+          {
+            std::cerr << "shearzone bench: unknown option '" << a << "'\n"
+                      << usage;
+            return bad_input;
+          }
+      }
+    if (n_processes != 1)
+      {
+        std::cerr << "shearzone bench: run it as one process (each case is "
+                     "timed on one core); it starts its runs itself.\n";
+        return bad_input;
+      }
+
+    try
+      {
+        const std::string scene = read_text(scene_file);
+        {
+          // the scene must be valid on its own
+          dealii::ParameterHandler prm;
+          RunParameters params;
+          read_parameters(scene, prm, params, true);
+        }
+        StagedDirectory dir(output, MPI_COMM_SELF);
+        const std::vector<BenchCase> cases = own_cases(quick);
+
+        std::cout << "shearzone bench continuum: " << cases.size()
+                  << " cases of " << scene_file << ", one process each\n\n"
+                  << std::left << std::setw(22) << "solver" << std::setw(11)
+                  << "setting" << std::right << std::setw(8) << "cells"
+                  << std::setw(8) << "wall_s" << std::setw(8) << "solve_s"
+                  << std::setw(8) << "cpu_s" << std::setw(7) << "MiB"
+                  << std::setw(9) << "dphi1" << std::setw(9) << "dphi2"
+                  << std::setw(9) << "point/R" << std::setw(9) << "L1(u)"
+                  << std::endl;
+        std::string csv = "# shearzone bench continuum, revision " +
+                          revision() + ", scene " + scene_file + "\n" +
+                          "solver,setting,cells,dofs,wall_seconds,"
+                          "solver_seconds,cpu_seconds,peak_memory_mib";
+        for (const std::string &k : error_keys)
+          csv += ",error_" + k;
+        csv += ",status\n";
+        double elapsed = 0.;
+        for (std::size_t i = 0; i < cases.size(); ++i)
+          {
+            const std::string case_dir =
+              dir.path() + "/case_" + std::to_string(i);
+            fs::create_directories(case_dir);
+            const BenchResult r = run_own(cases[i], scene, case_dir);
+            elapsed += r.process.wall_seconds;
+            print_row(cases[i], r);
+            csv += csv_row(cases[i], r);
+          }
+        std::cout << "\ntotal " << std::fixed << std::setprecision(1)
+                  << elapsed << " s" << std::defaultfloat << std::endl;
+        write_file_atomically(dir.path() + "/bench.csv", csv);
+        draw_with_script(SHEARZONE_SCRIPT_DIR "/plot_bench.py", dir.path());
+        dir.commit();
+        std::cout << "wrote " << output << "/bench.csv and bench.png\n";
+        return success;
+      }
+    catch (const InputError &e)
+      {
+        std::cerr << "shearzone bench: bad input: " << e.what() << std::endl;
+        return bad_input;
+      }
+    catch (const OutputError &e)
+      {
+        std::cerr << "shearzone bench: the output could not be written: "
+                  << e.what() << std::endl;
+        return output_failure;
+      }
+  }
+} // namespace shearzone::continuum
