@@ -30,8 +30,9 @@ The measurement follows shearzone's (continuum/source/zone.cc):
   * u_l1: integral over the disk of |u - u_exact| / (V R), u_exact = +V/2
     above the exact polyline (on the side of the upper wall), -V/2 below;
     the integral of |linear| is exact on each triangle, and the triangles
-    near the path are subdivided (twice 64-fold) so that the jump of
-    u_exact is resolved to h/64.
+    the path passes through are subdivided (twice 64-fold, only the cut
+    sub-triangles the second time) so that the jump of u_exact is resolved
+    to h/64.
 """
 import json
 import math
@@ -184,26 +185,30 @@ def subdivision(level):
 
 def l1_error(P, U, path, V, level_refinements=(3, 3)):
     """Integral of |u - u_exact| over triangles P (m, 3, 2) with vertex values
-    U (m, 3); u_exact = +-V/2 across path.  Triangles within their
-    circumradius of the path are subdivided, recursively."""
+    U (m, 3); u_exact = +-V/2 across path.  The triangles the path passes
+    through (vertices on both sides, or a path vertex within reach) are
+    subdivided, recursively; the others are integrated exactly."""
+    m = len(P)
+    side = above_path(P.reshape(-1, 2), path).reshape(m, 3)
+    cut = side.any(axis=1) & ~side.all(axis=1)
+    # A straight segment can only enter and leave a triangle through two
+    # different edges; a path that does not separate the vertices can meet
+    # the triangle only around one of its own vertices.
     cen = P.mean(axis=1)
     rad = np.max(np.hypot(*(P - cen[:, None, :]).transpose(2, 0, 1)), axis=1)
-    near = distance_to_path(cen, path) <= rad * (1 + 1e-9)
+    for q in path:
+        cut |= np.hypot(cen[:, 0] - q[0], cen[:, 1] - q[1]) <= rad * (1 + 1e-9)
     area = 0.5 * np.abs((P[:, 1, 0] - P[:, 0, 0]) * (P[:, 2, 1] - P[:, 0, 1])
                         - (P[:, 1, 1] - P[:, 0, 1]) * (P[:, 2, 0] - P[:, 0, 0]))
-    far = ~near
-    ue = np.where(above_path(cen[far], path), V / 2, -V / 2)
-    total = np.sum(area[far] * int_abs(*(U[far] - ue[:, None]).T))
-    if not near.any():
+    whole = ~cut if level_refinements else np.ones(m, dtype=bool)
+    ue = np.where(above_path(cen[whole], path), V / 2, -V / 2)
+    total = np.sum(area[whole] * int_abs(*(U[whole] - ue[:, None]).T))
+    if not level_refinements or not cut.any():
         return total
-    if not level_refinements:
-        ue = np.where(above_path(cen[near], path), V / 2, -V / 2)
-        return total + np.sum(area[near] * int_abs(*(U[near] - ue[:, None]).T))
     lam = subdivision(level_refinements[0])     # (k, 3, 3)
-    Pn, Un = P[near], U[near]
-    # sub-triangle vertices: (m, k, 3, 2) and values (m, k, 3)
-    Ps = np.einsum("kvb,mbd->mkvd", lam, Pn).reshape(-1, 3, 2)
-    Us = np.einsum("kvb,mb->mkv", lam, Un).reshape(-1, 3)
+    Pn, Un = P[cut], U[cut]
+    Ps = np.matmul(lam[None], Pn[:, None]).reshape(-1, 3, 2)
+    Us = (Un @ lam.reshape(-1, 3).T).reshape(-1, 3)
     return total + l1_error(Ps, Us, path, V, level_refinements[1:])
 
 
