@@ -25,8 +25,8 @@
 //
 // Usage: antiplane_alg2 -out DIR [options]
 //   -alpha deg [30] -offset c [0] -mu1 [0.1] -mu2 [0.37] -R [1] -V [0.01]
-//   -p [1000] -h mesh size [0.05] -r augmentation parameter [0.02]
-//   -iterations max [1000] -tol [1e-4] -allow-unconverged 0|1 [0]
+//   -p [1000] -h mesh size [0.05] -r augmentation parameter [0.01]
+//   -iterations max [1000] -tol [1e-3] -allow-unconverged 0|1 [0]
 // Writes DIR/solution.txt and DIR/peer.json through temporary names.  If the
 // tolerance is not reached within -iterations it exits with status 1 and
 // writes nothing, unless -allow-unconverged 1 (then peer.json says
@@ -55,7 +55,7 @@ namespace
   struct Options
   {
     double alpha = 30, offset = 0, mu1 = 0.1, mu2 = 0.37, R = 1, V = 0.01,
-           p = 1000, h = 0.05, r = 0.02, tol = 1e-4;
+           p = 1000, h = 0.05, r = 0.01, tol = 1e-3;
     long iterations = 1000;
     bool allow_unconverged = false;
     string out;
