@@ -12,6 +12,7 @@ for d in sys.argv[1:]:
     q = p["parameters"]
     if p["peer"] == "freefem-regularised":
         opt = f"h={q['h']:g} adapt={q['adapt']}" + (
+            f" adapteach={q['adapteach']}" if q.get("adapteach") else "") + (
             f" err={q['adapterr']:g} hmin={q['hmin']:g}" if q["adapt"] else "") + f" epsfinal={q['epsfinal']:g}"
     else:
         opt = f"h={q['h']:g} r={q['r']:g} tol={q['tol']:g} max={q['iterations']}"
