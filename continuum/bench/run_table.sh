@@ -1,6 +1,8 @@
 #!/bin/bash
 # The measurements of README.md's table, one after the other:
 #   continuum/bench/run_table.sh OUTDIR [NAME...]
+# EXACT=FILE selects the exact reference (default exact_default.json; the
+# a60 runs need one for alpha = 60, offset 0.2: exact_crossing.py).
 # Each run goes to OUTDIR/NAME (solution.txt, peer.json, summary.json); the
 # table is printed by table.py at the end.  Without NAMEs, all runs.
 set -u
@@ -8,6 +10,7 @@ set -u
 HERE="$(cd "$(dirname "$0")" && pwd)"
 OUT="$1"; shift
 PY=/usr/bin/python3
+EXACT="${EXACT:-$HERE/exact_default.json}"   # the exact reference to measure against
 FF="FreeFem++-nw -nw -v 0 $HERE/freefem/antiplane_regularised.edp"
 ALG2="$HERE/rheolef/antiplane_alg2"
 export OMP_NUM_THREADS=1
@@ -24,6 +27,9 @@ declare -A RUN=(
   [ff-h0.05-adapt4-err0.001]="$FF -h 0.05 -adapt 4 -adapterr 0.001"
   [ff-h0.025-adapt4-err0.003]="$FF -h 0.025 -adapt 4 -adapterr 0.003"
   [ff-h0.05-adapt4-err0.003-eps0.001]="$FF -h 0.05 -adapt 4 -adapterr 0.003 -epsfinal 0.001"
+  [ff-a60-c0.2-h0.025]="$FF -alpha 60 -offset 0.2 -h 0.025"
+  [ff-a60-c0.2-h0.05-adapt4]="$FF -alpha 60 -offset 0.2 -h 0.05 -adapt 4"
+  [alg2-a60-c0.2-h0.025-r0.005]="$ALG2 -alpha 60 -offset 0.2 -h 0.025 -r 0.005 -tol 1e-3 -iterations 2000"
   [alg2-h0.05-r0.01]="$ALG2 -h 0.05 -r 0.01 -tol 1e-3 -iterations 2000"
   [alg2-h0.05-r0.01-tol1e-4]="$ALG2 -h 0.05 -r 0.01 -tol 1e-4 -iterations 5000"
   [alg2-h0.025-r0.005]="$ALG2 -h 0.025 -r 0.005 -tol 1e-3 -iterations 2000"
@@ -41,7 +47,7 @@ dirs=()
 for n in "${NAMES[@]}"; do
   d="$OUT/$n"
   echo "== $n: ${RUN[$n]} -out $d"
-  if ${RUN[$n]} -out "$d" > "$OUT/$n.log" 2>&1 && "$PY" "$HERE/measure_p1.py" "$d" "$HERE/exact_default.json" > /dev/null; then
+  if ${RUN[$n]} -out "$d" > "$OUT/$n.log" 2>&1 && "$PY" "$HERE/measure_p1.py" "$d" "$EXACT" > /dev/null; then
     dirs+=("$d")
   else
     echo "   failed: $(tail -2 "$OUT/$n.log")"
