@@ -18,5 +18,5 @@ for d in sys.argv[1:]:
         opt = f"h={q['h']:g} r={q['r']:g} tol={q['tol']:g} max={q['iterations']}"
     fmt = lambda k: f"{e[k]:+.3f}" if e.get(k) is not None else "-"
     print(f"| {p['peer']} | {opt} | {s['vertices']} | {p['iterations']} | {p['solve_seconds']:.2f} "
-          f"| {fmt('phi1_deg')} | {fmt('phi2_deg')} | {e.get('refraction_point_over_R', float('nan')):.4f} "
+          f"| {fmt('phi1_deg')} | {fmt('phi2_deg')} | {e.get('refraction_point_over_R', float('nan')):.1e} "
           f"| {e['u_l1']:.4f} | {e['dissipation_relative']:+.4f} |")
