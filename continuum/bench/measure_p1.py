@@ -30,9 +30,9 @@ The measurement follows shearzone's (continuum/source/zone.cc):
   * u_l1: integral over the disk of |u - u_exact| / (V R), u_exact = +V/2
     above the exact polyline (on the side of the upper wall), -V/2 below;
     the integral of |linear| is exact on each triangle, and the triangles
-    the path passes through are subdivided (twice 64-fold, only the cut
-    sub-triangles the second time) so that the jump of u_exact is resolved
-    to h/64.
+    the path passes through are subdivided 64-fold, the cut sub-triangles
+    16-fold, and those cut again 4-fold, so that the jump of u_exact is
+    resolved to h/64.
 """
 import json
 import math
@@ -183,7 +183,7 @@ def subdivision(level):
     return lam                                    # (k, 3 vertices, 3 bary)
 
 
-def l1_error(P, U, path, V, level_refinements=(3, 3)):
+def l1_error(P, U, path, V, level_refinements=(3, 2, 1)):
     """Integral of |u - u_exact| over triangles P (m, 3, 2) with vertex values
     U (m, 3); u_exact = +-V/2 across path.  The triangles the path passes
     through (vertices on both sides, or a path vertex within reach) are
