@@ -25,3 +25,18 @@ set_source_files_properties(source/study.cc source/output.cc source/bench.cc
 set_property(SOURCE source/run.cc APPEND PROPERTY COMPILE_OPTIONS
   -include shearzone/revision.h)
 deal_ii_setup_target(shearzone_continuum)
+
+# The Rheolef ALG2 peer of `shearzone bench continuum` (continuum/bench/),
+# built into bin/ when Rheolef is installed (Debian: librheolef-dev).
+find_program(RHEOLEF_CONFIG rheolef-config)
+if(RHEOLEF_CONFIG)
+  set(alg2 ${CMAKE_BINARY_DIR}/bin/antiplane_alg2)
+  add_custom_command(OUTPUT ${alg2}
+    COMMAND make -s -C ${CMAKE_CURRENT_SOURCE_DIR}/bench/rheolef
+            BUILD=${CMAKE_BINARY_DIR}/bin
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/rheolef/antiplane_alg2.cc
+    COMMENT "Building the Rheolef peer antiplane_alg2")
+  add_custom_target(rheolef_peer ALL DEPENDS ${alg2})
+else()
+  message(STATUS "Rheolef not found: the bench's ALG2 peer is not built")
+endif()

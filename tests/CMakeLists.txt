@@ -33,3 +33,14 @@ add_test(NAME input.cli_missing_file
   COMMAND sh -c "\"$0\" run no-such-file.prm; test $? -eq 2"
           $<TARGET_FILE:shearzone>)
 set_tests_properties(mpi.two_processes PROPERTIES PROCESSORS 2)
+
+# The bench's peers (FreeFem++ and Rheolef programs, continuum/bench/) and
+# their measurement script, when both peers are installed.
+find_program(FREEFEM_NW FreeFem++-nw)
+if(FREEFEM_NW AND TARGET rheolef_peer)
+  add_test(NAME peers.pipeline
+    COMMAND ${CMAKE_SOURCE_DIR}/continuum/bench/test_peers.sh
+            ${CMAKE_BINARY_DIR}/peers-test)
+  set_tests_properties(peers.pipeline PROPERTIES
+    ENVIRONMENT "ALG2=${CMAKE_BINARY_DIR}/bin/antiplane_alg2")
+endif()

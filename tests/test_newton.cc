@@ -192,11 +192,15 @@ subsection Material 2
 end
 subsection Mesh refinement
   set Adaptive cycles = 1
+  set Target angle accuracy = 0
 end
 subsection Output
   set Verbosity = 0
 end
 subsection Nonlinear solver
+  set Final regularisation = 0.01
+  set Tolerance = 1e-10
+  set Intermediate tolerance = 1e-7
   set Newton variant = )") + variant + "\nend\n");
       AntiplaneSolver s(p, MPI_COMM_WORLD);
       const auto records = s.run();

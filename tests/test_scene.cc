@@ -55,7 +55,10 @@ TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
   // exact: phi1 = 43.943, phi2 = 10.810 deg (physics.md)
   EXPECT_NEAR(s["exact"]["phi1_deg"].get<double>(), 43.943, 1e-3);
   EXPECT_NEAR(s["exact"]["phi2_deg"].get<double>(), 10.810, 1e-3);
-  // measured with the default settings: errors 0.005 and 0.009 deg
+  // the default settings refine until the estimated uncertainty of the
+  // angles is below 0.05 deg (measured errors 0.005 and 0.009 deg)
+  ASSERT_TRUE(s["angle_uncertainty_deg"].is_number());
+  EXPECT_LE(s["angle_uncertainty_deg"].get<double>(), 0.05);
   EXPECT_NEAR(s["phi1_deg"].get<double>(), 43.943, 0.05);
   EXPECT_NEAR(s["phi2_deg"].get<double>(), 10.810, 0.05);
   EXPECT_NEAR(s["errors"]["dissipation_relative"].get<double>(), 0., 0.01);
@@ -118,7 +121,8 @@ TEST(Study, RefinementTableHasOneRowPerCycleAndTheZoneConverges)
     GTEST_SKIP() << "serial test";
   const std::string text =
     default_scene() + "\nsubsection Mesh refinement\n set Adaptive cycles "
-                      "= 3\nend\nsubsection Output\n set Verbosity = 0\nend\n";
+                      "= 3\n set Target angle accuracy = 0\nend\n"
+                      "subsection Output\n set Verbosity = 0\nend\n";
   const auto summary = run_scene(text, MPI_COMM_WORLD, true, false);
   std::istringstream table(refinement_table(summary));
   std::string line;
@@ -154,9 +158,12 @@ TEST(Mpi, TwoProcessesGiveTheAnglesOfOne)
   const unsigned int n = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);
   if (n < 2)
     GTEST_SKIP() << "run with mpirun -np 2";
+  // a fixed number of cycles (no stopping on the estimated accuracy, which
+  // could end the two runs at different cycles)
   const std::string text =
     default_scene() +
-    "\nsubsection Output\n  set Verbosity = 0\nend\n";
+    "\nsubsection Mesh refinement\n  set Target angle accuracy = 0\nend\n"
+    "subsection Output\n  set Verbosity = 0\nend\n";
   const auto parallel = run_scene(text, MPI_COMM_WORLD, true, false);
   EXPECT_EQ(parallel["processes"].get<unsigned int>(), n);
   // every process solves the same scene alone, too

@@ -54,8 +54,9 @@ else
 fi
 
 # --- Rheolef peer
-ALG2="$HERE/rheolef/antiplane_alg2"
-if [ ! -x "$ALG2" ] || [ "$ALG2" -ot "$HERE/rheolef/antiplane_alg2.cc" ]; then
+# ALG2 may name a binary built elsewhere (ctest passes the build's)
+if [ -n "${ALG2:-}" ]; then :; else ALG2="$HERE/rheolef/antiplane_alg2"; fi
+if [ "$ALG2" = "$HERE/rheolef/antiplane_alg2" ] && { [ ! -x "$ALG2" ] || [ "$ALG2" -ot "$HERE/rheolef/antiplane_alg2.cc" ]; }; then
   make -s -C "$HERE/rheolef" > "$WORK/make.log" 2>&1 || { say "FAIL: build of the Rheolef peer (see $WORK/make.log)"; fail=1; }
 fi
 if [ -x "$ALG2" ]; then

@@ -5,7 +5,10 @@
 #include <shearzone/continuum/process.h>
 #include <shearzone/continuum/run.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -74,18 +77,118 @@ namespace shearzone::continuum
                 std::vector<Family>{{1, {3, 4, 5, 6}},
                                     {2, {2, 3, 4, 5}},
                                     {3, {1, 2, 3, 4}}};
-      std::vector<BenchCase> cases;
+      // the defaults (cycles chosen by the accuracy target), then fixed
+      // numbers of cycles per degree
+      std::vector<BenchCase> cases = {
+        {"shearzone default", "defaults", "", {}}};
       for (const Family &f : families)
         for (const unsigned int c : f.cycles)
           {
             std::ostringstream o;
             o << "subsection Mesh refinement\n  set Polynomial degree = "
-              << f.degree << "\n  set Adaptive cycles = " << c << "\nend\n";
+              << f.degree << "\n  set Adaptive cycles = " << c
+              << "\n  set Target angle accuracy = 0\nend\n";
             cases.push_back({"shearzone Q" + std::to_string(f.degree),
                              "cycles " + std::to_string(c),
                              o.str(),
                              {}});
           }
+      return cases;
+    }
+
+    /// The full path of @p program in PATH, or "" if it is not there.
+    std::string find_in_path(const std::string &program)
+    {
+      const char *path = std::getenv("PATH");
+      std::stringstream dirs(path ? path : "");
+      for (std::string d; std::getline(dirs, d, ':');)
+        {
+          const fs::path candidate = fs::path(d.empty() ? "." : d) / program;
+          if (access(candidate.c_str(), X_OK) == 0)
+            return candidate.string();
+        }
+      return "";
+    }
+
+    /**
+     * The peers' cases (continuum/bench/README.md): the FreeFem++ program
+     * of the same regularised problem, uniform and with anisotropic mesh
+     * adaptation, and the Rheolef ALG2 program of the unregularised
+     * problem, with r = 0.2 h. A peer that is not installed is skipped
+     * with a note.
+     */
+    std::vector<BenchCase> peer_cases(const bool quick,
+                                      const RunParameters &params,
+                                      std::vector<std::string> &notes)
+    {
+      std::vector<BenchCase> cases;
+      if (!params.loading.quasi_static)
+        {
+          notes.push_back("peers skipped: they solve the quasi-static "
+                          "problem only");
+          return cases;
+        }
+      const auto num = [](const double x) {
+        std::ostringstream o;
+        o << std::setprecision(12) << x;
+        return o.str();
+      };
+      const std::vector<std::string> scene = {
+        "-alpha",  num(params.geometry.interface_angle_deg),
+        "-offset", num(params.geometry.interface_offset / params.geometry.radius),
+        "-mu1",    num(params.material[0].law.mu_s),
+        "-mu2",    num(params.material[1].law.mu_s)};
+      const auto with_scene = [&](std::vector<std::string> a) {
+        a.insert(a.end(), scene.begin(), scene.end());
+        return a;
+      };
+
+      const std::string freefem = find_in_path("FreeFem++-nw");
+      const std::string edp = std::string(SHEARZONE_SOURCE_DIR) +
+                              "/continuum/bench/freefem/antiplane_regularised.edp";
+      if (freefem.empty())
+        notes.push_back("FreeFem++ peer skipped: FreeFem++-nw not found "
+                        "(apt-get install freefem++)");
+      else
+        {
+          struct FF
+          {
+            std::string h;
+            unsigned int adapt;
+          };
+          const std::vector<FF> settings =
+            quick ? std::vector<FF>{{"0.05", 0}, {"0.05", 2}} :
+                    std::vector<FF>{{"0.05", 0}, {"0.025", 0}, {"0.0125", 0},
+                                    {"0.05", 2}, {"0.05", 4}, {"0.05", 6}};
+          for (const FF &f : settings)
+            cases.push_back(
+              {"freefem-regularised",
+               "h " + f.h + (f.adapt ? ", adapt " + std::to_string(f.adapt) : ""),
+               "",
+               with_scene({freefem, "-nw", "-v", "0", edp, "-h", f.h,
+                           "-adapt", std::to_string(f.adapt), "-epsfinal",
+                           num(params.solver.final_regularisation)})});
+        }
+
+      const std::string alg2 =
+        (fs::path(self_executable()).parent_path() / "antiplane_alg2").string();
+      if (access(alg2.c_str(), X_OK) != 0)
+        notes.push_back("Rheolef peer skipped: " + alg2 +
+                        " not built (apt-get install rheolef librheolef-dev, "
+                        "then configure again)");
+      else
+        {
+          const std::vector<std::pair<std::string, std::string>> settings =
+            quick ? std::vector<std::pair<std::string, std::string>>{
+                      {"0.05", "0.01"}} :
+                    std::vector<std::pair<std::string, std::string>>{
+                      {"0.05", "0.01"}, {"0.025", "0.005"}, {"0.0125", "0.0025"}};
+          for (const auto &[h, r] : settings)
+            cases.push_back({"rheolef-alg2",
+                             "h " + h + ", r " + r,
+                             "",
+                             with_scene({alg2, "-h", h, "-r", r})});
+        }
       return cases;
     }
 
@@ -119,6 +222,44 @@ namespace shearzone::continuum
       std::ifstream in(run_dir + "/summary.json");
       r.summary = json::parse(in);
       r.solver_seconds = number_or_nan(r.summary, "wall_seconds");
+      return r;
+    }
+
+    /// Run a peer, then measure its P1 solution as shearzone measures its
+    /// own (continuum/bench/measure_p1.py) against @p exact_file.
+    BenchResult run_peer(const BenchCase &c,
+                         const std::string &exact_file,
+                         const std::string &dir)
+    {
+      const std::string run_dir = dir + "/run";
+      std::vector<std::string> argv = c.peer_command;
+      argv.push_back("-out");
+      argv.push_back(run_dir);
+      BenchResult r;
+      r.process = run_process(argv, dir + "/log.txt");
+      if (!r.process.ok())
+        {
+          r.status = "failed (exit " + std::to_string(r.process.exit_code) +
+                     ", see " + dir + "/log.txt)";
+          return r;
+        }
+      const char *env = std::getenv("SHEARZONE_PYTHON");
+      const std::string python = env ? env : SHEARZONE_PYTHON;
+      if (!run_process({python,
+                        std::string(SHEARZONE_SOURCE_DIR) +
+                          "/continuum/bench/measure_p1.py",
+                        run_dir,
+                        exact_file},
+                       dir + "/measure.txt")
+             .ok())
+        {
+          r.status = "measurement failed (see " + dir + "/measure.txt)";
+          return r;
+        }
+      std::ifstream in(run_dir + "/summary.json");
+      r.summary = json::parse(in);
+      if (r.summary.contains("peer"))
+        r.solver_seconds = number_or_nan(r.summary["peer"], "solve_seconds");
       return r;
     }
 
@@ -211,14 +352,16 @@ namespace shearzone::continuum
     try
       {
         const std::string scene = read_text(scene_file);
-        {
-          // the scene must be valid on its own
-          dealii::ParameterHandler prm;
-          RunParameters params;
-          read_parameters(scene, prm, params, true);
-        }
+        dealii::ParameterHandler prm;
+        RunParameters params;
+        read_parameters(scene, prm, params, true);
         StagedDirectory dir(output, MPI_COMM_SELF);
-        const std::vector<BenchCase> cases = own_cases(quick);
+        std::vector<BenchCase> cases = own_cases(quick);
+        std::vector<std::string> notes;
+        for (BenchCase &c : peer_cases(quick, params, notes))
+          cases.push_back(std::move(c));
+        for (const std::string &n : notes)
+          std::cout << "note: " << n << '\n';
 
         std::cout << "shearzone bench continuum: " << cases.size()
                   << " cases of " << scene_file << ", one process each\n\n"
@@ -237,15 +380,35 @@ namespace shearzone::continuum
           csv += ",error_" + k;
         csv += ",status\n";
         double elapsed = 0.;
+        std::string exact_file;
         for (std::size_t i = 0; i < cases.size(); ++i)
           {
             const std::string case_dir =
               dir.path() + "/case_" + std::to_string(i);
             fs::create_directories(case_dir);
-            const BenchResult r = run_own(cases[i], scene, case_dir);
+            BenchResult r;
+            if (cases[i].peer_command.empty())
+              r = run_own(cases[i], scene, case_dir);
+            else if (exact_file.empty())
+              r.status = "skipped: no own run gave the exact reference";
+            else
+              r = run_peer(cases[i], exact_file, case_dir);
+            // the peers are measured against the reference of the scene
+            if (exact_file.empty() && r.summary.is_object() &&
+                r.summary.contains("exact"))
+              {
+                exact_file = dir.path() + "/exact.json";
+                write_file_atomically(exact_file, r.summary["exact"].dump(1));
+              }
             elapsed += r.process.wall_seconds;
             print_row(cases[i], r);
             csv += csv_row(cases[i], r);
+            if (i + 1 < cases.size())
+              std::cout << "    [" << i + 1 << "/" << cases.size()
+                        << " cases, " << std::fixed << std::setprecision(0)
+                        << elapsed << " s so far, roughly "
+                        << elapsed / (i + 1) * (cases.size() - i - 1)
+                        << " s to go]" << std::defaultfloat << std::endl;
           }
         std::cout << "\ntotal " << std::fixed << std::setprecision(1)
                   << elapsed << " s" << std::defaultfloat << std::endl;

@@ -176,7 +176,7 @@ namespace shearzone::continuum
                       "The shear rate is regularised as "
                       "sqrt(|grad u|^2 + eps^2).");
     prm.declare_entry("Final regularisation",
-                      "0.01",
+                      "1e-4",
                       Double(),
                       "Last eps of the continuation (units of V/R), > 0 and "
                       "<= Initial regularisation.");
@@ -282,6 +282,22 @@ namespace shearzone::continuum
                       "Refinement cycles after the continuation on the "
                       "initial mesh; each refines the shear zone by one "
                       "level (every cell with Strategy = uniform).");
+    prm.declare_entry("Maximum cycles",
+                      "7",
+                      Integer(0, 20),
+                      "After Adaptive cycles, refine further, up to this "
+                      "many cycles in all, while the estimated uncertainty "
+                      "of phi1, phi2 exceeds Target angle accuracy; >= "
+                      "Adaptive cycles.");
+    prm.declare_entry("Target angle accuracy",
+                      "0.05",
+                      Double(),
+                      "Target of the estimated uncertainty of phi1 and phi2 "
+                      "(degrees), >= 0: the larger of the difference between "
+                      "the angles from the largest-shear-rate point and "
+                      "from the centre-line point, and their change since "
+                      "the previous cycle. 0: exactly Adaptive cycles. A "
+                      "run that ends above the target says so.");
     prm.declare_entry("Strategy",
                       "adaptive",
                       Selection("adaptive|uniform"),
@@ -313,6 +329,8 @@ namespace shearzone::continuum
     coarse_cell_size = prm.get_double("Coarse cell size");
     initial_refinements = prm.get_integer("Initial refinements");
     adaptive_cycles = prm.get_integer("Adaptive cycles");
+    maximum_cycles = prm.get_integer("Maximum cycles");
+    target_angle_accuracy = prm.get_double("Target angle accuracy");
     uniform = prm.get("Strategy") == "uniform";
     zone_threshold = prm.get_double("Zone threshold");
     buffer_layers = prm.get_integer("Buffer layers");
@@ -327,6 +345,12 @@ namespace shearzone::continuum
             "Coarse cell size", coarse_cell_size, "lie in (0, 1] (units of R)");
     require(zone_threshold > 0. && zone_threshold < 1., s, "Zone threshold",
             zone_threshold, "lie in (0, 1)");
+    require(target_angle_accuracy >= 0., s, "Target angle accuracy",
+            target_angle_accuracy, "be >= 0 (degrees; 0 switches it off)");
+    require(maximum_cycles >= adaptive_cycles, s, "Maximum cycles",
+            maximum_cycles,
+            "be at least Adaptive cycles (" + std::to_string(adaptive_cycles) +
+              ")");
   }
 
   void OutputParameters::declare(ParameterHandler &prm)

@@ -55,6 +55,14 @@ namespace shearzone::continuum
       return j;
     }
 
+    /// The estimated uncertainty of the angles (degrees), null if unknown.
+    json uncertainty_json(const CycleRecord &c)
+    {
+      return std::isfinite(c.angle_uncertainty) ?
+               json(deg(c.angle_uncertainty)) :
+               json(nullptr);
+    }
+
     /// Errors of a cycle's measurement against the exact reference.
     json errors_json(const CycleRecord &c,
                      const geometry::ExactPath &exact,
@@ -102,6 +110,7 @@ namespace shearzone::continuum
     const double R = g.radius();
 
     json j = zone_json(last.zone);
+    j["angle_uncertainty_deg"] = uncertainty_json(last);
     j["dissipation"] = last.dissipation;
     j["cells"] = last.cells;
     j["dofs"] = last.dofs;
@@ -156,6 +165,7 @@ namespace shearzone::continuum
         r["min_cell_size"] = c.min_cell_size;
         r["dissipation"] = c.dissipation;
         r["wall_seconds"] = c.wall_seconds;
+        r["angle_uncertainty_deg"] = uncertainty_json(c);
         r[key] = errors_json(c, exact, exact_dissipation, R);
         cyc.push_back(r);
       }

@@ -17,6 +17,7 @@
 #include <shearzone/continuum/mesh.h>
 #include <shearzone/continuum/solver.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -615,9 +616,35 @@ namespace shearzone::continuum
     }
     setup_system();
     const unsigned int min_level = rp.initial_refinements;
-    const unsigned int cycles = rp.adaptive_cycles;
+    // With a target, cycles beyond Adaptive cycles are added while the
+    // estimated angle uncertainty is above it.
+    const double target = rp.target_angle_accuracy * M_PI / 180.;
+    const unsigned int max_cycles =
+      target > 0. ? std::max(rp.maximum_cycles, rp.adaptive_cycles) :
+                    rp.adaptive_cycles;
     std::vector<CycleRecord> records;
-    for (unsigned int cycle = 0; cycle <= cycles; ++cycle)
+    const auto measure = [&](CycleRecord &rec) {
+      rec.cells = n_active_cells();
+      rec.dofs = n_dofs();
+      rec.min_cell_size = min_cell_size();
+      rec.dissipation = dissipation();
+      rec.l1_error = l1_error();
+      {
+        TimerOutput::Scope scope(timer, "measurement");
+        rec.zone = measure_zone();
+      }
+      if (rec.zone.zero_crossing && !records.empty() &&
+          records.back().zone.zero_crossing)
+        {
+          const ZoneMeasurement &z = rec.zone, &before = records.back().zone;
+          rec.angle_uncertainty =
+            std::max({std::abs(z.phi1 - z.centre_phi1),
+                      std::abs(z.phi2 - z.centre_phi2),
+                      std::abs(z.phi1 - before.phi1),
+                      std::abs(z.phi2 - before.phi2)});
+        }
+    };
+    for (unsigned int cycle = 0; cycle <= max_cycles; ++cycle)
       {
         const double t0 = clock.wall_time();
         if (cycle > 0)
@@ -625,12 +652,18 @@ namespace shearzone::continuum
             TimerOutput::Scope scope(timer, "adaptive refinement");
             adapt_mesh(min_level + cycle, min_level, rp.uniform);
           }
-        pcout << "cycle " << cycle << "/" << cycles << ": "
-              << n_active_cells() << " cells, " << n_dofs() << " dofs"
-              << std::endl;
+        pcout << "cycle " << cycle << "/" << rp.adaptive_cycles
+              << (max_cycles > rp.adaptive_cycles ?
+                    " (up to " + std::to_string(max_cycles) + ")" :
+                    std::string())
+              << ": " << n_active_cells() << " cells, " << n_dofs()
+              << " dofs" << std::endl;
         CycleRecord rec;
         rec.cycle = cycle;
-        const double tol = cycle == cycles ?
+        // The estimate compares a cycle with the one before: from the cycle
+        // before the last fixed one on, every solve is to the final
+        // tolerance.
+        const double tol = cycle + 1 >= rp.adaptive_cycles ?
                              params.solver.tolerance :
                              params.solver.intermediate_tolerance;
         rec.newton_iterations =
@@ -640,28 +673,41 @@ namespace shearzone::continuum
                                tol) :
             solve_newton(params.solver.final_regularisation * rate_scale, tol)
               .iterations;
-        rec.cells = n_active_cells();
-        rec.dofs = n_dofs();
-        rec.min_cell_size = min_cell_size();
-        rec.dissipation = dissipation();
-        rec.l1_error = l1_error();
-        {
-          TimerOutput::Scope scope(timer, "measurement");
-          rec.zone = measure_zone();
-        }
+        measure(rec);
+        bool last = cycle == max_cycles;
+        if (!last && cycle >= rp.adaptive_cycles)
+          // stop when the target is met, or where it cannot be estimated
+          last = !(rec.angle_uncertainty > target);
         rec.wall_seconds = clock.wall_time() - t0;
         records.push_back(rec);
         const double elapsed = clock.wall_time();
-        // Each cycle costs about twice the one before (twice the zone cells).
-        const double eta = rec.wall_seconds * ((1u << (cycles - cycle)) - 1) * 2;
+        // Each cycle costs about twice the one before (twice the zone
+        // cells); the estimate counts the cycles up to Adaptive cycles.
+        const unsigned int to_go =
+          last ? 0 : std::max(rp.adaptive_cycles, cycle + 1) - cycle;
+        const double eta = rec.wall_seconds * ((1u << to_go) - 1) * 2;
         pcout << "  cycle " << cycle << " done: phi1 = " << std::fixed
               << std::setprecision(3) << rec.zone.phi1 * 180 / M_PI
-              << " deg, phi2 = " << rec.zone.phi2 * 180 / M_PI
-              << " deg, h_min = " << std::scientific << std::setprecision(2)
+              << " deg, phi2 = " << rec.zone.phi2 * 180 / M_PI;
+        if (std::isfinite(rec.angle_uncertainty))
+          pcout << " deg (+- " << rec.angle_uncertainty * 180 / M_PI << ")";
+        else
+          pcout << " deg";
+        pcout << ", h_min = " << std::scientific << std::setprecision(2)
               << rec.min_cell_size << ", elapsed " << std::fixed
               << std::setprecision(1) << elapsed << " s, about " << eta
               << " s to go" << std::defaultfloat << std::endl;
+        if (last)
+          break;
       }
+    if (target > 0. && records.back().angle_uncertainty > target)
+      pcout << "warning: the estimated uncertainty of phi1, phi2 ("
+            << records.back().angle_uncertainty * 180 / M_PI
+            << " deg) is above Target angle accuracy ("
+            << rp.target_angle_accuracy << " deg) after "
+            << records.size() - 1 << " cycles. Fix: raise Mesh refinement/Maximum cycles, or use "
+               "the centre-line angles (summary.json) for this scene."
+            << std::endl;
     if (params.output.verbosity >= 1)
       timer.print_summary();
     return records;

@@ -76,7 +76,7 @@ namespace shearzone::continuum
     /// first regularisation eps of the continuation, in units of V/R
     double initial_regularisation = 10.;
     /// last regularisation eps, in units of V/R
-    double final_regularisation = 1e-2;
+    double final_regularisation = 1e-4;
     /// factor between consecutive eps of the continuation, in (0, 1)
     double regularisation_reduction = 0.1;
     /// Newton stops when the decrement lambda^2/2 falls below this times
@@ -108,8 +108,14 @@ namespace shearzone::continuum
     double coarse_cell_size = 0.25;
     /// global refinements of the coarse mesh before the first solve
     unsigned int initial_refinements = 2;
-    /// refinement cycles after the first solve
+    /// refinement cycles after the first solve (at least)
     unsigned int adaptive_cycles = 4;
+    /// more cycles, up to this total, while the estimated angle
+    /// uncertainty exceeds target_angle_accuracy
+    unsigned int maximum_cycles = 7;
+    /// target of the estimated angle uncertainty (degrees); 0: exactly
+    /// adaptive_cycles cycles
+    double target_angle_accuracy = 0.05;
     /// refine every cell in each cycle instead of the zone (studies)
     bool uniform = false;
     /// a cell belongs to the zone if u varies over it by more than this

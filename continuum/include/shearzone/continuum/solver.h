@@ -41,6 +41,7 @@
 #include <shearzone/continuum/parameters.h>
 #include <shearzone/geometry/split_cylinder.h>
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -100,6 +101,12 @@ namespace shearzone::continuum
     /// zone, over R
     double l1_error = 0.;
     ZoneMeasurement zone;
+    /// estimated uncertainty of phi1, phi2 (radians): the larger of the
+    /// difference between the angles seen from the refraction point and
+    /// from the centre-line point, and their change since the previous
+    /// cycle (both vanish as the zone converges to zero width); NaN where
+    /// the zone does not cross the interface or on the first cycle
+    double angle_uncertainty = std::numeric_limits<double>::quiet_NaN();
   };
 
   /**
