@@ -151,23 +151,33 @@ namespace shearzone::continuum
                         "(apt-get install freefem++)");
       else
         {
+          // Its Newton (exact Hessian, no dual variable) does not converge
+          // after mesh adaptation at eps below 1e-2 V/R within 200
+          // iterations: adaptive runs at 1e-2, and one at the scene's eps
+          // to show it.
           struct FF
           {
             std::string h;
             unsigned int adapt;
+            double eps;
           };
+          const double eps = params.solver.final_regularisation;
           const std::vector<FF> settings =
-            quick ? std::vector<FF>{{"0.05", 0}, {"0.05", 2}} :
-                    std::vector<FF>{{"0.05", 0}, {"0.025", 0}, {"0.0125", 0},
-                                    {"0.05", 2}, {"0.05", 4}, {"0.05", 6}};
+            quick ? std::vector<FF>{{"0.05", 0, eps}, {"0.05", 2, 1e-2}} :
+                    std::vector<FF>{{"0.05", 0, eps},   {"0.025", 0, eps},
+                                    {"0.0125", 0, eps}, {"0.05", 2, eps},
+                                    {"0.05", 2, 1e-2},  {"0.05", 4, 1e-2},
+                                    {"0.05", 6, 1e-2}};
           for (const FF &f : settings)
             cases.push_back(
               {"freefem-regularised",
-               "h " + f.h + (f.adapt ? ", adapt " + std::to_string(f.adapt) : ""),
+               "h " + f.h +
+                 (f.adapt ? ", adapt " + std::to_string(f.adapt) : "") +
+                 ", eps " + num(f.eps),
                "",
                with_scene({freefem, "-nw", "-v", "0", edp, "-h", f.h,
                            "-adapt", std::to_string(f.adapt), "-epsfinal",
-                           num(params.solver.final_regularisation)})});
+                           num(f.eps)})});
         }
 
       const std::string alg2 =
@@ -293,7 +303,7 @@ namespace shearzone::continuum
       const json errors = r.summary.is_object() ?
                             r.summary.value(errors_key(true), json::object()) :
                             json::object();
-      std::cout << std::left << std::setw(22) << c.solver << std::setw(11)
+      std::cout << std::left << std::setw(22) << c.solver << std::setw(27)
                 << c.setting << std::right << std::fixed << std::setw(8)
                 << std::setprecision(0) << number_or_nan(r.summary, "cells")
                 << std::setw(8) << std::setprecision(2)
@@ -365,7 +375,7 @@ namespace shearzone::continuum
 
         std::cout << "shearzone bench continuum: " << cases.size()
                   << " cases of " << scene_file << ", one process each\n\n"
-                  << std::left << std::setw(22) << "solver" << std::setw(11)
+                  << std::left << std::setw(22) << "solver" << std::setw(27)
                   << "setting" << std::right << std::setw(8) << "cells"
                   << std::setw(8) << "wall_s" << std::setw(8) << "solve_s"
                   << std::setw(8) << "cpu_s" << std::setw(7) << "MiB"

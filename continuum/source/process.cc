@@ -6,23 +6,44 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
 
 extern char **environ;
 
 namespace shearzone::continuum
 {
+  namespace
+  {
+    /// GNU time, if installed: it forks its child from a small process, so
+    /// that the child's peak memory is its own. A child spawned directly
+    /// from a large process inherits that process's resident size as its
+    /// high-water mark (the exec records the shared address space's).
+    const char *const gnu_time = "/usr/bin/time";
+  } // namespace
+
   ProcessResult run_process(const std::vector<std::string> &argv_in,
                             const std::string &log)
   {
     ProcessResult result;
+    const bool with_time = access(gnu_time, X_OK) == 0;
+    const std::string memory_file = log + ".maxrss";
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 1, log.c_str(),
                                      O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    std::vector<std::string> args = argv_in;
+    std::vector<std::string> args;
+    if (with_time)
+      args = {gnu_time, "-f", "%M", "-o", memory_file, "--"};
+    args.insert(args.end(), argv_in.begin(), argv_in.end());
     std::vector<char *> argv;
     for (std::string &a : args)
       argv.push_back(a.data());
@@ -53,6 +74,20 @@ namespace shearzone::continuum
       result.exit_code = WEXITSTATUS(status);
     else if (WIFSIGNALED(status))
       result.exit_code = 128 + WTERMSIG(status);
+    if (with_time)
+      {
+        // the last line is %M (KiB); earlier ones report a failed child
+        std::ifstream in(memory_file);
+        std::string line, last;
+        while (std::getline(in, line))
+          if (!line.empty())
+            last = line;
+        char *end = nullptr;
+        const double kib = std::strtod(last.c_str(), &end);
+        result.peak_memory_mib =
+          end != last.c_str() ? kib / 1024. : std::nan("");
+        std::remove(memory_file.c_str());
+      }
     return result;
   }
 } // namespace shearzone::continuum

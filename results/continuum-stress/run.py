@@ -30,6 +30,7 @@ exe = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "build/bin/shearz
 ANGLE_TOL = 0.5       # deg, crossing zones
 DISSIPATION_TOL = 0.02  # relative, every quasi-static zone
 L1_TOL = 0.06         # |u - u_exact|_L1 / (V R)
+TARGET = 0.05         # deg, the default Target angle accuracy
 
 
 def scene(alpha=30, mu1=0.1, mu2=0.37, offset=0.0, extra=""):
@@ -105,7 +106,9 @@ def finite_everywhere(x):
 
 
 def judge(s):
-    """'correct' or 'WRONG: why' for a finished quasi-static run."""
+    """'correct', 'flagged: ...' (outside the tolerance, and the run said
+    that its estimated uncertainty is above its target) or 'WRONG: why'
+    for a finished quasi-static run."""
     e, err = s["exact"], s["errors"]
     bad = []
     if abs(err["dissipation_relative"]) > DISSIPATION_TOL:
@@ -119,7 +122,13 @@ def judge(s):
             for k in ("phi1_deg", "phi2_deg"):
                 if abs(err[k]) > ANGLE_TOL:
                     bad.append("%s off by %.3g deg" % (k, err[k]))
-    return "correct" if not bad else "WRONG: " + "; ".join(bad)
+    if not bad:
+        return "correct"
+    u = s.get("angle_uncertainty_deg")
+    if u is not None and u > TARGET:
+        return ("flagged: %s; the run warned (estimated uncertainty %.3g deg)"
+                % ("; ".join(bad), u))
+    return "WRONG: " + "; ".join(bad)
 
 
 rows = []
@@ -146,7 +155,8 @@ with tempfile.TemporaryDirectory() as tmp:
         if rc == 0 and os.path.exists(summary_file):
             s = json.load(open(summary_file))
             row.update(path=s["exact"]["path"], cells=s["cells"],
-                       crosses=s["zone_crosses_interface"])
+                       crosses=s["zone_crosses_interface"],
+                       angle_uncertainty_deg=s.get("angle_uncertainty_deg"))
             key = "errors" if s["rheology"] == "quasi-static" else \
                 "deviation_from_quasi_static_limit"
             d = s[key]
@@ -180,6 +190,7 @@ with tempfile.TemporaryDirectory() as tmp:
                      if row.get(k, "") != "")), flush=True)
 
 fields = ["case", "processes", "exit_code", "outcome", "path", "crosses", "cells",
+          "angle_uncertainty_deg",
           "phi1_deg", "phi2_deg", "refraction_point_over_R", "centre_line_phi1_deg",
           "centre_line_phi2_deg", "dissipation_relative", "u_l1", "wall_seconds", "message"]
 rev = subprocess.run([exe, "version"], capture_output=True, text=True).stdout.strip()

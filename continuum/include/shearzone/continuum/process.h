@@ -20,7 +20,9 @@ namespace shearzone::continuum
     double wall_seconds = 0.;
     /// user plus system CPU time of the child (s)
     double cpu_seconds = 0.;
-    /// peak resident memory of the child (MiB)
+    /// peak resident memory of the child (MiB), measured by GNU time
+    /// (/usr/bin/time) when it is installed, else from wait4 (then at
+    /// least the caller's resident size)
     double peak_memory_mib = 0.;
     /// true if the process ran and exited with status 0
     bool ok() const { return exit_code == 0; }
