@@ -36,6 +36,7 @@ add_custom_target(revision_header
   COMMENT "git revision")
 
 add_subdirectory(continuum)
+add_subdirectory(particles)
 add_subdirectory(app)
 
 enable_testing()

@@ -33,3 +33,11 @@ add_test(NAME input.cli_missing_file
   COMMAND sh -c "\"$0\" run no-such-file.prm; test $? -eq 2"
           $<TARGET_FILE:shearzone>)
 set_tests_properties(mpi.two_processes PROPERTIES PROCESSORS 2)
+
+# The DEM engine (issue 4).
+add_executable(test_dem particles/test_physics.cc)
+target_link_libraries(test_dem shearzone_dem_core GTest::gtest_main)
+add_test(NAME verification.dem_collision_linear
+  COMMAND test_dem --gtest_filter=Collision.Linear*)
+add_test(NAME verification.dem_collision_hertz
+  COMMAND test_dem --gtest_filter=Collision.Hertz*)

@@ -1,0 +1,246 @@
+#pragma once
+/**
+ * @file engine.h
+ * The DEM engine: velocity-Verlet integration of translation and rotation
+ * (the scheme of LAMMPS fix nve/sphere), the contact forces over a Verlet
+ * list, periodic and Lees-Edwards boundaries, walls of frozen spheres with
+ * prescribed velocities and a pressure servo, and the measurements.
+ *
+ * Determinism: forces are first computed per pair (in parallel over
+ * spheres, each pair written by one thread), then summed per sphere in the
+ * fixed order of the list and its reverse rows. No floating-point atomics
+ * are used, so a run gives bitwise the same trajectory for any number of
+ * threads.
+ */
+
+#include <shearzone/particles/box.h>
+#include <shearzone/particles/contact.h>
+#include <shearzone/particles/neighbours.h>
+#include <shearzone/particles/particles.h>
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace shearzone::particles
+{
+  /// The run cannot go on: NaN or exploding kinetic energy; the message
+  /// says where and what to change.
+  class NumericalBlowUp : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /// Bad engine set-up (time step, box, overlaps); the message names the
+  /// parameter and the fix.
+  class SetupError : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /// A wall: the frozen spheres of one group.
+  struct Wall
+  {
+    /// prescribed velocity of every sphere of the wall (m/s)
+    Vec3 velocity;
+    /// force on the wall from the free spheres, at the last step (N)
+    Vec3 force;
+    /// pressure servo on this wall: its velocity along @p normal follows
+    /// servo_velocity (sigma - p) / p with sigma = force . normal / area
+    bool servo = false;
+    /// outward unit normal of the wall (servo)
+    Vec3 normal;
+    /// area over which the force is spread (m^2) (servo)
+    double area = 1.;
+    /// target normal stress p (Pa) (servo)
+    double target_stress = 0.;
+    /// servo velocity scale (m/s) (servo)
+    double servo_velocity = 0.;
+  };
+
+  /// Pressure servo on the box edge L_y (Lees-Edwards box at given pressure).
+  struct BoxServo
+  {
+    /// on or off
+    bool active = false;
+    /// target sigma_yy (Pa)
+    double target_stress = 0.;
+    /// rate gain g: dL_y / dt = g L_y (sigma_yy - p) / p (1/s)
+    double rate = 0.;
+  };
+
+  /// Engine settings.
+  struct EngineParameters
+  {
+    /// time step (s)
+    double time_step = 1e-5;
+    /// Verlet skin (m)
+    double skin = 0.;
+    /// largest initial overlap, as a fraction of the smaller radius of the
+    /// pair (dimensionless); also the overlap at which the Hertz stiffness
+    /// is taken for the time-step check
+    double overlap_limit = 0.05;
+    /// stop when the kinetic energy exceeds this many times its largest
+    /// value so far plus the elastic energy scale (dimensionless)
+    double blow_up_factor = 1e3;
+    /// steps between the checks for NaN and exploding energy
+    unsigned int check_interval = 100;
+    /// gravitational acceleration on the free spheres (m/s^2)
+    Vec3 gravity;
+  };
+
+  /// Measured quantities (Measurement of the README).
+  struct Measurement
+  {
+    /// simulated time (s)
+    double time = 0.;
+    /// step count
+    std::uint64_t step = 0;
+    /// Love-Weber stress, compression positive: contact part
+    /// (1/V) sum f_i l_j and kinetic part (1/V) sum m v'_i v'_j (Pa),
+    /// row-major 3x3
+    std::array<double, 9> stress_contact{}, stress_kinetic{};
+    /// translational kinetic energy of the free spheres (J)
+    double kinetic_energy = 0.;
+    /// the same with the velocity fluctuation v' = v - u(y) (J)
+    double fluctuating_kinetic_energy = 0.;
+    /// rotational kinetic energy (J)
+    double rotational_energy = 0.;
+    /// elastic energy of the contacts (J)
+    double elastic_energy = 0.;
+    /// mean contacts per free sphere
+    double coordination = 0.;
+    /// solid volume of the free spheres over the region volume
+    double volume_fraction = 0.;
+    /// total momentum of the free spheres (kg m/s)
+    Vec3 momentum;
+    /// number of contacts
+    std::size_t n_contacts = 0;
+  };
+
+  /// An axis-aligned region [lo, hi) (m) for measurements.
+  struct Region
+  {
+    /// lower corner (m)
+    Vec3 lo;
+    /// upper corner (m)
+    Vec3 hi;
+  };
+
+  /**
+   * The DEM system and its integrator.
+   */
+  class Engine
+  {
+  public:
+    /**
+     * Take the box, spheres, contact model and settings; @p walls holds one
+     * entry per group g >= 1 of the spheres.
+     */
+    Engine(const Box &box, const Particles &particles,
+           const ContactModel &model, const EngineParameters &parameters,
+           const std::vector<Wall> &walls = {});
+
+    /**
+     * Check the set-up (time step against the contact duration, box edges
+     * against the cut-off, initial overlaps against the limit), build the
+     * neighbour list and compute the initial forces (no history update).
+     * Throws SetupError naming the parameter and the fix.
+     */
+    void setup();
+
+    /// One velocity-Verlet step. Throws NumericalBlowUp.
+    void step();
+
+    /// @p n steps.
+    void run(std::uint64_t n)
+    {
+      for (std::uint64_t s = 0; s < n; ++s)
+        step();
+    }
+
+    /**
+     * Largest time step accepted (s): t_c / 10 with t_c the contact
+     * duration of the lightest pair (ContactModel::contact_duration()).
+     * One tenth keeps omega dt below 2 for a sphere held by up to twelve
+     * contacts, the stability limit of velocity Verlet (README).
+     */
+    double largest_stable_time_step() const;
+
+    /// Measurements over the whole box, or over @p region.
+    Measurement measure() const;
+    /// Measurements over @p region (contacts weighted by the share of
+    /// their two spheres inside).
+    Measurement measure(const Region &region) const;
+
+    /// The spheres (positions may lie up to half the skin outside the box
+    /// between list builds).
+    const Particles &particles() const { return p; }
+    /// Mutable access, for tests and scenes (call setup() again after).
+    Particles &particles() { return p; }
+    /// The box.
+    const Box &box() const { return bx; }
+    /// The walls.
+    const std::vector<Wall> &walls() const { return wall; }
+    /// Mutable walls (velocity changes take effect at the next step).
+    std::vector<Wall> &walls() { return wall; }
+    /// The box servo.
+    BoxServo &box_servo() { return servo; }
+    /// The contact model.
+    const ContactModel &model() const { return cm; }
+    /// The settings.
+    const EngineParameters &parameters() const { return prm; }
+    /// The current neighbour list.
+    const NeighbourList &neighbour_list() const { return list; }
+    /// Tangential history of each list entry (m).
+    const std::vector<Vec3> &shear_history() const { return shear; }
+
+    /// Simulated time (s).
+    double time() const { return t_now; }
+    /// Steps done.
+    std::uint64_t steps() const { return n_steps; }
+    /// Neighbour-list builds done.
+    std::uint64_t n_builds() const { return builds; }
+    /// Accumulated shear strain: integral of gamma_dot dt (Lees-Edwards)
+    double strain() const { return strain_now; }
+
+    /// Append the complete state to @p out (checkpoint payload).
+    void serialize(std::string &out) const;
+    /// Restore the state written by serialize() from @p in at @p pos;
+    /// throws std::runtime_error if the sizes do not match.
+    void deserialize(const std::string &in, std::size_t &pos);
+
+    /// Accumulated wall seconds of the force computation and list builds.
+    double seconds_forces = 0., seconds_builds = 0.;
+
+  private:
+    void rebuild();
+    void compute_forces(bool update_history);
+    template <NormalLaw law, DampingMode damping, bool friction, bool le>
+    void pair_loop(bool update_history);
+    void reduce_forces();
+    void check_health();
+    Measurement measure_impl(const Region *region) const;
+
+    Box bx;
+    Particles p;
+    ContactModel cm;
+    EngineParameters prm;
+    std::vector<Wall> wall;
+    BoxServo servo;
+    NeighbourList list;
+    std::vector<Vec3> shear, fpair, tpair;
+    std::vector<Vec3> x_ref;
+    double image_drift = 0.;
+    double t_now = 0.;
+    double strain_now = 0.;
+    std::uint64_t n_steps = 0, builds = 0;
+    double ke_max = 0.;
+    bool has_walls = false, rotation = false, ready = false;
+    double max_radius = 0.;
+  };
+} // namespace shearzone::particles

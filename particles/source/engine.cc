@@ -1,0 +1,716 @@
+#include <shearzone/particles/engine.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+namespace shearzone::particles
+{
+  namespace
+  {
+    double seconds_since(const std::chrono::steady_clock::time_point &t0)
+    {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                           t0)
+        .count();
+    }
+  } // namespace
+
+  Engine::Engine(const Box &box, const Particles &particles,
+                 const ContactModel &model, const EngineParameters &parameters,
+                 const std::vector<Wall> &walls)
+    : bx(box)
+    , p(particles)
+    , cm(model)
+    , prm(parameters)
+    , wall(walls)
+  {}
+
+  double Engine::largest_stable_time_step() const
+  {
+    double m_min = 1e300, r_max = 0.;
+    std::size_t n_free = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        r_max = std::max(r_max, p.radius[i]);
+        if (p.group[i] == 0)
+          {
+            m_min = std::min(m_min, p.mass[i]);
+            ++n_free;
+          }
+      }
+    if (n_free == 0)
+      return 1e300;
+    const double m_eff = n_free > 1 ? 0.5 * m_min : m_min;
+    return cm.contact_duration(m_eff, 0.5 * r_max,
+                               prm.overlap_limit * r_max) /
+           10.;
+  }
+
+  void Engine::setup()
+  {
+    std::uint32_t g_max = 0;
+    max_radius = 0.;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        g_max = std::max(g_max, p.group[i]);
+        max_radius = std::max(max_radius, p.radius[i]);
+        if (p.material[i] >= cm.parameters().friction.size())
+          throw SetupError("A sphere has material " +
+                           std::to_string(p.material[i]) + " but only " +
+                           std::to_string(cm.parameters().friction.size()) +
+                           " materials have a friction coefficient. Fix: "
+                           "list one value per material in 'Friction' "
+                           "(subsection Contact).");
+      }
+    if (g_max > wall.size())
+      throw SetupError("Spheres of wall group " + std::to_string(g_max) +
+                       " exist but only " + std::to_string(wall.size()) +
+                       " walls are defined.");
+    has_walls = g_max > 0;
+    rotation = !cm.frictionless();
+
+    const double dt_max = largest_stable_time_step();
+    if (!(prm.time_step > 0.) || prm.time_step > dt_max)
+      {
+        std::ostringstream m;
+        m << "The time step " << prm.time_step
+          << " s is above the stability limit: the largest stable step is "
+          << dt_max << " s (one tenth of the contact duration of the "
+          << "lightest pair). Fix: set 'Time step' in subsection 'Run' to at "
+          << "most " << dt_max << ", or lower 'Normal stiffness'.";
+        throw SetupError(m.str());
+      }
+    if (!(prm.skin > 0.))
+      throw SetupError("The neighbour skin must be > 0 (m). Fix: set "
+                       "'Skin' in subsection 'Run' to about 0.1 r_min.");
+    const double cut = 2. * max_radius + prm.skin;
+    for (int d = 0; d < 3; ++d)
+      if (bx.periodic[d] && bx.length[d] < 2. * cut)
+        {
+          std::ostringstream m;
+          m << "The periodic box edge " << "xyz"[d] << " = " << bx.length[d]
+            << " m is shorter than twice the neighbour cut-off 2 (2 r_max + "
+            << "skin) = " << 2. * cut
+            << " m, so a pair could see two images. Fix: a larger box "
+            << "(more particles) or a smaller 'Skin'.";
+          throw SetupError(m.str());
+        }
+    if (bx.lees_edwards && !(bx.periodic[0] && bx.periodic[1]))
+      throw SetupError("Lees-Edwards boundaries need periodic x and y.");
+
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.group[i] != 0)
+        {
+          p.v[i] = wall[p.group[i] - 1].velocity;
+          p.w[i] = Vec3();
+        }
+    rebuild();
+
+    // initial overlaps
+    std::size_t n_bad = 0;
+    double worst = 0.;
+    std::uint64_t wa = 0, wb = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k)
+        {
+          const std::uint32_t jj = list.j[k];
+          int ny;
+          const Vec3 d = bx.separation(p.x[i], p.x[jj], ny);
+          const double ov = (p.radius[i] + p.radius[jj] - norm(d)) /
+                            std::min(p.radius[i], p.radius[jj]);
+          if (ov > prm.overlap_limit)
+            {
+              ++n_bad;
+              if (ov > worst)
+                {
+                  worst = ov;
+                  wa = p.id[i];
+                  wb = p.id[jj];
+                }
+            }
+        }
+    if (n_bad > 0)
+      {
+        std::ostringstream m;
+        m << n_bad << " pairs overlap by more than the limit "
+          << prm.overlap_limit << " of the smaller radius; the worst, spheres "
+          << wa << " and " << wb << ", by " << worst
+          << ". Fix: start from a looser packing (lower 'Volume fraction') "
+          << "or raise 'Maximum initial overlap' in subsection 'Run'.";
+        throw SetupError(m.str());
+      }
+    compute_forces(false);
+    ke_max = 0.;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.group[i] == 0)
+        ke_max += 0.5 * p.mass[i] * dot(p.v[i], p.v[i]);
+    ready = true;
+  }
+
+  void Engine::rebuild()
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::size_t n = p.size();
+    // wrap into the box; crossing a Lees-Edwards boundary shifts x by the
+    // offset and v_x by the shear velocity
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        Vec3 &x = p.x[i];
+        if (bx.periodic[1])
+          while (x.y >= bx.length.y || x.y < 0.)
+            {
+              const int s = x.y >= bx.length.y ? 1 : -1;
+              x.y -= s * bx.length.y;
+              if (bx.lees_edwards)
+                {
+                  x.x -= s * bx.offset;
+                  p.v[i].x -= s * bx.shear_velocity();
+                }
+            }
+        if (bx.periodic[0])
+          x.x -= std::floor(x.x / bx.length.x) * bx.length.x;
+        if (bx.periodic[2])
+          x.z -= std::floor(x.z / bx.length.z) * bx.length.z;
+        for (int d = 0; d < 3; ++d)
+          if (bx.periodic[d] && x[d] >= bx.length[d])
+            x[d] = 0.; // rounding of a value just below zero
+      }
+    // spatial sort, keeping the old list for the history transfer
+    const std::vector<std::uint32_t> order =
+      spatial_order(bx, p.x, 2. * max_radius + prm.skin);
+    p.permute(order);
+    if (x_ref.size() == n)
+      {
+        std::vector<Vec3> tmp(n);
+        for (std::size_t i = 0; i < n; ++i)
+          tmp[i] = x_ref[order[i]];
+        x_ref.swap(tmp);
+      }
+    NeighbourList old;
+    std::swap(old, list);
+    std::vector<Vec3> old_shear;
+    old_shear.swap(shear);
+    std::vector<std::uint32_t> frozen(n);
+    for (std::size_t i = 0; i < n; ++i)
+      frozen[i] = p.group[i] != 0;
+    list.build(bx, p.x, p.radius, frozen, prm.skin);
+    shear.assign(list.size(), Vec3());
+    fpair.assign(list.size(), Vec3());
+    tpair.assign(list.size(), Vec3());
+    if (rotation && !old.start.empty())
+      {
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i)
+          for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k)
+            {
+              const std::uint32_t oi = order[i], oj = order[list.j[k]];
+              const std::uint32_t lo = std::min(oi, oj), hi = std::max(oi, oj);
+              for (std::uint32_t q = old.start[lo]; q < old.start[lo + 1]; ++q)
+                if (old.j[q] == hi)
+                  {
+                    shear[k] = oi < oj ? old_shear[q] : -old_shear[q];
+                    break;
+                  }
+            }
+      }
+    x_ref = p.x;
+    image_drift = 0.;
+    ++builds;
+    seconds_builds += seconds_since(t0);
+  }
+
+  template <NormalLaw law, DampingMode damping, bool friction, bool le>
+  void Engine::pair_loop(const bool update)
+  {
+    const std::size_t n = p.size();
+    const double dt = prm.time_step;
+    const double vshift = bx.shear_velocity();
+    const Vec3 *x = p.x.data(), *v = p.v.data(), *w = p.w.data();
+    const double *rad = p.radius.data(), *im = p.inv_mass.data();
+    const std::uint32_t *mat = p.material.data();
+    const std::uint32_t *start = list.start.data(), *jl = list.j.data();
+    Vec3 *sh = shear.data(), *fp = fpair.data(), *tp = tpair.data();
+    const ContactModel &m = cm;
+    const Box &b = bx;
+#pragma omp parallel for schedule(static, 128)
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        const Vec3 xi = x[i];
+        const double ri = rad[i];
+        for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+          {
+            const std::uint32_t j = jl[k];
+            int ny;
+            const Vec3 d = b.separation(xi, x[j], ny);
+            const double rsq = dot(d, d);
+            const double radsum = ri + rad[j];
+            if (rsq >= radsum * radsum)
+              {
+                if constexpr (friction)
+                  sh[k] = Vec3();
+                fp[k] = Vec3();
+                continue;
+              }
+            PairState s;
+            s.del = d;
+            s.vr = v[i] - v[j];
+            if constexpr (le)
+              s.vr.x -= ny * vshift;
+            s.radi = ri;
+            s.radj = rad[j];
+            s.meff = 1. / (im[i] + im[j]);
+            if constexpr (friction)
+              {
+                s.wi = w[i];
+                s.wj = w[j];
+                s.mu = m.friction(mat[i], mat[j]);
+              }
+            Vec3 tor;
+            pair_force<law, damping, friction>(m, s, rsq, dt, update, sh[k],
+                                               fp[k], tor);
+            if constexpr (friction)
+              tp[k] = tor;
+          }
+      }
+  }
+
+  void Engine::compute_forces(const bool update)
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool le = bx.lees_edwards && bx.shear_rate != 0.;
+    const auto law = cm.parameters().normal_law;
+    const auto damping = cm.parameters().damping;
+#define SZ_LOOP(L, D)                                                         \
+  if (law == NormalLaw::L && damping == DampingMode::D)                       \
+    {                                                                         \
+      if (rotation)                                                           \
+        le ? pair_loop<NormalLaw::L, DampingMode::D, true, true>(update) :    \
+             pair_loop<NormalLaw::L, DampingMode::D, true, false>(update);    \
+      else                                                                    \
+        le ? pair_loop<NormalLaw::L, DampingMode::D, false, true>(update) :   \
+             pair_loop<NormalLaw::L, DampingMode::D, false, false>(update);   \
+    }
+    SZ_LOOP(linear, restitution)
+    SZ_LOOP(linear, constant_rate)
+    SZ_LOOP(hertz, restitution)
+    SZ_LOOP(hertz, constant_rate)
+#undef SZ_LOOP
+    reduce_forces();
+    seconds_forces += seconds_since(t0);
+  }
+
+  void Engine::reduce_forces()
+  {
+    const std::size_t n = p.size();
+    const std::uint32_t *start = list.start.data(), *rs = list.rstart.data(),
+                        *rk = list.rk.data();
+    const Vec3 *fp = fpair.data(), *tp = tpair.data();
+    Vec3 *f = p.f.data(), *t = p.t.data();
+    const double *rad = p.radius.data(), *mass = p.mass.data();
+    const std::uint32_t *grp = p.group.data();
+    const bool rot = rotation;
+    const Vec3 g = prm.gravity;
+    const bool gravity = g.x != 0. || g.y != 0. || g.z != 0.;
+#pragma omp parallel for schedule(static, 256)
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        Vec3 fi, ti;
+        if (gravity && grp[i] == 0)
+          fi = mass[i] * g;
+        for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+          fi += fp[k];
+        for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
+          fi -= fp[rk[q]];
+        f[i] = fi;
+        if (rot)
+          {
+            for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+              ti -= rad[i] * tp[k];
+            for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
+              ti -= rad[i] * tp[rk[q]];
+            t[i] = ti;
+          }
+      }
+    if (has_walls)
+      {
+        for (auto &wl : wall)
+          wl.force = Vec3();
+        for (std::size_t i = 0; i < n; ++i)
+          if (p.group[i] != 0)
+            wall[p.group[i] - 1].force += f[i];
+      }
+  }
+
+  void Engine::step()
+  {
+    if (!ready)
+      throw SetupError("Engine::step() before Engine::setup()");
+    const std::size_t n = p.size();
+    const double dt = prm.time_step, dtf = 0.5 * dt;
+    Vec3 *x = p.x.data(), *v = p.v.data(), *w = p.w.data();
+    const Vec3 *f = p.f.data(), *t = p.t.data();
+    const double *im = p.inv_mass.data(), *ii = p.inv_inertia.data();
+    const std::uint32_t *grp = p.group.data();
+    const Wall *wl = wall.data();
+    const bool rot = rotation;
+
+    // servo velocities of the walls from the forces of the last step
+    for (auto &wa : wall)
+      if (wa.servo)
+        {
+          const double sigma = dot(wa.force, wa.normal) / wa.area;
+          const double vn = wa.servo_velocity * (sigma - wa.target_stress) /
+                            wa.target_stress;
+          wa.velocity = wa.velocity - dot(wa.velocity, wa.normal) * wa.normal +
+                        vn * wa.normal;
+        }
+
+    double max_d2 = 0.;
+    const Vec3 *xr = x_ref.data();
+#pragma omp parallel for schedule(static, 256) reduction(max : max_d2)
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        if (grp[i] == 0)
+          {
+            v[i] += (dtf * im[i]) * f[i];
+            x[i] += dt * v[i];
+            if (rot)
+              w[i] += (dtf * ii[i]) * t[i];
+          }
+        else
+          {
+            v[i] = wl[grp[i] - 1].velocity;
+            x[i] += dt * v[i];
+          }
+        const Vec3 d = x[i] - xr[i];
+        max_d2 = std::max(max_d2, dot(d, d));
+      }
+
+    if (bx.lees_edwards && bx.shear_rate != 0.)
+      {
+        bx.advance_offset(dt);
+        image_drift += std::fabs(bx.shear_velocity()) * dt;
+        strain_now += bx.shear_rate * dt;
+      }
+    if (servo.active)
+      {
+        // sigma_yy of the last force evaluation
+        const Measurement m = measure();
+        const double syy = m.stress_contact[4] + m.stress_kinetic[4];
+        const double ratio =
+          1. + dt * servo.rate * (syy - servo.target_stress) /
+                 servo.target_stress;
+        const double dl = (ratio - 1.) * bx.length.y;
+        bx.length.y *= ratio;
+        for (std::size_t i = 0; i < n; ++i)
+          {
+            x[i].y *= ratio;
+            x_ref[i].y *= ratio;
+          }
+        image_drift += std::fabs(dl);
+      }
+
+    if (2. * std::sqrt(max_d2) + image_drift > prm.skin)
+      rebuild();
+    compute_forces(true);
+
+    f = p.f.data();
+    t = p.t.data();
+    x = p.x.data();
+    v = p.v.data();
+    w = p.w.data();
+    im = p.inv_mass.data();
+    ii = p.inv_inertia.data();
+    grp = p.group.data();
+#pragma omp parallel for schedule(static, 256)
+    for (std::size_t i = 0; i < n; ++i)
+      if (grp[i] == 0)
+        {
+          v[i] += (dtf * im[i]) * f[i];
+          if (rot)
+            w[i] += (dtf * ii[i]) * t[i];
+        }
+    t_now += dt;
+    ++n_steps;
+    if (prm.check_interval > 0 && n_steps % prm.check_interval == 0)
+      check_health();
+  }
+
+  void Engine::check_health()
+  {
+    double ke = 0.;
+    std::size_t fastest = 0;
+    double vmax = -1.;
+    bool finite = true;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        const double v2 = dot(p.v[i], p.v[i]);
+        if (!std::isfinite(v2) || !std::isfinite(p.x[i].x + p.x[i].y + p.x[i].z))
+          {
+            finite = false;
+            fastest = i;
+            break;
+          }
+        if (p.group[i] == 0)
+          {
+            ke += 0.5 * p.mass[i] * v2;
+            if (v2 > vmax)
+              {
+                vmax = v2;
+                fastest = i;
+              }
+          }
+      }
+    // energy scale: every sphere at the overlap limit with one neighbour
+    double r_min = 1e300;
+    for (const double r : p.radius)
+      r_min = std::min(r_min, r);
+    const double ov = prm.overlap_limit * r_min;
+    const double e_scale =
+      p.size() * 0.5 * cm.kn * ov * ov *
+      (cm.parameters().normal_law == NormalLaw::hertz ? std::sqrt(ov) : 1.);
+    if (!finite || ke > prm.blow_up_factor * (ke_max + e_scale))
+      {
+        std::ostringstream m;
+        m << (finite ? "The kinetic energy exploded" :
+                       "A position or velocity is not a number")
+          << " at step " << n_steps << ", time " << t_now << " s: kinetic "
+          << "energy " << ke << " J (largest before " << ke_max
+          << " J); sphere " << p.id[fastest] << " at (" << p.x[fastest].x
+          << ", " << p.x[fastest].y << ", " << p.x[fastest].z
+          << ") m with velocity (" << p.v[fastest].x << ", "
+          << p.v[fastest].y << ", " << p.v[fastest].z
+          << ") m/s. Fix: a smaller 'Time step', a smaller shear rate or "
+          << "wall velocity, or a smaller servo gain.";
+        throw NumericalBlowUp(m.str());
+      }
+    ke_max = std::max(ke_max, ke);
+  }
+
+  Measurement Engine::measure() const
+  {
+    return measure_impl(nullptr);
+  }
+
+  Measurement Engine::measure(const Region &region) const
+  {
+    return measure_impl(&region);
+  }
+
+  Measurement Engine::measure_impl(const Region *region) const
+  {
+    Measurement m;
+    m.time = t_now;
+    m.step = n_steps;
+    const std::size_t n = p.size();
+    std::vector<double> inside(n, 1.);
+    double volume = bx.volume();
+    if (region)
+      {
+        volume = (region->hi.x - region->lo.x) * (region->hi.y - region->lo.y) *
+                 (region->hi.z - region->lo.z);
+        for (std::size_t i = 0; i < n; ++i)
+          {
+            const Vec3 &x = p.x[i];
+            inside[i] = (x.x >= region->lo.x && x.x < region->hi.x &&
+                         x.y >= region->lo.y && x.y < region->hi.y &&
+                         x.z >= region->lo.z && x.z < region->hi.z) ?
+                          1. :
+                          0.;
+          }
+      }
+    double contacts_on_free = 0., n_free = 0.;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k)
+        {
+          const std::uint32_t j = list.j[k];
+          int ny;
+          const Vec3 d = bx.separation(p.x[i], p.x[j], ny);
+          const double radsum = p.radius[i] + p.radius[j];
+          const double rsq = dot(d, d);
+          if (rsq >= radsum * radsum)
+            continue;
+          const double weight = 0.5 * (inside[i] + inside[j]);
+          if (weight == 0.)
+            continue;
+          ++m.n_contacts;
+          const Vec3 &f = fpair[k];
+          for (int a = 0; a < 3; ++a)
+            for (int c = 0; c < 3; ++c)
+              m.stress_contact[3 * a + c] += weight * f[a] * d[c];
+          contacts_on_free += inside[i] * (p.group[i] == 0) +
+                              inside[j] * (p.group[j] == 0);
+          const double reff = p.radius[i] * p.radius[j] / radsum;
+          m.elastic_energy +=
+            weight * elastic_energy(cm, radsum - std::sqrt(rsq), reff,
+                                    rotation ? shear[k] : Vec3());
+        }
+    double solid = 0.;
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        if (p.group[i] != 0 || inside[i] == 0.)
+          continue;
+        n_free += 1.;
+        const double mi = p.mass[i];
+        const Vec3 &v = p.v[i];
+        m.momentum += mi * v;
+        m.kinetic_energy += 0.5 * mi * dot(v, v);
+        Vec3 vf = v;
+        if (bx.lees_edwards)
+          vf.x -= bx.shear_rate * (p.x[i].y - 0.5 * bx.length.y);
+        m.fluctuating_kinetic_energy += 0.5 * mi * dot(vf, vf);
+        for (int a = 0; a < 3; ++a)
+          for (int c = 0; c < 3; ++c)
+            m.stress_kinetic[3 * a + c] += mi * vf[a] * vf[c];
+        if (rotation)
+          m.rotational_energy += 0.5 * dot(p.w[i], p.w[i]) / p.inv_inertia[i];
+        const double r = p.radius[i];
+        solid += 4. / 3. * M_PI * r * r * r;
+      }
+    for (int a = 0; a < 9; ++a)
+      {
+        m.stress_contact[a] /= volume;
+        m.stress_kinetic[a] /= volume;
+      }
+    m.coordination = n_free > 0. ? contacts_on_free / n_free : 0.;
+    m.volume_fraction = solid / volume;
+    return m;
+  }
+
+  namespace
+  {
+    template <typename T>
+    void put(std::string &out, const T &value)
+    {
+      out.append(reinterpret_cast<const char *>(&value), sizeof(T));
+    }
+    template <typename T>
+    void put(std::string &out, const std::vector<T> &a)
+    {
+      put(out, static_cast<std::uint64_t>(a.size()));
+      out.append(reinterpret_cast<const char *>(a.data()),
+                 a.size() * sizeof(T));
+    }
+    template <typename T>
+    void get(const std::string &in, std::size_t &pos, T &value)
+    {
+      if (pos + sizeof(T) > in.size())
+        throw std::runtime_error("the checkpoint ends early");
+      std::memcpy(&value, in.data() + pos, sizeof(T));
+      pos += sizeof(T);
+    }
+    template <typename T>
+    void get(const std::string &in, std::size_t &pos, std::vector<T> &a,
+             const std::uint64_t expected = ~std::uint64_t(0))
+    {
+      std::uint64_t n;
+      get(in, pos, n);
+      if (expected != ~std::uint64_t(0) && n != expected)
+        throw std::runtime_error("the checkpoint holds " + std::to_string(n) +
+                                 " entries where " +
+                                 std::to_string(expected) + " are expected");
+      if (pos + n * sizeof(T) > in.size())
+        throw std::runtime_error("the checkpoint ends early");
+      a.resize(n);
+      std::memcpy(a.data(), in.data() + pos, n * sizeof(T));
+      pos += n * sizeof(T);
+    }
+  } // namespace
+
+  void Engine::serialize(std::string &out) const
+  {
+    put(out, bx.length);
+    put(out, bx.offset);
+    put(out, t_now);
+    put(out, strain_now);
+    put(out, n_steps);
+    put(out, builds);
+    put(out, image_drift);
+    put(out, ke_max);
+    put(out, p.x);
+    put(out, p.v);
+    put(out, p.w);
+    put(out, p.f);
+    put(out, p.t);
+    put(out, p.radius);
+    put(out, p.mass);
+    put(out, p.inv_mass);
+    put(out, p.inv_inertia);
+    put(out, p.material);
+    put(out, p.group);
+    put(out, p.id);
+    put(out, x_ref);
+    put(out, list.start);
+    put(out, list.j);
+    put(out, shear);
+    put(out, fpair);
+    put(out, tpair);
+    put(out, static_cast<std::uint64_t>(wall.size()));
+    for (const auto &wa : wall)
+      {
+        put(out, wa.velocity);
+        put(out, wa.force);
+      }
+  }
+
+  void Engine::deserialize(const std::string &in, std::size_t &pos)
+  {
+    const std::size_t n = p.size();
+    get(in, pos, bx.length);
+    get(in, pos, bx.offset);
+    get(in, pos, t_now);
+    get(in, pos, strain_now);
+    get(in, pos, n_steps);
+    get(in, pos, builds);
+    get(in, pos, image_drift);
+    get(in, pos, ke_max);
+    get(in, pos, p.x, n);
+    get(in, pos, p.v, n);
+    get(in, pos, p.w, n);
+    get(in, pos, p.f, n);
+    get(in, pos, p.t, n);
+    get(in, pos, p.radius, n);
+    get(in, pos, p.mass, n);
+    get(in, pos, p.inv_mass, n);
+    get(in, pos, p.inv_inertia, n);
+    get(in, pos, p.material, n);
+    get(in, pos, p.group, n);
+    get(in, pos, p.id, n);
+    get(in, pos, x_ref, n);
+    get(in, pos, list.start, n + 1);
+    get(in, pos, list.j);
+    if (list.start.back() != list.j.size())
+      throw std::runtime_error("the neighbour list is inconsistent");
+    for (const auto jj : list.j)
+      if (jj >= n)
+        throw std::runtime_error("a neighbour index is out of range");
+    list.build_reverse(n);
+    get(in, pos, shear, list.size());
+    get(in, pos, fpair, list.size());
+    get(in, pos, tpair, list.size());
+    std::uint64_t nw;
+    get(in, pos, nw);
+    if (nw != wall.size())
+      throw std::runtime_error("the checkpoint holds " + std::to_string(nw) +
+                               " walls where " + std::to_string(wall.size()) +
+                               " are expected");
+    for (auto &wa : wall)
+      {
+        get(in, pos, wa.velocity);
+        get(in, pos, wa.force);
+      }
+    max_radius = 0.;
+    std::uint32_t g_max = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        max_radius = std::max(max_radius, p.radius[i]);
+        g_max = std::max(g_max, p.group[i]);
+      }
+    has_walls = g_max > 0;
+    rotation = !cm.frictionless();
+    ready = true;
+  }
+} // namespace shearzone::particles
