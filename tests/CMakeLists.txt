@@ -35,9 +35,21 @@ add_test(NAME input.cli_missing_file
 set_tests_properties(mpi.two_processes PROPERTIES PROCESSORS 2)
 
 # The DEM engine (issue 4).
-add_executable(test_dem particles/test_physics.cc)
+add_executable(test_dem particles/test_physics.cc particles/test_engine.cc)
 target_link_libraries(test_dem shearzone_dem_core GTest::gtest_main)
 add_test(NAME verification.dem_collision_linear
   COMMAND test_dem --gtest_filter=Collision.Linear*)
 add_test(NAME verification.dem_collision_hertz
   COMMAND test_dem --gtest_filter=Collision.Hertz*)
+add_test(NAME verification.dem_coulomb_sliding
+  COMMAND test_dem --gtest_filter=Sliding.*)
+add_test(NAME verification.dem_energy_conservation
+  COMMAND test_dem --gtest_filter=Conservation.Energy*)
+add_test(NAME verification.dem_momentum_conservation
+  COMMAND test_dem --gtest_filter=Conservation.Momentum*)
+add_test(NAME unit.dem_neighbour_list COMMAND test_dem --gtest_filter=Neighbours.*)
+add_test(NAME unit.dem_lees_edwards COMMAND test_dem --gtest_filter=LeesEdwards.*)
+add_test(NAME unit.dem_stress COMMAND test_dem --gtest_filter=Stress.*)
+add_test(NAME regression.dem_reproducibility
+  COMMAND test_dem --gtest_filter=Reproducibility.*)
+set_tests_properties(regression.dem_reproducibility PROPERTIES PROCESSORS 2)

@@ -10,6 +10,14 @@ namespace shearzone::particles
 {
   namespace
   {
+    /// Below this many spheres the loops run on one thread: the cost of
+    /// starting a parallel region exceeds the work. The result is the same
+    /// bits either way.
+    constexpr std::size_t parallel_threshold = 1000;
+  } // namespace
+
+  namespace
+  {
     double seconds_since(const std::chrono::steady_clock::time_point &t0)
     {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() -
@@ -202,7 +210,7 @@ namespace shearzone::particles
     tpair.assign(list.size(), Vec3());
     if (rotation && !old.start.empty())
       {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
         for (std::size_t i = 0; i < n; ++i)
           for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k)
             {
@@ -235,7 +243,7 @@ namespace shearzone::particles
     Vec3 *sh = shear.data(), *fp = fpair.data(), *tp = tpair.data();
     const ContactModel &m = cm;
     const Box &b = bx;
-#pragma omp parallel for schedule(static, 128)
+#pragma omp parallel for schedule(static, 128) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
         const Vec3 xi = x[i];
@@ -314,7 +322,7 @@ namespace shearzone::particles
     const bool rot = rotation;
     const Vec3 g = prm.gravity;
     const bool gravity = g.x != 0. || g.y != 0. || g.z != 0.;
-#pragma omp parallel for schedule(static, 256)
+#pragma omp parallel for schedule(static, 256) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
         Vec3 fi, ti;
@@ -370,7 +378,7 @@ namespace shearzone::particles
 
     double max_d2 = 0.;
     const Vec3 *xr = x_ref.data();
-#pragma omp parallel for schedule(static, 256) reduction(max : max_d2)
+#pragma omp parallel for schedule(static, 256) reduction(max : max_d2) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
         if (grp[i] == 0)
@@ -425,7 +433,7 @@ namespace shearzone::particles
     im = p.inv_mass.data();
     ii = p.inv_inertia.data();
     grp = p.group.data();
-#pragma omp parallel for schedule(static, 256)
+#pragma omp parallel for schedule(static, 256) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       if (grp[i] == 0)
         {

@@ -7,6 +7,14 @@ namespace shearzone::particles
 {
   namespace
   {
+    /// Below this many spheres the loops run on one thread: the cost of
+    /// starting a parallel region exceeds the work. The result is the same
+    /// bits either way.
+    constexpr std::size_t parallel_threshold = 1000;
+  } // namespace
+
+  namespace
+  {
     /// The cell grid: n[d] cells of edge cs[d] along each direction.
     struct Grid
     {
@@ -162,13 +170,13 @@ namespace shearzone::particles
     };
 
     start.assign(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       start[i + 1] = scan(i, nullptr);
     for (std::size_t i = 0; i < n; ++i)
       start[i + 1] += start[i];
     j.resize(start[n]);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       scan(i, j.data() + start[i]);
     build_reverse(n);

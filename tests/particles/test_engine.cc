@@ -1,0 +1,444 @@
+// Engine tests: Coulomb sliding, conservation laws, neighbour list against
+// brute force, Lees-Edwards images, stress tensor by hand, checkpoint
+// round trip and thread-count reproducibility.
+#include <shearzone/particles/engine.h>
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <set>
+#include <stdexcept>
+
+using namespace shearzone::particles;
+
+namespace
+{
+  const double rho = 2500.;
+
+  /// n spheres with radii in [r, 1.3 r] placed at random without overlap
+  /// in @p box, random velocities of scale @p v.
+  Particles random_gas(const Box &box, const std::size_t n, const double r,
+                       const double v, const std::uint64_t seed)
+  {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0., 1.);
+    const auto radii = uniform_radii(n, r, 1.3, seed + 1);
+    Particles p;
+    for (std::size_t i = 0; i < n; ++i)
+      {
+        for (int attempt = 0;; ++attempt)
+          {
+            if (attempt > 100000)
+              throw std::runtime_error("random_gas: too dense");
+            const Vec3 x{u(rng) * box.length.x, u(rng) * box.length.y,
+                         u(rng) * box.length.z};
+            bool free = true;
+            for (std::size_t j = 0; j < p.size() && free; ++j)
+              {
+                int ny;
+                const Vec3 d = box.separation(x, p.x[j], ny);
+                free = norm(d) > radii[i] + p.radius[j];
+              }
+            if (free)
+              {
+                p.add(x, radii[i], rho, 0, 0,
+                      {v * (u(rng) - 0.5), v * (u(rng) - 0.5),
+                       v * (u(rng) - 0.5)});
+                break;
+              }
+          }
+      }
+    return p;
+  }
+
+  Box periodic_box(const double L)
+  {
+    Box b;
+    b.length = {L, L, L};
+    return b;
+  }
+
+  double total_energy(const Engine &e)
+  {
+    const Measurement m = e.measure();
+    return m.kinetic_energy + m.rotational_energy + m.elastic_energy;
+  }
+} // namespace
+
+TEST(Sliding, CoulombDecelerationOnFrozenSphere)
+{
+  // A sphere sliding on a frozen sphere of radius 1e6 R (a plane to 1e-6
+  // over the sliding distance), under gravity: while it slides,
+  // dv/dt = -mu g and d(omega)/dt = (5/2) mu g / R; it rolls from
+  // t* = 2 v0 / (7 mu g) on, with v = 5/7 v0.
+  const double R = 1e-3, Rw = 1e6 * R, g = 9.81, mu = 0.4, v0 = 0.1;
+  ContactParameters cp;
+  cp.normal_stiffness = 1e4;
+  cp.restitution = 0.3;
+  cp.friction = {mu};
+  Particles p;
+  const double L = 10.;
+  const double m = rho * 4. / 3. * M_PI * R * R * R;
+  const double sag = m * g / cp.normal_stiffness; // static overlap
+  p.add({0.5 * L, 0.5 * L, 0.5 * L}, R, rho, 0, 0, {v0, 0., 0.});
+  p.add({0.5 * L, 0.5 * L, 0.5 * L - R - Rw + sag}, Rw, rho, 0, 1);
+  Box box;
+  box.length = {L, L, L};
+  box.periodic = {{false, false, false}};
+  EngineParameters ep;
+  ep.skin = 0.1 * R;
+  ep.gravity = {0., 0., -g};
+  ep.time_step = 2e-6;
+  Engine eng(box, p, ContactModel(cp), ep, {Wall()});
+  eng.setup();
+  const double t_star = 2. * v0 / (7. * mu * g);
+  const auto free_index = [&]() {
+    return eng.particles().group[0] == 0 ? 0 : 1;
+  };
+  // fit v(t) over the middle of the sliding phase
+  double st = 0., sv = 0., stt = 0., stv = 0., sw = 0.;
+  int n = 0;
+  while (eng.time() < 2. * t_star)
+    {
+      eng.step();
+      const double t = eng.time();
+      const auto &q = eng.particles();
+      const int i = free_index();
+      if (t > 0.2 * t_star && t < 0.8 * t_star)
+        {
+          st += t;
+          sv += q.v[i].x;
+          stt += t * t;
+          stv += t * q.v[i].x;
+          sw += q.w[i].y;
+          ++n;
+        }
+    }
+  const double slope = (n * stv - st * sv) / (n * stt - st * st);
+  EXPECT_NEAR(slope, -mu * g, 1e-3 * mu * g);
+  const auto &q = eng.particles();
+  const int i = free_index();
+  EXPECT_NEAR(q.v[i].x, 5. / 7. * v0, 2e-3 * v0);
+  EXPECT_NEAR(q.w[i].y * R, 5. / 7. * v0, 2e-3 * v0);
+  std::cout << "deceleration relative error " << (slope + mu * g) / (mu * g)
+            << ", rolling velocity relative error "
+            << (q.v[i].x - 5. / 7. * v0) / (5. / 7. * v0) << "\n";
+  (void)sw;
+}
+
+TEST(Conservation, EnergyWithoutDampingAndFriction)
+{
+  // elastic, frictionless gas in a periodic box: total (kinetic + elastic)
+  // energy over 1e5 steps
+  for (const NormalLaw law : {NormalLaw::linear, NormalLaw::hertz})
+    {
+      const double r = 1e-3;
+      const Box box = periodic_box(12. * r);
+      Particles p = random_gas(box, 80, r, 0.5, 7);
+      ContactParameters cp;
+      cp.normal_law = law;
+      cp.normal_stiffness = law == NormalLaw::linear ? 1e4 : 1e8;
+      cp.restitution = 1.;
+      cp.friction = {0.};
+      EngineParameters ep;
+      ep.skin = 0.1 * r;
+      const ContactModel model(cp);
+      const double m = rho * 4. / 3. * M_PI * r * r * r;
+      double e_ref, tc;
+      model.analytic_collision(0.5 * m, 0.5 * r, 0.5, e_ref, tc);
+      ep.time_step = tc / 1000.;
+      Engine eng(box, p, model, ep);
+      eng.setup();
+      const double e0 = total_energy(eng);
+      double worst = 0., contacts = 0.;
+      for (int s = 0; s < 100000; ++s)
+        {
+          eng.step();
+          if (s % 100 == 99)
+            {
+              worst = std::max(worst, std::fabs(total_energy(eng) - e0) / e0);
+              contacts += eng.measure().n_contacts;
+            }
+        }
+      // the gas must collide: on average a contact at any time
+      EXPECT_GT(contacts / 1000., 1.);
+      EXPECT_LT(worst, 1e-6);
+      std::cout << (law == NormalLaw::linear ? "linear" : "Hertz")
+                << ": largest relative energy deviation over 1e5 steps "
+                << worst << " at dt = t_c/1000 (" << eng.n_builds()
+                << " list builds, " << contacts / 1000.
+                << " contacts on average)\n";
+    }
+}
+
+TEST(Conservation, MomentumPeriodicBox)
+{
+  const double r = 1e-3;
+  const Box box = periodic_box(16. * r);
+  Particles p = random_gas(box, 150, r, 0.5, 3);
+  ContactParameters cp;
+  cp.friction = {0.5};
+  cp.restitution = 0.5;
+  EngineParameters ep;
+  ep.skin = 0.1 * r;
+  ep.time_step = 1e-6;
+  Engine eng(box, p, ContactModel(cp), ep);
+  eng.setup();
+  const Vec3 p0 = eng.measure().momentum;
+  double scale = 0.;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    scale += p.mass[i] * norm(p.v[i]);
+  eng.run(3000);
+  const Measurement m = eng.measure();
+  EXPECT_GT(m.n_contacts, 0u);
+  const double dp = norm(m.momentum - p0);
+  EXPECT_LT(dp, 1e-14 * scale);
+  std::cout << "momentum change " << dp << " kg m/s for a scale " << scale
+            << " (relative " << dp / scale << ")\n";
+}
+
+TEST(Neighbours, EqualsBruteForce)
+{
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0., 1.);
+  for (int c = 0; c < 12; ++c)
+    {
+      Box box;
+      const double r = 1.;
+      box.length = {(5. + 10. * u(rng)) * r, (5. + 10. * u(rng)) * r,
+                    (5. + 10. * u(rng)) * r};
+      box.periodic = {{c % 4 != 1, c % 3 != 2, c % 5 != 3}};
+      box.lees_edwards = box.periodic[0] && box.periodic[1] && c % 2 == 0;
+      box.offset = box.lees_edwards ? u(rng) * box.length.x : 0.;
+      const std::size_t n = 200;
+      std::vector<Vec3> x(n);
+      std::vector<double> radius = uniform_radii(n, r, 1.3, c);
+      std::vector<std::uint32_t> frozen(n);
+      for (std::size_t i = 0; i < n; ++i)
+        {
+          x[i] = {u(rng) * box.length.x, u(rng) * box.length.y,
+                  u(rng) * box.length.z};
+          frozen[i] = u(rng) < 0.2;
+        }
+      const double skin = 0.3 * r;
+      NeighbourList list;
+      list.build(box, x, radius, frozen, skin);
+      std::set<std::pair<std::uint32_t, std::uint32_t>> got;
+      for (std::uint32_t i = 0; i < n; ++i)
+        for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k)
+          {
+            EXPECT_GT(list.j[k], i);
+            EXPECT_TRUE(got.emplace(i, list.j[k]).second) << "duplicate";
+          }
+      const auto ref = brute_force_pairs(box, x, radius, frozen, skin);
+      const std::set<std::pair<std::uint32_t, std::uint32_t>> want(ref.begin(),
+                                                                   ref.end());
+      EXPECT_EQ(got, want) << "case " << c << (box.lees_edwards ? " LE" : "");
+      EXPECT_GT(want.size(), n / 2);
+      // reverse rows
+      std::size_t n_rev = 0;
+      for (std::uint32_t jj = 0; jj < n; ++jj)
+        for (std::uint32_t q = list.rstart[jj]; q < list.rstart[jj + 1]; ++q)
+          {
+            EXPECT_EQ(list.j[list.rk[q]], jj);
+            ++n_rev;
+          }
+      EXPECT_EQ(n_rev, list.size());
+    }
+}
+
+TEST(LeesEdwards, CrossingShiftsVelocity)
+{
+  const double r = 1e-3, L = 10. * r, rate = 50.;
+  Box box = periodic_box(L);
+  box.lees_edwards = true;
+  box.shear_rate = rate;
+  Particles p;
+  const double vy = 0.5;
+  p.add({0.3 * L, L - 0.01 * r, 0.5 * L}, r, rho, 0, 0, {0.1, vy, 0.});
+  ContactParameters cp;
+  cp.friction = {0.};
+  EngineParameters ep;
+  ep.skin = 0.01 * r;
+  ep.time_step = 1e-4 * r / vy;
+  Engine eng(box, p, ContactModel(cp), ep);
+  eng.setup();
+  // step until the sphere has crossed y = L_y and the list was rebuilt
+  while (eng.time() < 0.02 * r / vy)
+    eng.step();
+  const auto builds = eng.n_builds();
+  while (eng.n_builds() == builds)
+    eng.step();
+  const auto &q = eng.particles();
+  // crossed the upper boundary: y wrapped, x shifted by -offset, v_x by
+  // -gamma_dot L_y
+  const double t = eng.time();
+  EXPECT_NEAR(q.x[0].y, L - 0.01 * r + vy * t - L, 1e-12 * L);
+  const double offset = rate * L * t;
+  EXPECT_NEAR(eng.box().offset, offset, 1e-12 * L);
+  EXPECT_NEAR(q.x[0].x, 0.3 * L + 0.1 * t - offset, 1e-12 * L);
+  EXPECT_NEAR(q.v[0].x, 0.1 - rate * L, 1e-12);
+  EXPECT_NEAR(q.v[0].y, vy, 1e-15);
+}
+
+TEST(LeesEdwards, ContactAcrossBoundaryUsesImageVelocity)
+{
+  // sphere a just above y = 0, sphere b just below y = L_y: they touch
+  // through b's lower image b - (offset, L_y, 0), and the normal dashpot
+  // sees that image's velocity v_b - gamma_dot L_y e_x
+  const double r = 1e-3, L = 10. * r, rate = 20.;
+  Box box = periodic_box(L);
+  box.lees_edwards = true;
+  box.shear_rate = rate;
+  box.offset = 0.37 * L;
+  Particles p;
+  const double gap = 2. * r - 0.02 * r; // centre distance
+  const double c = std::sqrt(0.5);    // direction (c, c, 0) from b's image
+  const Vec3 xa{0.6 * L, 0.5 * gap * c + 0.1 * r, 0.5 * L};
+  const Vec3 img{xa.x - gap * c, xa.y - gap * c, xa.z};
+  const Vec3 xb{img.x + box.offset, img.y + L, img.z};
+  p.add(xa, r, rho, 0, 0, {});
+  p.add(xb, r, rho, 0, 0, {});
+  ContactParameters cp;
+  cp.friction = {0.};
+  cp.restitution = 0.5;
+  EngineParameters ep;
+  ep.skin = 0.1 * r;
+  ep.time_step = 1e-7;
+  Engine eng(box, p, ContactModel(cp), ep);
+  eng.setup();
+  const auto &q = eng.particles();
+  const int a = q.id[0] == 0 ? 0 : 1;
+  // hand computation: n = (c, c, 0), overlap 0.02 r, relative velocity of a
+  // against b's image (gamma_dot L, 0, 0), normal part gamma_dot L c
+  const double m = rho * 4. / 3. * M_PI * r * r * r;
+  const double kn = cp.normal_stiffness;
+  const double L_e = -std::log(0.5);
+  const double cn = 2. * L_e / std::sqrt(M_PI * M_PI + L_e * L_e) *
+                    std::sqrt(kn * 0.5 * m);
+  const double vn = rate * L * c;
+  const double fn = kn * 0.02 * r - cn * vn;
+  EXPECT_NEAR(q.f[a].x, fn * c, 1e-9 * fn);
+  EXPECT_NEAR(q.f[a].y, fn * c, 1e-9 * fn);
+  EXPECT_NEAR(q.f[a].z, 0., 1e-12 * fn);
+}
+
+TEST(Stress, StaticConfigurationByHand)
+{
+  // three spheres of radius 1 in a box of volume 1000: A-B along x with
+  // overlap 0.1, A-C along (0, 0.6, 0.8) with overlap 0.2, and a fourth
+  // sphere far away moving with v = (1, 2, 0)
+  ContactParameters cp;
+  cp.normal_stiffness = 1000.;
+  cp.friction = {0.};
+  cp.restitution = 1.;
+  Particles p;
+  const Vec3 a{5., 5., 5.};
+  p.add(a, 1., rho, 0);
+  p.add({6.9, 5., 5.}, 1., rho, 0);
+  p.add({5., 5. + 1.8 * 0.6, 5. + 1.8 * 0.8}, 1., rho, 0);
+  p.add({1.5, 1.5, 1.5}, 1., rho, 0, 0, {1., 2., 0.});
+  Box box;
+  box.length = {10., 10., 10.};
+  box.periodic = {{false, false, false}};
+  EngineParameters ep;
+  ep.skin = 0.1;
+  ep.time_step = 1e-3;
+  ep.overlap_limit = 0.25;
+  Engine eng(box, p, ContactModel(cp), ep);
+  eng.setup();
+  const Measurement m = eng.measure();
+  // contact part: sum f (x) l with f = k_n delta n on A, l = x_A - x_other
+  // AB: f = 100 (-1, 0, 0), l = (-1.9, 0, 0): xx = 190
+  // AC: f = 200 (0, -0.6, -0.8), l = -1.8 (0, 0.6, 0.8)
+  const double V = 1000.;
+  const std::array<double, 9> want{190. / V, 0., 0., 0., 360. * 0.36 / V,
+                                   360. * 0.48 / V, 0., 360. * 0.48 / V,
+                                   360. * 0.64 / V};
+  for (int k = 0; k < 9; ++k)
+    EXPECT_NEAR(m.stress_contact[k], want[k], 1e-12) << "component " << k;
+  const double mass = rho * 4. / 3. * M_PI;
+  const std::array<double, 9> kin{mass / V, 2. * mass / V, 0.,
+                                  2. * mass / V, 4. * mass / V, 0.,
+                                  0., 0., 0.};
+  for (int k = 0; k < 9; ++k)
+    EXPECT_NEAR(m.stress_kinetic[k], kin[k], 1e-12 * mass) << k;
+  EXPECT_EQ(m.n_contacts, 2u);
+  EXPECT_DOUBLE_EQ(m.coordination, 4. / 4.);
+  EXPECT_NEAR(m.volume_fraction, 4. * 4. / 3. * M_PI / V, 1e-15);
+  EXPECT_NEAR(m.elastic_energy, 0.5 * 1000. * (0.01 + 0.04), 1e-12);
+}
+
+namespace
+{
+  /// A sheared frictional box of @p n spheres at volume fraction 0.3 for
+  /// the reproducibility tests.
+  Engine sheared_box(const std::size_t n = 300)
+  {
+    const double r = 1e-3;
+    Box box = periodic_box(std::cbrt(n * 6.5 / 0.3) * r);
+    box.lees_edwards = true;
+    box.shear_rate = 20.;
+    Particles p = random_gas(box, n, r, 0.5, 5);
+    ContactParameters cp;
+    cp.friction = {0.5};
+    cp.restitution = 0.5;
+    EngineParameters ep;
+    ep.skin = 0.1 * r;
+    ep.time_step = 1e-6;
+    return Engine(box, p, ContactModel(cp), ep);
+  }
+
+  bool same_bits(const std::vector<Vec3> &a, const std::vector<Vec3> &b)
+  {
+    return a.size() == b.size() &&
+           std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+  }
+} // namespace
+
+TEST(Reproducibility, CheckpointRestartBitwise)
+{
+  Engine a = sheared_box();
+  a.setup();
+  a.run(700);
+  std::string state;
+  a.serialize(state);
+  a.run(700);
+  Engine b = sheared_box();
+  std::size_t pos = 0;
+  b.deserialize(state, pos);
+  EXPECT_EQ(pos, state.size());
+  b.run(700);
+  EXPECT_GT(a.n_builds(), 3u);
+  EXPECT_EQ(a.steps(), b.steps());
+  EXPECT_TRUE(same_bits(a.particles().x, b.particles().x));
+  EXPECT_TRUE(same_bits(a.particles().v, b.particles().v));
+  EXPECT_TRUE(same_bits(a.particles().w, b.particles().w));
+  EXPECT_TRUE(same_bits(a.shear_history(), b.shear_history()));
+  EXPECT_EQ(a.box().offset, b.box().offset);
+}
+
+TEST(Reproducibility, SameBitsForOneAndTwoThreads)
+{
+  // above the engine's threshold for parallel loops
+  Engine a = sheared_box(1200), b = sheared_box(1200);
+  omp_set_num_threads(1);
+  a.setup();
+  std::size_t contacts = 0;
+  for (int s = 0; s < 100; ++s)
+    {
+      a.run(10);
+      contacts += a.measure().n_contacts;
+    }
+  omp_set_num_threads(2);
+  b.setup();
+  b.run(1000);
+  EXPECT_TRUE(same_bits(a.particles().x, b.particles().x));
+  EXPECT_TRUE(same_bits(a.particles().v, b.particles().v));
+  EXPECT_TRUE(same_bits(a.particles().w, b.particles().w));
+  EXPECT_GT(contacts, 300u); // contacts act throughout (about 6 at a time)
+}
