@@ -2,6 +2,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <shearzone/continuum/run.h>
+#include <shearzone/particles/run.h>
 
 #include <cstring>
 #include <iostream>
@@ -20,6 +21,10 @@ namespace
       << "  study refinement FILE.prm\n"
       << "                  refinement study: errors and observed rates per\n"
       << "                  refinement cycle (refinement.csv, .png)\n"
+      << "  dem FILE.prm    particle (DEM) run of a scene\n"
+      << "  dem --help      every parameter of `dem`, with documentation\n"
+      << "  bench dem [--sizes N1,N2] [--steps S]\n"
+      << "                  DEM speed in particle-steps/s, against LAMMPS\n"
       << "  version         the git revision of this build\n";
   }
 } // namespace
@@ -43,6 +48,10 @@ int main(int argc, char **argv)
       if (command == "study")
         return shearzone::continuum::study_command(argc - 2, argv + 2,
                                                    MPI_COMM_WORLD);
+      if (command == "dem")
+        return shearzone::particles::dem_command(argc - 2, argv + 2);
+      if (command == "bench" && argc > 2 && !std::strcmp(argv[2], "dem"))
+        return shearzone::particles::bench_command(argc - 3, argv + 3);
       if (command == "version")
         {
           if (root)

@@ -9,3 +9,29 @@ add_library(shearzone_dem_core STATIC
 target_include_directories(shearzone_dem_core PUBLIC include)
 target_link_libraries(shearzone_dem_core PUBLIC OpenMP::OpenMP_CXX)
 target_compile_options(shearzone_dem_core PRIVATE -Wall -Wextra)
+
+# LAMMPS (Debian package lammps) for the cross-check and the benchmark.
+find_program(SHEARZONE_LAMMPS lmp)
+
+# HDF5: the OpenMPI build that deal.II links, so that one library is loaded.
+find_path(SHEARZONE_HDF5_INCLUDE hdf5.h PATHS /usr/include/hdf5/openmpi
+  NO_DEFAULT_PATH)
+find_library(SHEARZONE_HDF5_LIBRARY NAMES hdf5_openmpi hdf5)
+if(NOT SHEARZONE_HDF5_INCLUDE OR NOT SHEARZONE_HDF5_LIBRARY)
+  message(FATAL_ERROR "shearzone needs HDF5 (Debian: libhdf5-openmpi-dev)")
+endif()
+
+# Parameters, scenes, files and commands of the particle code.
+add_library(shearzone_particles STATIC
+  source/parameters.cc
+  source/scene.cc
+  source/io.cc
+  source/run.cc
+  source/bench.cc)
+target_include_directories(shearzone_particles PUBLIC include
+  PRIVATE ${SHEARZONE_HDF5_INCLUDE})
+target_link_libraries(shearzone_particles shearzone_dem_core
+  shearzone_continuum ${SHEARZONE_HDF5_LIBRARY})
+set_source_files_properties(source/bench.cc PROPERTIES COMPILE_DEFINITIONS
+  "SHEARZONE_LAMMPS=\"${SHEARZONE_LAMMPS}\"")
+deal_ii_setup_target(shearzone_particles)

@@ -588,6 +588,43 @@ namespace shearzone::particles
     return m;
   }
 
+  void Engine::deform(const Vec3 &factor)
+  {
+    double change = 0.;
+    for (int d = 0; d < 3; ++d)
+      {
+        change = std::max(change, std::fabs(factor[d] - 1.) * bx.length[d]);
+        bx.length[d] *= factor[d];
+      }
+    bx.offset *= factor.x;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (int d = 0; d < 3; ++d)
+        {
+          p.x[i][d] *= factor[d];
+          x_ref[i][d] *= factor[d];
+        }
+    image_drift += change;
+  }
+
+  namespace
+  {
+    template <typename T>
+    std::size_t bytes(const std::vector<T> &a)
+    {
+      return a.capacity() * sizeof(T);
+    }
+  } // namespace
+
+  std::size_t Engine::memory_bytes() const
+  {
+    return bytes(p.x) + bytes(p.v) + bytes(p.w) + bytes(p.f) + bytes(p.t) +
+           bytes(p.radius) + bytes(p.mass) + bytes(p.inv_mass) +
+           bytes(p.inv_inertia) + bytes(p.material) + bytes(p.group) +
+           bytes(p.id) + bytes(x_ref) + bytes(list.start) + bytes(list.j) +
+           bytes(list.rstart) + bytes(list.rk) + bytes(shear) + bytes(fpair) +
+           bytes(tpair);
+  }
+
   namespace
   {
     template <typename T>

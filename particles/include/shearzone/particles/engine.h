@@ -208,6 +208,17 @@ namespace shearzone::particles
     /// Accumulated shear strain: integral of gamma_dot dt (Lees-Edwards)
     double strain() const { return strain_now; }
 
+    /**
+     * Scale the box edges and every position by @p factor (component-wise,
+     * about the origin): an affine compression or expansion, e.g. to
+     * prepare a dense packing.
+     */
+    void deform(const Vec3 &factor);
+
+    /// Bytes held by the particle arrays, the neighbour list and the pair
+    /// arrays (capacities).
+    std::size_t memory_bytes() const;
+
     /// Append the complete state to @p out (checkpoint payload).
     void serialize(std::string &out) const;
     /// Restore the state written by serialize() from @p in at @p pos;

@@ -1,0 +1,78 @@
+#pragma once
+/**
+ * @file io.h
+ * Files of a DEM run: HDF5 snapshots with an XDMF index for ParaView, the
+ * checked checkpoint file, and the export to LAMMPS.
+ */
+
+#include <shearzone/particles/engine.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace shearzone::particles
+{
+  /// A checkpoint could not be read: missing, corrupt or of another run.
+  class CheckpointError : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /**
+   * Write the spheres of @p engine to the HDF5 file @p file (written as
+   * FILE.tmp, then renamed): datasets position, velocity, angular_velocity
+   * (N x 3, m, m/s, 1/s), force (N x 3, N), radius (m), id, material,
+   * group, and attributes time (s) and box (m). Throws OutputError.
+   */
+  void write_snapshot(const Engine &engine, const std::string &file);
+
+  /// One entry of the XDMF time series: HDF5 file name and time (s).
+  struct SnapshotRecord
+  {
+    /// file name relative to the XDMF file
+    std::string file;
+    /// simulated time (s)
+    double time;
+    /// number of spheres
+    std::size_t n;
+  };
+
+  /// Write the XDMF index of @p snapshots to @p file atomically.
+  void write_xdmf(const std::vector<SnapshotRecord> &snapshots,
+                  const std::string &file);
+
+  /**
+   * Write a checkpoint: magic "SZDEMCP1", format version, number of
+   * spheres, parameter hash, the engine state and @p driver_state (the
+   * time series so far), and a FNV-1a 64 checksum of everything before it;
+   * atomically (FILE.tmp, fsync, rename).
+   */
+  void write_checkpoint(const Engine &engine, std::uint64_t parameter_hash,
+                        const std::string &driver_state,
+                        const std::string &file);
+
+  /**
+   * Read a checkpoint into @p engine (constructed from the same parameters)
+   * and return the driver state. Throws CheckpointError naming what is
+   * wrong (magic, version, size, parameter hash, checksum) and the fix.
+   */
+  std::string read_checkpoint(Engine &engine, std::uint64_t parameter_hash,
+                              const std::string &file);
+
+  /**
+   * Write @p dir/system.data (atom_style sphere: ids, types = material + 1,
+   * diameters, densities, positions, velocities and angular velocities;
+   * triclinic tilt xy = Lees-Edwards offset) and @p dir/in.lammps
+   * (pair gran/hooke/history with the same k_n, k_t, gamma_n, gamma_t, mu;
+   * fix nve/sphere; fix deform for the shear; the same time step and skin),
+   * running @p steps steps and dumping id, x, v, omega, f every
+   * @p dump_interval steps (0: only the last) to dump.txt with 17 digits.
+   * Throws InputError for what LAMMPS's gran/hooke/history cannot express
+   * (Hertz with restitution damping, per-pair restitution, several
+   * frictions, walls).
+   */
+  void write_lammps(const Engine &engine, const std::string &dir,
+                    std::uint64_t steps, std::uint64_t dump_interval = 0);
+} // namespace shearzone::particles

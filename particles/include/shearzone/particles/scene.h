@@ -1,0 +1,31 @@
+#pragma once
+/**
+ * @file scene.h
+ * The scenes of `shearzone dem`: a periodic (optionally Lees-Edwards) box
+ * or a box between two rough walls of frozen spheres, filled by random
+ * sequential placement.
+ */
+
+#include <shearzone/particles/engine.h>
+#include <shearzone/particles/parameters.h>
+
+namespace shearzone::particles
+{
+  /**
+   * Spheres of @p radii placed one by one at uniformly random positions of
+   * [lo, hi) without overlap (cell grid for the overlap test), from a
+   * 64-bit Mersenne twister seeded with @p seed. Throws InputError if a
+   * sphere finds no place in 1e6 tries (too dense).
+   */
+  std::vector<Vec3> random_placement(const Box &box, const Vec3 &lo,
+                                     const Vec3 &hi,
+                                     const std::vector<double> &radii,
+                                     std::uint64_t seed);
+
+  /**
+   * The engine of a parameter set: box, spheres, walls, servo, contact
+   * model and time step (Run/Time step, or t_c/50 if 0). setup() is not
+   * yet called.
+   */
+  Engine make_engine(const DemParameters &prm);
+} // namespace shearzone::particles

@@ -1,0 +1,208 @@
+#include <shearzone/continuum/output.h>
+#include <shearzone/continuum/run.h>
+#include <shearzone/particles/io.h>
+#include <shearzone/particles/run.h>
+#include <shearzone/particles/scene.h>
+
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <regex>
+#include <sstream>
+
+namespace shearzone::particles
+{
+  namespace fs = std::filesystem;
+  using Clock = std::chrono::steady_clock;
+
+  namespace
+  {
+    /// The benchmark's contact law: linear, constant damping rate (LAMMPS
+    /// convention, so that the same system runs in LAMMPS), mu.
+    ContactParameters bench_law(const double mu, const double m_ref,
+                                const double kn)
+    {
+      ContactParameters cp;
+      cp.normal_stiffness = kn;
+      cp.damping = DampingMode::constant_rate;
+      // restitution 0.5 for two spheres of mass m_ref
+      const double L = std::log(2.);
+      cp.normal_damping_rate =
+        2. * L / std::sqrt(M_PI * M_PI + L * L) * std::sqrt(kn / (0.5 * m_ref));
+      cp.friction = {mu};
+      return cp;
+    }
+
+    /**
+     * The dense sheared box of the benchmark: n spheres (r in [1, 1.3] mm,
+     * 2500 kg/m^3, k_n = 2e5 N/m) placed at random at volume fraction 0.35,
+     * compressed without friction to 0.6, then sheared with mu = 0.5 at
+     * gamma_dot = 2 /s for @p warm_steps steps.
+     */
+    Engine dense_sheared_box(const std::size_t n,
+                             const std::uint64_t warm_steps)
+    {
+      const double r = 1e-3, rho = 2500., kn = 2e5;
+      const auto radii = uniform_radii(n, r, 1.3, 42);
+      double solid = 0.;
+      for (const double ri : radii)
+        solid += 4. / 3. * M_PI * ri * ri * ri;
+      Box box;
+      const double L = std::cbrt(solid / 0.35);
+      box.length = {L, L, L};
+      const auto x = random_placement(box, {}, box.length, radii, 43);
+      Particles p;
+      for (std::size_t i = 0; i < n; ++i)
+        p.add(x[i], radii[i], rho, 0);
+      const double m_ref = rho * 4. / 3. * M_PI * std::pow(1.15 * r, 3);
+      EngineParameters ep;
+      ep.skin = 0.2 * r;
+      ep.time_step = 1.;
+      {
+        const Engine probe(box, p, ContactModel(bench_law(0., m_ref, kn)), ep);
+        ep.time_step = probe.largest_stable_time_step() / 5.;
+      }
+      Engine prep(box, p, ContactModel(bench_law(0., m_ref, kn)), ep);
+      prep.setup();
+      const double target = 0.6;
+      while (prep.measure().volume_fraction < target)
+        {
+          const double phi = prep.measure().volume_fraction;
+          const double f = std::max(std::cbrt(phi / target), 1. - 2e-4);
+          for (int s = 0; s < 20; ++s)
+            {
+              prep.deform({f, f, f});
+              prep.step();
+            }
+        }
+      prep.run(500);
+      Box sheared = prep.box();
+      sheared.lees_edwards = true;
+      sheared.shear_rate = 2.;
+      Particles q = prep.particles();
+      for (std::size_t i = 0; i < q.size(); ++i)
+        q.v[i].x += sheared.shear_rate * (q.x[i].y - 0.5 * sheared.length.y);
+      Engine e(sheared, q, ContactModel(bench_law(0.5, m_ref, kn)), ep);
+      e.setup();
+      e.run(warm_steps);
+      return e;
+    }
+
+    double timed_run(Engine e, const std::uint64_t steps, const int threads,
+                     std::size_t &memory)
+    {
+      omp_set_num_threads(threads);
+      const auto t0 = Clock::now();
+      e.run(steps);
+      memory = e.memory_bytes();
+      return std::chrono::duration<double>(Clock::now() - t0).count();
+    }
+
+    /// LAMMPS's loop time (s) of the exported system, or -1.
+    double lammps_seconds(const std::string &lmp, const std::string &dir)
+    {
+      const std::string cmd = "cd '" + dir + "' && OMP_NUM_THREADS=1 '" + lmp +
+                              "' -in in.lammps -log log.lammps -screen none";
+      if (std::system(cmd.c_str()) != 0)
+        return -1.;
+      std::ifstream log(dir + "/log.lammps");
+      std::string line;
+      const std::regex loop("Loop time of ([0-9.eE+-]+) on");
+      std::smatch m;
+      double t = -1.;
+      while (std::getline(log, line))
+        if (std::regex_search(line, m, loop))
+          t = std::stod(m[1]);
+      return t;
+    }
+  } // namespace
+
+  int bench_command(const int argc, char **argv)
+  {
+    std::vector<std::size_t> sizes{4000, 32000};
+    std::uint64_t steps = 2000;
+    std::string lmp = SHEARZONE_LAMMPS;
+    if (lmp.find("NOTFOUND") != std::string::npos)
+      lmp.clear();
+    for (int a = 0; a < argc; ++a)
+      {
+        const std::string arg = argv[a];
+        if (arg == "--sizes" && a + 1 < argc)
+          {
+            sizes.clear();
+            std::stringstream in(argv[++a]);
+            std::string item;
+            while (std::getline(in, item, ','))
+              sizes.push_back(std::stoul(item));
+          }
+        else if (arg == "--steps" && a + 1 < argc)
+          steps = std::stoull(argv[++a]);
+        else if (arg == "--lammps" && a + 1 < argc)
+          lmp = argv[++a];
+        else if (arg == "dem")
+          continue;
+        else
+          {
+            std::cerr << "usage: shearzone bench dem [--sizes N1,N2] "
+                         "[--steps S] [--lammps PATH]\n";
+            return continuum::bad_input;
+          }
+      }
+    std::cout << "bench dem: revision " << continuum::revision() << ", "
+              << steps << " timed steps per run\n";
+    const fs::path tmp =
+      fs::temp_directory_path() / ("shearzone-bench-" + std::to_string(getpid()));
+    for (const std::size_t n : sizes)
+      {
+        std::cout << "N = " << n << ": preparing the dense sheared box ..."
+                  << std::flush;
+        const Engine e = dense_sheared_box(n, 1000);
+        const Measurement m = e.measure();
+        std::cout << " volume fraction " << std::setprecision(3)
+                  << m.volume_fraction << ", coordination " << m.coordination
+                  << ", " << e.neighbour_list().size() / double(n)
+                  << " list entries per sphere\n";
+        std::size_t mem1, mem2;
+        const double t1 = timed_run(e, steps, 1, mem1);
+        const double t2 = timed_run(e, steps, 2, mem2);
+        const double ps1 = n * steps / t1, ps2 = n * steps / t2;
+        std::cout << "  shearzone 1 thread: " << std::setprecision(4) << ps1
+                  << " particle-steps/s; 2 threads: " << ps2
+                  << " particle-steps/s; speed-up " << ps2 / ps1 << "\n"
+                  << "  engine memory " << std::setprecision(4)
+                  << mem1 / double(n) << " bytes per sphere\n";
+        double ps_lmp = -1.;
+        if (!lmp.empty())
+          {
+            const std::string dir = (tmp / std::to_string(n)).string();
+            write_lammps(e, dir, steps);
+            const double tl = lammps_seconds(lmp, dir);
+            if (tl > 0.)
+              ps_lmp = n * steps / tl;
+          }
+        std::cout << "particle-steps/s: shearzone " << std::setprecision(4)
+                  << ps1 << ", LAMMPS ";
+        if (ps_lmp > 0.)
+          std::cout << ps_lmp << ", ratio " << ps1 / ps_lmp << "\n";
+        else
+          std::cout << "not run (lmp not found or failed)\n";
+      }
+    rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    std::cout << "peak resident memory of the benchmark process: "
+              << ru.ru_maxrss / 1024. << " MiB ("
+              << ru.ru_maxrss * 1024. / sizes.back()
+              << " bytes per sphere of the largest size, preparation "
+                 "included)\n";
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    return continuum::success;
+  }
+} // namespace shearzone::particles

@@ -1,0 +1,341 @@
+#include <shearzone/continuum/output.h>
+#include <shearzone/continuum/parameters.h>
+#include <shearzone/particles/io.h>
+
+#include <hdf5.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace shearzone::particles
+{
+  using continuum::InputError;
+  using continuum::OutputError;
+  namespace fs = std::filesystem;
+
+  namespace
+  {
+    /// Write an N x columns dataset of doubles (columns 1: a vector).
+    void dataset(const hid_t file, const char *name, const double *data,
+                 const std::size_t n, const std::size_t columns, bool &ok)
+    {
+      const hsize_t dims[2] = {n, columns};
+      const hid_t space = H5Screate_simple(columns == 1 ? 1 : 2, dims, nullptr);
+      const hid_t set = H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space,
+                                   H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      ok = ok && set >= 0 &&
+           H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                    data) >= 0;
+      if (set >= 0)
+        H5Dclose(set);
+      H5Sclose(space);
+    }
+
+    void attribute(const hid_t file, const char *name, const double *data,
+                   const std::size_t n, bool &ok)
+    {
+      const hsize_t dims[1] = {n};
+      const hid_t space = H5Screate_simple(1, dims, nullptr);
+      const hid_t a = H5Acreate2(file, name, H5T_NATIVE_DOUBLE, space,
+                                 H5P_DEFAULT, H5P_DEFAULT);
+      ok = ok && a >= 0 && H5Awrite(a, H5T_NATIVE_DOUBLE, data) >= 0;
+      if (a >= 0)
+        H5Aclose(a);
+      H5Sclose(space);
+    }
+
+    std::uint64_t fnv1a(const char *data, const std::size_t n,
+                        std::uint64_t h = 1469598103934665603ull)
+    {
+      for (std::size_t i = 0; i < n; ++i)
+        h = (h ^ static_cast<unsigned char>(data[i])) * 1099511628211ull;
+      return h;
+    }
+
+    const char magic[8] = {'S', 'Z', 'D', 'E', 'M', 'C', 'P', '1'};
+    const std::uint32_t format_version = 1;
+  } // namespace
+
+  void write_snapshot(const Engine &engine, const std::string &file)
+  {
+    const Particles &p = engine.particles();
+    const std::size_t n = p.size();
+    const std::string tmp = file + ".tmp";
+    const hid_t f = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT,
+                              H5P_DEFAULT);
+    if (f < 0)
+      throw OutputError("Cannot create the snapshot '" + tmp + "'");
+    bool ok = true;
+    const auto vec = [&](const char *name, const std::vector<Vec3> &a) {
+      dataset(f, name, &a[0].x, n, 3, ok);
+    };
+    vec("position", p.x);
+    vec("velocity", p.v);
+    vec("angular_velocity", p.w);
+    vec("force", p.f);
+    dataset(f, "radius", p.radius.data(), n, 1, ok);
+    std::vector<double> tmpd(n);
+    for (std::size_t i = 0; i < n; ++i)
+      tmpd[i] = static_cast<double>(p.id[i]);
+    dataset(f, "id", tmpd.data(), n, 1, ok);
+    for (std::size_t i = 0; i < n; ++i)
+      tmpd[i] = p.material[i];
+    dataset(f, "material", tmpd.data(), n, 1, ok);
+    for (std::size_t i = 0; i < n; ++i)
+      tmpd[i] = p.group[i];
+    dataset(f, "group", tmpd.data(), n, 1, ok);
+    const double t = engine.time();
+    attribute(f, "time", &t, 1, ok);
+    const double box[4] = {engine.box().length.x, engine.box().length.y,
+                           engine.box().length.z, engine.box().offset};
+    attribute(f, "box_and_offset", box, 4, ok);
+    ok = (H5Fclose(f) >= 0) && ok;
+    std::error_code ec;
+    if (ok)
+      fs::rename(tmp, file, ec);
+    if (!ok || ec)
+      {
+        fs::remove(tmp, ec);
+        throw OutputError("Cannot write the snapshot '" + file + "'");
+      }
+  }
+
+  void write_xdmf(const std::vector<SnapshotRecord> &snapshots,
+                  const std::string &file)
+  {
+    std::ostringstream x;
+    x << std::setprecision(17);
+    x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+      << "<Xdmf Version=\"2.0\">\n <Domain>\n"
+      << "  <Grid Name=\"spheres\" GridType=\"Collection\" "
+         "CollectionType=\"Temporal\">\n";
+    for (const auto &s : snapshots)
+      {
+        const auto item = [&](const std::string &name, const int cols) {
+          std::ostringstream o;
+          o << "     <DataItem Dimensions=\"" << s.n
+            << (cols > 1 ? " 3" : "")
+            << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
+            << s.file << ":/" << name << "</DataItem>\n";
+          return o.str();
+        };
+        x << "   <Grid Name=\"state\" GridType=\"Uniform\">\n"
+          << "    <Time Value=\"" << s.time << "\"/>\n"
+          << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\""
+          << s.n << "\"/>\n"
+          << "    <Geometry GeometryType=\"XYZ\">\n"
+          << item("position", 3) << "    </Geometry>\n";
+        for (const std::string v : {"velocity", "angular_velocity", "force"})
+          x << "    <Attribute Name=\"" << v
+            << "\" AttributeType=\"Vector\" Center=\"Node\">\n"
+            << item(v, 3) << "    </Attribute>\n";
+        for (const std::string v : {"radius", "id", "material", "group"})
+          x << "    <Attribute Name=\"" << v
+            << "\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+            << item(v, 1) << "    </Attribute>\n";
+        x << "   </Grid>\n";
+      }
+    x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+    continuum::write_file_atomically(file, x.str());
+  }
+
+  void write_checkpoint(const Engine &engine,
+                        const std::uint64_t parameter_hash,
+                        const std::string &driver_state,
+                        const std::string &file)
+  {
+    std::string out(magic, 8);
+    const auto put = [&out](const auto &v) {
+      out.append(reinterpret_cast<const char *>(&v), sizeof(v));
+    };
+    put(format_version);
+    put(static_cast<std::uint64_t>(engine.particles().size()));
+    put(parameter_hash);
+    std::string payload;
+    engine.serialize(payload);
+    put(static_cast<std::uint64_t>(payload.size()));
+    out += payload;
+    put(static_cast<std::uint64_t>(driver_state.size()));
+    out += driver_state;
+    put(fnv1a(out.data(), out.size()));
+    continuum::write_file_atomically(file, out);
+  }
+
+  std::string read_checkpoint(Engine &engine,
+                              const std::uint64_t parameter_hash,
+                              const std::string &file)
+  {
+    std::ifstream in(file, std::ios::binary);
+    if (!in)
+      throw CheckpointError("Cannot open the checkpoint '" + file +
+                            "'. Fix: 'Restart file' in subsection 'Output' "
+                            "must name an existing checkpoint.");
+    const std::string data((std::istreambuf_iterator<char>(in)),
+                           std::istreambuf_iterator<char>());
+    const std::string fix =
+      " Fix: restart from an intact checkpoint of this parameter file, or "
+      "clear 'Restart file' in subsection 'Output' for a fresh start.";
+    if (data.size() < 8 + 4 + 8 * 5 || std::memcmp(data.data(), magic, 8))
+      throw CheckpointError("'" + file +
+                            "' is not a shearzone DEM checkpoint (wrong "
+                            "magic number or too short)." + fix);
+    std::uint64_t stored;
+    std::memcpy(&stored, data.data() + data.size() - 8, 8);
+    if (stored != fnv1a(data.data(), data.size() - 8))
+      throw CheckpointError("The checkpoint '" + file +
+                            "' is corrupt (checksum mismatch)." + fix);
+    std::size_t pos = 8;
+    const auto get = [&](auto &v) {
+      std::memcpy(&v, data.data() + pos, sizeof(v));
+      pos += sizeof(v);
+    };
+    std::uint32_t version;
+    std::uint64_t n, hash, size;
+    get(version);
+    get(n);
+    get(hash);
+    if (version != format_version)
+      throw CheckpointError("The checkpoint '" + file + "' has format " +
+                            std::to_string(version) + ", this build reads " +
+                            std::to_string(format_version) + "." + fix);
+    if (n != engine.particles().size())
+      throw CheckpointError("The checkpoint '" + file + "' holds " +
+                            std::to_string(n) + " spheres, the parameters " +
+                            "make " +
+                            std::to_string(engine.particles().size()) + "." +
+                            fix);
+    if (hash != parameter_hash)
+      throw CheckpointError(
+        "The checkpoint '" + file +
+        "' was written with other physics parameters (parameter hash "
+        "differs): only End time, Threads and Output may change on "
+        "restart." +
+        fix);
+    get(size);
+    if (pos + size + 16 > data.size())
+      throw CheckpointError("The checkpoint '" + file + "' is truncated." +
+                            fix);
+    const std::string payload = data.substr(pos, size);
+    std::size_t ppos = 0;
+    try
+      {
+        engine.deserialize(payload, ppos);
+      }
+    catch (const std::exception &e)
+      {
+        throw CheckpointError("The checkpoint '" + file +
+                              "' does not fit: " + e.what() + "." + fix);
+      }
+    if (ppos != payload.size())
+      throw CheckpointError("The checkpoint '" + file +
+                            "' has trailing engine data." + fix);
+    pos += size;
+    get(size);
+    if (pos + size + 8 != data.size())
+      throw CheckpointError("The checkpoint '" + file +
+                            "' has an inconsistent length." + fix);
+    return data.substr(pos, size);
+  }
+
+  void write_lammps(const Engine &engine, const std::string &dir,
+                    const std::uint64_t steps,
+                    const std::uint64_t dump_interval)
+  {
+    const ContactModel &m = engine.model();
+    const ContactParameters &cp = m.parameters();
+    const Particles &p = engine.particles();
+    const Box &box = engine.box();
+    if (cp.normal_law != NormalLaw::linear)
+      throw InputError("The LAMMPS export covers the linear law "
+                       "(gran/hooke/history) only. Fix: 'set Normal law = "
+                       "linear' in subsection 'Contact'.");
+    // gamma_n: constant, or from the restitution if every pair has the
+    // same effective mass
+    double gamma_n = m.gamma_n;
+    if (cp.damping == DampingMode::restitution)
+      {
+        double m0 = p.mass[0];
+        for (const double mi : p.mass)
+          if (mi != m0)
+            throw InputError(
+              "LAMMPS's gran/hooke/history has one damping rate gamma_n for "
+              "all pairs; per-pair restitution of polydisperse spheres "
+              "cannot be exported. Fix: 'set Damping = constant rate' with "
+              "'Normal damping rate' in subsection 'Contact'.");
+        gamma_n = m.damping_factor * std::sqrt(m.kn / (0.5 * m0));
+      }
+    for (const double mu : cp.friction)
+      if (mu != cp.friction[0])
+        throw InputError("gran/hooke/history has one friction coefficient. "
+                         "Fix: one material (Particles/Materials = single).");
+    for (const auto g : p.group)
+      if (g != 0)
+        throw InputError("The LAMMPS export does not cover walls. Fix: "
+                         "'set Walls = none' in subsection 'Box'.");
+    if (!(box.periodic[0] && box.periodic[1] && box.periodic[2]))
+      throw InputError("The LAMMPS export needs a periodic box.");
+    fs::create_directories(dir);
+    std::ostringstream d;
+    d << std::setprecision(17);
+    double tilt = box.offset;
+    if (tilt > 0.5 * box.length.x)
+      tilt -= box.length.x;
+    d << "shearzone DEM export: " << p.size() << " spheres, t = "
+      << engine.time() << " s\n\n"
+      << p.size() << " atoms\n"
+      << cp.friction.size() << " atom types\n\n"
+      << "0 " << box.length.x << " xlo xhi\n"
+      << "0 " << box.length.y << " ylo yhi\n"
+      << "0 " << box.length.z << " zlo zhi\n";
+    if (box.lees_edwards)
+      d << tilt << " 0 0 xy xz yz\n";
+    d << "\nAtoms # sphere\n\n";
+    for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        const double r = p.radius[i];
+        const double rho = p.mass[i] / (4. / 3. * M_PI * r * r * r);
+        d << p.id[i] + 1 << ' ' << p.material[i] + 1 << ' ' << 2. * r << ' '
+          << rho << ' ' << p.x[i].x << ' ' << p.x[i].y << ' ' << p.x[i].z
+          << '\n';
+      }
+    d << "\nVelocities\n\n";
+    for (std::size_t i = 0; i < p.size(); ++i)
+      d << p.id[i] + 1 << ' ' << p.v[i].x << ' ' << p.v[i].y << ' '
+        << p.v[i].z << ' ' << p.w[i].x << ' ' << p.w[i].y << ' ' << p.w[i].z
+        << '\n';
+    continuum::write_file_atomically(dir + "/system.data", d.str());
+
+    std::ostringstream s;
+    s << std::setprecision(17);
+    const double gamma_t = m.ct_ratio * gamma_n;
+    s << "# The shearzone DEM system: the same spheres, contact law "
+         "(gran/hooke/history),\n# integrator (nve/sphere), time step and "
+         "neighbour skin.\n"
+      << "units si\natom_style sphere\natom_modify map array\n"
+      << "boundary p p p\ncomm_modify vel yes\n"
+      << "read_data system.data\n"
+      << "pair_style gran/hooke/history " << m.kn << ' ' << m.kt_ratio * m.kn
+      << ' ' << gamma_n << ' ' << gamma_t << ' ' << cp.friction[0] << " 1\n"
+      << "pair_coeff * *\n"
+      << "neighbor " << engine.parameters().skin << " bin\n"
+      << "neigh_modify delay 0 every 1 check yes\n"
+      << "fix integrate all nve/sphere\n";
+    if (box.lees_edwards && box.shear_rate != 0.)
+      s << "fix shear all deform 1 xy erate " << box.shear_rate
+        << " remap v flip yes\n";
+    s << "timestep " << engine.parameters().time_step << "\n"
+      << "thermo " << std::max<std::uint64_t>(1, steps / 10) << "\n"
+      << "dump state all custom "
+      << (dump_interval == 0 ? std::max<std::uint64_t>(steps, 1) :
+                               dump_interval)
+      << " dump.txt id x y z vx vy vz omegax omegay omegaz fx fy fz\n"
+      << "dump_modify state sort id format float %.17g\n"
+      << "run " << steps << "\n";
+    continuum::write_file_atomically(dir + "/in.lammps", s.str());
+  }
+} // namespace shearzone::particles

@@ -1,0 +1,242 @@
+#include <shearzone/continuum/output.h>
+#include <shearzone/continuum/parameters.h>
+#include <shearzone/continuum/run.h>
+#include <shearzone/particles/io.h>
+#include <shearzone/particles/run.h>
+#include <shearzone/particles/scene.h>
+
+#include <nlohmann/json.hpp>
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace shearzone::particles
+{
+  using continuum::InputError;
+  using continuum::OutputError;
+  namespace fs = std::filesystem;
+  using Clock = std::chrono::steady_clock;
+
+  namespace
+  {
+    double since(const Clock::time_point &t0)
+    {
+      return std::chrono::duration<double>(Clock::now() - t0).count();
+    }
+
+    const char *series_header =
+      "time,strain,step,sigma_xx,sigma_yy,sigma_zz,sigma_xy,sigma_xz,"
+      "sigma_yz,pressure,shear_stress,mu_eff,kinetic_energy,"
+      "fluctuating_kinetic_energy,rotational_energy,elastic_energy,"
+      "coordination,volume_fraction,L_y,wall_bottom_fx,wall_bottom_fy,"
+      "wall_top_fx,wall_top_fy\n";
+
+    /// One row of timeseries.csv (stress compression positive; shear
+    /// stress -sigma_xy, positive for a positive shear rate).
+    std::string series_row(const Engine &e)
+    {
+      const Measurement m = e.measure();
+      std::array<double, 9> s;
+      for (int k = 0; k < 9; ++k)
+        s[k] = m.stress_contact[k] + m.stress_kinetic[k];
+      std::ostringstream o;
+      o << std::setprecision(10) << m.time << ',' << e.strain() << ','
+        << m.step << ',' << s[0] << ',' << s[4] << ',' << s[8] << ',' << s[1]
+        << ',' << s[2] << ',' << s[5] << ',' << (s[0] + s[4] + s[8]) / 3.
+        << ',' << -s[1] << ',' << (s[4] != 0. ? -s[1] / s[4] : 0.) << ','
+        << m.kinetic_energy << ',' << m.fluctuating_kinetic_energy << ','
+        << m.rotational_energy << ',' << m.elastic_energy << ','
+        << m.coordination << ',' << m.volume_fraction << ','
+        << e.box().length.y;
+      const auto &w = e.walls();
+      for (std::size_t g = 0; g < 2; ++g)
+        o << ',' << (g < w.size() ? w[g].force.x : 0.) << ','
+          << (g < w.size() ? w[g].force.y : 0.);
+      o << '\n';
+      return o.str();
+    }
+
+    std::string format_seconds(const double s)
+    {
+      std::ostringstream o;
+      if (s < 120.)
+        o << std::fixed << std::setprecision(0) << s << " s";
+      else if (s < 7200.)
+        o << std::fixed << std::setprecision(1) << s / 60. << " min";
+      else
+        o << std::fixed << std::setprecision(1) << s / 3600. << " h";
+      return o.str();
+    }
+  } // namespace
+
+  void run_dem(const std::string &file_or_text, const bool is_text)
+  {
+    std::string complete;
+    const DemParameters prm = read_parameters(file_or_text, is_text, &complete);
+    if (prm.run.threads > 0)
+      omp_set_num_threads(prm.run.threads);
+    Engine engine = make_engine(prm);
+    try
+      {
+        engine.setup();
+      }
+    catch (const SetupError &e)
+      {
+        throw InputError(e.what());
+      }
+    const std::uint64_t hash = prm.physics_hash();
+    std::string series = series_header;
+    std::vector<SnapshotRecord> snapshots;
+    const std::string checkpoint =
+      prm.output.checkpoint_file.empty() ?
+        continuum::output_directory_name(prm.output.directory) + ".checkpoint" :
+        prm.output.checkpoint_file;
+    if (!prm.output.restart_file.empty())
+      {
+        try
+          {
+            series = read_checkpoint(engine, hash, prm.output.restart_file);
+          }
+        catch (const CheckpointError &e)
+          {
+            throw InputError(e.what());
+          }
+        std::cout << "dem: restarted from '" << prm.output.restart_file
+                  << "' at t = " << engine.time() << " s, step "
+                  << engine.steps() << std::endl;
+      }
+    continuum::StagedDirectory out(prm.output.directory, MPI_COMM_SELF);
+    const std::string dir = out.path();
+    continuum::write_file_atomically(dir + "/parameters.prm", complete);
+    const double dt = engine.parameters().time_step;
+    const std::uint64_t last_step = static_cast<std::uint64_t>(
+      std::llround(prm.run.end_time / dt));
+    if (prm.output.lammps_export)
+      write_lammps(engine, dir + "/lammps",
+                   last_step > engine.steps() ? last_step - engine.steps() :
+                                                0);
+    const auto snapshot = [&]() {
+      std::ostringstream name;
+      name << "snapshot_" << std::setw(9) << std::setfill('0')
+           << engine.steps() << ".h5";
+      write_snapshot(engine, dir + "/" + name.str());
+      snapshots.push_back({name.str(), engine.time(), engine.particles().size()});
+      write_xdmf(snapshots, dir + "/snapshots.xdmf");
+    };
+    snapshot();
+    if (engine.steps() == 0)
+      series += series_row(engine);
+    std::cout << "dem: " << engine.particles().n_free() << " spheres ("
+              << engine.particles().size() - engine.particles().n_free()
+              << " frozen), time step " << dt << " s (stability limit "
+              << engine.largest_stable_time_step() << " s), "
+              << last_step << " steps to t = " << prm.run.end_time << " s, "
+              << omp_get_max_threads() << " threads" << std::endl;
+    const auto t0 = Clock::now();
+    auto t_report = t0;
+    const std::uint64_t first_step = engine.steps();
+    while (engine.steps() < last_step)
+      {
+        engine.step();
+        const std::uint64_t s = engine.steps();
+        if (s % prm.output.sample_interval == 0)
+          series += series_row(engine);
+        if (prm.output.snapshot_interval > 0 &&
+            s % prm.output.snapshot_interval == 0 && s != last_step)
+          snapshot();
+        if (prm.output.checkpoint_interval > 0 &&
+            s % prm.output.checkpoint_interval == 0)
+          write_checkpoint(engine, hash, series, checkpoint);
+        if (since(t_report) > prm.output.progress_interval)
+          {
+            t_report = Clock::now();
+            const double wall = since(t0);
+            const double done = static_cast<double>(s - first_step);
+            const double left = (last_step - s) * wall / done;
+            std::cout << "dem: t = " << std::setprecision(4) << engine.time()
+                      << " s of " << prm.run.end_time << " ("
+                      << std::setprecision(3)
+                      << 100. * s / static_cast<double>(last_step)
+                      << "%), strain " << engine.strain() << ", step " << s
+                      << ", " << std::setprecision(3)
+                      << done * engine.particles().size() / wall
+                      << " particle-steps/s, ETA " << format_seconds(left)
+                      << std::endl;
+          }
+      }
+    if (last_step % prm.output.sample_interval != 0)
+      series += series_row(engine);
+    snapshot();
+    continuum::write_file_atomically(dir + "/timeseries.csv", series);
+    const double wall = since(t0);
+    const Measurement m = engine.measure();
+    nlohmann::json j;
+    j["revision"] = continuum::revision();
+    j["spheres"] = engine.particles().size();
+    j["free_spheres"] = engine.particles().n_free();
+    j["time_step"] = dt;
+    j["steps"] = engine.steps();
+    j["time"] = engine.time();
+    j["strain"] = engine.strain();
+    j["wall_seconds"] = wall;
+    j["particle_steps_per_second"] =
+      wall > 0. ? (engine.steps() - first_step) *
+                    static_cast<double>(engine.particles().size()) / wall :
+                  0.;
+    j["threads"] = omp_get_max_threads();
+    j["neighbour_list_builds"] = engine.n_builds();
+    j["final"]["coordination"] = m.coordination;
+    j["final"]["volume_fraction"] = m.volume_fraction;
+    j["final"]["kinetic_energy"] = m.kinetic_energy;
+    j["final"]["contacts"] = m.n_contacts;
+    continuum::write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
+    out.commit();
+    std::cout << "dem: done in " << format_seconds(wall) << ", output in "
+              << continuum::output_directory_name(prm.output.directory)
+              << std::endl;
+  }
+
+  int dem_command(const int argc, char **argv)
+  {
+    if (argc < 1 || std::string(argv[0]) == "--help" ||
+        std::string(argv[0]) == "-h")
+      {
+        std::cout << "usage: shearzone dem FILE.prm\n\n"
+                     "Parameters (defaults, documentation, ranges):\n\n";
+        dealii::ParameterHandler prm;
+        DemParameters::declare(prm);
+        prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
+        return argc < 1 ? continuum::bad_input : continuum::success;
+      }
+    try
+      {
+        run_dem(argv[0]);
+        return continuum::success;
+      }
+    catch (const InputError &e)
+      {
+        std::cerr << "shearzone dem: bad input: " << e.what() << std::endl;
+        return continuum::bad_input;
+      }
+    catch (const NumericalBlowUp &e)
+      {
+        std::cerr << "shearzone dem: numerical failure: " << e.what()
+                  << std::endl;
+        return continuum::numerical_failure;
+      }
+    catch (const OutputError &e)
+      {
+        std::cerr << "shearzone dem: output failure: " << e.what()
+                  << std::endl;
+        return continuum::output_failure;
+      }
+  }
+} // namespace shearzone::particles
