@@ -42,8 +42,8 @@ namespace shearzone::particles
 
     /**
      * The dense sheared box of the benchmark: n spheres (r in [1, 1.3] mm,
-     * 2500 kg/m^3, k_n = 2e5 N/m) placed at random at volume fraction 0.35,
-     * compressed without friction to 0.6, then sheared with mu = 0.5 at
+     * 2500 kg/m^3, k_n = 2e5 N/m) placed at random at volume fraction 0.3,
+     * compressed (mu = 0.5) to 0.6, then sheared with mu = 0.5 at
      * gamma_dot = 2 /s for @p warm_steps steps.
      */
     Engine dense_sheared_box(const std::size_t n,
@@ -55,7 +55,7 @@ namespace shearzone::particles
       for (const double ri : radii)
         solid += 4. / 3. * M_PI * ri * ri * ri;
       Box box;
-      const double L = std::cbrt(solid / 0.35);
+      const double L = std::cbrt(solid / 0.3);
       box.length = {L, L, L};
       const auto x = random_placement(box, {}, box.length, radii, 43);
       Particles p;
@@ -69,7 +69,8 @@ namespace shearzone::particles
         const Engine probe(box, p, ContactModel(bench_law(0., m_ref, kn)), ep);
         ep.time_step = probe.largest_stable_time_step() / 5.;
       }
-      Engine prep(box, p, ContactModel(bench_law(0., m_ref, kn)), ep);
+      // compressed with friction, so that the packing keeps its contacts
+      Engine prep(box, p, ContactModel(bench_law(0.5, m_ref, kn)), ep);
       prep.setup();
       const double target = 0.6;
       while (prep.measure().volume_fraction < target)
@@ -82,13 +83,15 @@ namespace shearzone::particles
               prep.step();
             }
         }
-      prep.run(500);
+      prep.run(2000);
       Box sheared = prep.box();
       sheared.lees_edwards = true;
       sheared.shear_rate = 2.;
       Particles q = prep.particles();
       for (std::size_t i = 0; i < q.size(); ++i)
         q.v[i].x += sheared.shear_rate * (q.x[i].y - 0.5 * sheared.length.y);
+      // the compressed packing carries overlaps of a few per cent
+      ep.overlap_limit = 0.2;
       Engine e(sheared, q, ContactModel(bench_law(0.5, m_ref, kn)), ep);
       e.setup();
       e.run(warm_steps);
@@ -100,9 +103,15 @@ namespace shearzone::particles
     {
       omp_set_num_threads(threads);
       const auto t0 = Clock::now();
+      const auto builds = e.n_builds();
+      e.seconds_forces = e.seconds_builds = 0.;
       e.run(steps);
       memory = e.memory_bytes();
-      return std::chrono::duration<double>(Clock::now() - t0).count();
+      const double t = std::chrono::duration<double>(Clock::now() - t0).count();
+      std::cout << "  " << threads << " thread(s): " << t << " s, of which "
+                << e.seconds_forces << " s forces, " << e.seconds_builds
+                << " s in " << e.n_builds() - builds << " list builds\n";
+      return t;
     }
 
     /// LAMMPS's loop time (s) of the exported system, or -1.
@@ -128,7 +137,7 @@ namespace shearzone::particles
   {
     std::vector<std::size_t> sizes{4000, 32000};
     std::uint64_t steps = 2000;
-    std::string lmp = SHEARZONE_LAMMPS;
+    std::string lmp = SHEARZONE_LAMMPS, keep;
     if (lmp.find("NOTFOUND") != std::string::npos)
       lmp.clear();
     for (int a = 0; a < argc; ++a)
@@ -146,29 +155,36 @@ namespace shearzone::particles
           steps = std::stoull(argv[++a]);
         else if (arg == "--lammps" && a + 1 < argc)
           lmp = argv[++a];
+        else if (arg == "--keep" && a + 1 < argc)
+          keep = argv[++a];
         else if (arg == "dem")
           continue;
         else
           {
             std::cerr << "usage: shearzone bench dem [--sizes N1,N2] "
-                         "[--steps S] [--lammps PATH]\n";
+                         "[--steps S] [--lammps PATH] [--keep DIR]\n";
             return continuum::bad_input;
           }
       }
     std::cout << "bench dem: revision " << continuum::revision() << ", "
               << steps << " timed steps per run\n";
     const fs::path tmp =
-      fs::temp_directory_path() / ("shearzone-bench-" + std::to_string(getpid()));
+      keep.empty() ? fs::temp_directory_path() /
+                       ("shearzone-bench-" + std::to_string(getpid())) :
+                     fs::path(keep);
     for (const std::size_t n : sizes)
       {
         std::cout << "N = " << n << ": preparing the dense sheared box ..."
                   << std::flush;
+        const auto t_prep = Clock::now();
         const Engine e = dense_sheared_box(n, 1000);
         const Measurement m = e.measure();
         std::cout << " volume fraction " << std::setprecision(3)
                   << m.volume_fraction << ", coordination " << m.coordination
                   << ", " << e.neighbour_list().size() / double(n)
-                  << " list entries per sphere\n";
+                  << " list entries per sphere (prepared in "
+                  << std::chrono::duration<double>(Clock::now() - t_prep).count()
+                  << " s)\n";
         std::size_t mem1, mem2;
         const double t1 = timed_run(e, steps, 1, mem1);
         const double t2 = timed_run(e, steps, 2, mem2);
@@ -202,7 +218,8 @@ namespace shearzone::particles
               << " bytes per sphere of the largest size, preparation "
                  "included)\n";
     std::error_code ec;
-    fs::remove_all(tmp, ec);
+    if (keep.empty())
+      fs::remove_all(tmp, ec);
     return continuum::success;
   }
 } // namespace shearzone::particles
