@@ -7,7 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(cmake g++ make git ccache libdeal.ii-dev nlohmann-json3-dev
-          libgtest-dev python3 python3-numpy python3-matplotlib openmpi-bin)
+          libgtest-dev python3 python3-numpy python3-matplotlib openmpi-bin
+          libhdf5-openmpi-dev lammps)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" \

@@ -53,3 +53,30 @@ add_test(NAME unit.dem_stress COMMAND test_dem --gtest_filter=Stress.*)
 add_test(NAME regression.dem_reproducibility
   COMMAND test_dem --gtest_filter=Reproducibility.*)
 set_tests_properties(regression.dem_reproducibility PROPERTIES PROCESSORS 2)
+
+# Cross-check against LAMMPS, when `lmp` (Debian package lammps) is found.
+if(SHEARZONE_LAMMPS)
+  add_executable(test_dem_lammps particles/test_lammps.cc)
+  target_link_libraries(test_dem_lammps shearzone_particles GTest::gtest_main)
+  target_compile_definitions(test_dem_lammps PRIVATE
+    SHEARZONE_LAMMPS="${SHEARZONE_LAMMPS}")
+  deal_ii_setup_target(test_dem_lammps)
+  add_test(NAME verification.dem_lammps_cross_check
+    COMMAND test_dem_lammps --gtest_filter=Lammps.*)
+endif()
+
+# Bad input, failure paths and the restart of `shearzone dem`.
+add_executable(test_dem_input test_main.cc particles/test_input.cc)
+target_link_libraries(test_dem_input shearzone_particles GTest::gtest)
+deal_ii_setup_target(test_dem_input)
+add_test(NAME input.dem_bad_parameters
+  COMMAND test_dem_input --gtest_filter=DemInput.*)
+add_test(NAME regression.dem_checkpoint_restart
+  COMMAND test_dem_input --gtest_filter=DemCheckpoint.*)
+# The command line: a DEM scene end to end, and a missing file (exit 2).
+add_test(NAME regression.dem_command
+  COMMAND sh -c "rm -rf dem-short dem-short.previous && \"$0\" dem \"$1\" > dem-short.log && test $(grep -c '^[0-9]' dem-short/timeseries.csv) -ge 3 && test -s dem-short/snapshots.xdmf"
+          $<TARGET_FILE:shearzone> ${CMAKE_CURRENT_SOURCE_DIR}/prm/dem_short.prm)
+add_test(NAME input.dem_cli_missing_file
+  COMMAND sh -c "\"$0\" dem no-such-file.prm; test $? -eq 2"
+          $<TARGET_FILE:shearzone>)

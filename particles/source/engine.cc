@@ -258,7 +258,10 @@ namespace shearzone::particles
             if (rsq >= radsum * radsum)
               {
                 if constexpr (friction)
-                  sh[k] = Vec3();
+                  {
+                    sh[k] = Vec3();
+                    tp[k] = Vec3();
+                  }
                 fp[k] = Vec3();
                 continue;
               }
