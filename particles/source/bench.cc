@@ -138,6 +138,7 @@ namespace shearzone::particles
     std::vector<std::size_t> sizes{4000, 32000};
     std::uint64_t steps = 2000;
     std::string lmp = SHEARZONE_LAMMPS, keep;
+    bool one_thread = false;
     if (lmp.find("NOTFOUND") != std::string::npos)
       lmp.clear();
     for (int a = 0; a < argc; ++a)
@@ -155,6 +156,8 @@ namespace shearzone::particles
           steps = std::stoull(argv[++a]);
         else if (arg == "--lammps" && a + 1 < argc)
           lmp = argv[++a];
+        else if (arg == "--one-thread")
+          one_thread = true;
         else if (arg == "--keep" && a + 1 < argc)
           keep = argv[++a];
         else if (arg == "dem")
@@ -162,7 +165,7 @@ namespace shearzone::particles
         else
           {
             std::cerr << "usage: shearzone bench dem [--sizes N1,N2] "
-                         "[--steps S] [--lammps PATH] [--keep DIR]\n";
+                         "[--steps S] [--lammps PATH] [--keep DIR] [--one-thread]\n";
             return continuum::bad_input;
           }
       }
@@ -187,7 +190,7 @@ namespace shearzone::particles
                   << " s)\n";
         std::size_t mem1, mem2;
         const double t1 = timed_run(e, steps, 1, mem1);
-        const double t2 = timed_run(e, steps, 2, mem2);
+        const double t2 = one_thread ? t1 : timed_run(e, steps, 2, mem2);
         const double ps1 = n * steps / t1, ps2 = n * steps / t2;
         std::cout << "  shearzone 1 thread: " << std::setprecision(4) << ps1
                   << " particle-steps/s; 2 threads: " << ps2

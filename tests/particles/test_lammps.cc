@@ -94,9 +94,10 @@ namespace
     return Engine(b, prep.particles(), ContactModel(cp), ep);
   }
 
-  void compare(const bool shear, const std::uint64_t steps)
+  void compare(const bool shear, const std::uint64_t steps,
+               const std::size_t n = 500, const bool check = true)
   {
-    Engine e = packing(500, shear);
+    Engine e = packing(n, shear);
     e.setup();
     const std::string dir =
       (fs::temp_directory_path() /
@@ -108,6 +109,8 @@ namespace
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     e.run(steps);
     const auto rows = read_dump(dir + "/dump.txt");
+    std::error_code ec;
+    fs::remove_all(dir, ec);
     const Particles &p = e.particles();
     ASSERT_EQ(rows.size(), p.size());
     double fscale = 0., vscale = 0., wscale = 0.;
@@ -140,18 +143,34 @@ namespace
               << ", |dw|/w_max = " << dw / wscale
               << ", |df|/f_max = " << df / fscale << "\n";
     EXPECT_GT(m.n_contacts, p.size() / 2); // a contact network
+    if (!check)
+      return;
     // the two codes sum the pair forces in different orders, so they
     // differ by round-off, amplified by the dynamics over the run
     EXPECT_LT(dx, 1e-12);
     EXPECT_LT(dv / vscale, 1e-9);
     EXPECT_LT(dw / wscale, 1e-9);
     EXPECT_LT(df / fscale, 1e-9);
-    std::error_code ec;
-    fs::remove_all(dir, ec);
   }
 } // namespace
 
 TEST(Lammps, PeriodicPackingTermByTerm)
 {
   compare(false, 500);
+}
+
+// The longer comparison of results/dem-lammps-check (not in ctest):
+// SHEARZONE_LAMMPS_N spheres, SHEARZONE_LAMMPS_STEPS steps, periodic and
+// Lees-Edwards boxes; prints the differences.
+TEST(LammpsLong, DISABLED_Report)
+{
+  const char *n = std::getenv("SHEARZONE_LAMMPS_N");
+  const char *s = std::getenv("SHEARZONE_LAMMPS_STEPS");
+  const std::size_t spheres = n ? std::stoul(n) : 4000;
+  const std::uint64_t steps = s ? std::stoull(s) : 5000;
+  for (const std::uint64_t k : {steps / 10, steps})
+    {
+      compare(false, k, spheres, false);
+      compare(true, k, spheres, false);
+    }
 }
