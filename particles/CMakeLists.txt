@@ -11,7 +11,7 @@ target_link_libraries(shearzone_dem_core PUBLIC OpenMP::OpenMP_CXX)
 # deal.II's cached variables leave CMAKE_CXX_FLAGS_RELEASE empty for targets
 # that do not use deal_ii_setup_target, so the optimisation is set here.
 target_compile_options(shearzone_dem_core PRIVATE -Wall -Wextra
-  $<$<CONFIG:Release>:-O3 -DNDEBUG> $<$<CONFIG:Debug>:-O0 -g>)
+  -fno-math-errno $<$<CONFIG:Release>:-O3 -DNDEBUG> $<$<CONFIG:Debug>:-O0 -g>)
 
 # LAMMPS (Debian package lammps) for the cross-check and the benchmark.
 find_program(SHEARZONE_LAMMPS lmp)

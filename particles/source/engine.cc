@@ -243,11 +243,17 @@ namespace shearzone::particles
     Vec3 *sh = shear.data(), *fp = fpair.data(), *tp = tpair.data();
     const ContactModel &m = cm;
     const Box &b = bx;
+    // sum of f_y del_y per sphere for the box servo (summed in index order)
+    const bool virial = servo.active;
+    if (virial)
+      virial_yy.assign(n, 0.);
+    double *vyy = virial_yy.data();
 #pragma omp parallel for schedule(static, 128) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
         const Vec3 xi = x[i];
         const double ri = rad[i];
+        double wyy = 0.;
         for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
           {
             const std::uint32_t j = jl[k];
@@ -284,7 +290,11 @@ namespace shearzone::particles
                                                fp[k], tor);
             if constexpr (friction)
               tp[k] = tor;
+            if (virial)
+              wyy += fp[k].y * d.y;
           }
+        if (virial)
+          vyy[i] = wyy;
       }
   }
 
@@ -331,19 +341,30 @@ namespace shearzone::particles
         Vec3 fi, ti;
         if (gravity && grp[i] == 0)
           fi = mass[i] * g;
-        for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
-          fi += fp[k];
-        for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
-          fi -= fp[rk[q]];
-        f[i] = fi;
+        const double ri = rad[i];
         if (rot)
           {
             for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
-              ti -= rad[i] * tp[k];
+              {
+                fi += fp[k];
+                ti -= ri * tp[k];
+              }
             for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
-              ti -= rad[i] * tp[rk[q]];
+              {
+                const std::uint32_t k = rk[q];
+                fi -= fp[k];
+                ti -= ri * tp[k];
+              }
             t[i] = ti;
           }
+        else
+          {
+            for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+              fi += fp[k];
+            for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
+              fi -= fp[rk[q]];
+          }
+        f[i] = fi;
       }
     if (has_walls)
       {
@@ -408,9 +429,17 @@ namespace shearzone::particles
       }
     if (servo.active)
       {
-        // sigma_yy of the last force evaluation
-        const Measurement m = measure();
-        const double syy = m.stress_contact[4] + m.stress_kinetic[4];
+        // sigma_yy of the last force evaluation: contact part from the
+        // per-sphere virial of the force loop, kinetic part from v_y
+        double syy = 0.;
+        virial_yy.resize(n, 0.);
+        for (std::size_t i = 0; i < n; ++i)
+          {
+            syy += virial_yy[i];
+            if (p.group[i] == 0)
+              syy += p.mass[i] * p.v[i].y * p.v[i].y;
+          }
+        syy /= bx.volume();
         const double ratio =
           1. + dt * servo.rate * (syy - servo.target_stress) /
                  servo.target_stress;
@@ -696,6 +725,7 @@ namespace shearzone::particles
     put(out, shear);
     put(out, fpair);
     put(out, tpair);
+    put(out, virial_yy);
     put(out, static_cast<std::uint64_t>(wall.size()));
     for (const auto &wa : wall)
       {
@@ -739,6 +769,9 @@ namespace shearzone::particles
     get(in, pos, shear, list.size());
     get(in, pos, fpair, list.size());
     get(in, pos, tpair, list.size());
+    get(in, pos, virial_yy);
+    if (!virial_yy.empty() && virial_yy.size() != n)
+      throw std::runtime_error("the servo virial has the wrong size");
     std::uint64_t nw;
     get(in, pos, nw);
     if (nw != wall.size())

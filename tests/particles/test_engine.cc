@@ -179,7 +179,7 @@ TEST(Conservation, MomentumPeriodicBox)
 {
   const double r = 1e-3;
   const Box box = periodic_box(16. * r);
-  Particles p = random_gas(box, 150, r, 0.5, 3);
+  Particles p = random_gas(box, 150, r, 2., 3);
   ContactParameters cp;
   cp.friction = {0.5};
   cp.restitution = 0.5;
@@ -192,13 +192,19 @@ TEST(Conservation, MomentumPeriodicBox)
   double scale = 0.;
   for (std::size_t i = 0; i < p.size(); ++i)
     scale += p.mass[i] * norm(p.v[i]);
-  eng.run(3000);
+  std::size_t contacts = 0; // summed over samples: the gas collides
+  for (int s = 0; s < 30; ++s)
+    {
+      eng.run(100);
+      contacts += eng.measure().n_contacts;
+    }
   const Measurement m = eng.measure();
-  EXPECT_GT(m.n_contacts, 0u);
+  EXPECT_GT(contacts, 30u);
   const double dp = norm(m.momentum - p0);
   EXPECT_LT(dp, 1e-14 * scale);
   std::cout << "momentum change " << dp << " kg m/s for a scale " << scale
-            << " (relative " << dp / scale << ")\n";
+            << " (relative " << dp / scale << "), " << contacts
+            << " contacts in 30 samples\n";
 }
 
 TEST(Neighbours, EqualsBruteForce)

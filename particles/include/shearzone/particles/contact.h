@@ -200,7 +200,7 @@ namespace shearzone::particles
   {
     const double r = std::sqrt(rsq);
     const double rinv = 1. / r;
-    const double rsqinv = 1. / rsq;
+    const double rsqinv = rinv * rinv;
     const double radsum = s.radi + s.radj;
     const double overlap = radsum - r;
     const Vec3 &d = s.del;

@@ -245,6 +245,7 @@ namespace shearzone::particles
     BoxServo servo;
     NeighbourList list;
     std::vector<Vec3> shear, fpair, tpair;
+    std::vector<double> virial_yy;
     std::vector<Vec3> x_ref;
     double image_drift = 0.;
     double t_now = 0.;
