@@ -68,11 +68,14 @@ endif()
 # Bad input, failure paths and the restart of `shearzone dem`.
 add_executable(test_dem_input test_main.cc particles/test_input.cc)
 target_link_libraries(test_dem_input shearzone_particles GTest::gtest)
+target_compile_definitions(test_dem_input PRIVATE
+  SHEARZONE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 deal_ii_setup_target(test_dem_input)
 add_test(NAME input.dem_bad_parameters
   COMMAND test_dem_input --gtest_filter=DemInput.*)
 add_test(NAME regression.dem_checkpoint_restart
   COMMAND test_dem_input --gtest_filter=DemCheckpoint.*)
+add_test(NAME unit.dem_walls_servo COMMAND test_dem_input --gtest_filter=DemWalls.*)
 # The command line: a DEM scene end to end, and a missing file (exit 2).
 add_test(NAME regression.dem_command
   COMMAND sh -c "rm -rf dem-short dem-short.previous && \"$0\" dem \"$1\" > dem-short.log && test $(grep -c '^[0-9]' dem-short/timeseries.csv) -ge 3 && test -s dem-short/snapshots.xdmf"
@@ -80,3 +83,7 @@ add_test(NAME regression.dem_command
 add_test(NAME input.dem_cli_missing_file
   COMMAND sh -c "\"$0\" dem no-such-file.prm; test $? -eq 2"
           $<TARGET_FILE:shearzone>)
+# Rough walls with a servo, end to end (the wall physics: unit.dem_walls_servo).
+add_test(NAME regression.dem_walls_command
+  COMMAND sh -c "rm -rf dem-walls-short dem-walls-short.previous && \"$0\" dem \"$1\" > dem-walls-short.log && test $(grep -c '^[0-9]' dem-walls-short/timeseries.csv) -ge 5 && test -s dem-walls-short/snapshots.xdmf"
+          $<TARGET_FILE:shearzone> ${CMAKE_CURRENT_SOURCE_DIR}/prm/dem_walls_short.prm)

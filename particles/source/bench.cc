@@ -139,6 +139,7 @@ namespace shearzone::particles
     std::uint64_t steps = 2000;
     std::string lmp = SHEARZONE_LAMMPS, keep;
     bool one_thread = false;
+    unsigned int repeat = 3;
     if (lmp.find("NOTFOUND") != std::string::npos)
       lmp.clear();
     for (int a = 0; a < argc; ++a)
@@ -156,6 +157,8 @@ namespace shearzone::particles
           steps = std::stoull(argv[++a]);
         else if (arg == "--lammps" && a + 1 < argc)
           lmp = argv[++a];
+        else if (arg == "--repeat" && a + 1 < argc)
+          repeat = std::stoul(argv[++a]);
         else if (arg == "--one-thread")
           one_thread = true;
         else if (arg == "--keep" && a + 1 < argc)
@@ -165,7 +168,8 @@ namespace shearzone::particles
         else
           {
             std::cerr << "usage: shearzone bench dem [--sizes N1,N2] "
-                         "[--steps S] [--lammps PATH] [--keep DIR] [--one-thread]\n";
+                         "[--steps S] [--repeat R] [--lammps PATH] [--keep DIR] "
+                         "[--one-thread]\n";
             return continuum::bad_input;
           }
       }
@@ -188,28 +192,41 @@ namespace shearzone::particles
                   << " list entries per sphere (prepared in "
                   << std::chrono::duration<double>(Clock::now() - t_prep).count()
                   << " s)\n";
-        std::size_t mem1, mem2;
-        const double t1 = timed_run(e, steps, 1, mem1);
-        const double t2 = one_thread ? t1 : timed_run(e, steps, 2, mem2);
-        const double ps1 = n * steps / t1, ps2 = n * steps / t2;
-        std::cout << "  shearzone 1 thread: " << std::setprecision(4) << ps1
-                  << " particle-steps/s; 2 threads: " << ps2
-                  << " particle-steps/s; speed-up " << ps2 / ps1 << "\n"
-                  << "  engine memory " << std::setprecision(4)
-                  << mem1 / double(n) << " bytes per sphere\n";
-        double ps_lmp = -1.;
+        // the machine may be shared: R rounds of (1 thread, 2 threads,
+        // LAMMPS), one after the other, and the best of each is reported
+        std::size_t mem1 = 0, mem2 = 0;
+        double t1 = 1e300, t2 = 1e300, tl = 1e300;
+        std::string dir;
         if (!lmp.empty())
           {
-            const std::string dir = (tmp / std::to_string(n)).string();
+            dir = (tmp / std::to_string(n)).string();
             write_lammps(e, dir, steps);
-            const double tl = lammps_seconds(lmp, dir);
-            if (tl > 0.)
-              ps_lmp = n * steps / tl;
           }
+        for (unsigned int round = 0; round < repeat; ++round)
+          {
+            t1 = std::min(t1, timed_run(e, steps, 1, mem1));
+            if (!one_thread)
+              t2 = std::min(t2, timed_run(e, steps, 2, mem2));
+            if (!lmp.empty())
+              {
+                const double t = lammps_seconds(lmp, dir);
+                std::cout << "  LAMMPS 1 process: " << t << " s loop time\n";
+                if (t > 0.)
+                  tl = std::min(tl, t);
+              }
+          }
+        const double ps1 = n * steps / t1;
+        std::cout << "  best of " << repeat << ": shearzone 1 thread "
+                  << std::setprecision(4) << ps1 << " particle-steps/s";
+        if (!one_thread)
+          std::cout << ", 2 threads " << n * steps / t2
+                    << " particle-steps/s, speed-up " << t1 / t2;
+        std::cout << "\n  engine memory " << std::setprecision(4)
+                  << mem1 / double(n) << " bytes per sphere\n";
         std::cout << "particle-steps/s: shearzone " << std::setprecision(4)
                   << ps1 << ", LAMMPS ";
-        if (ps_lmp > 0.)
-          std::cout << ps_lmp << ", ratio " << ps1 / ps_lmp << "\n";
+        if (tl < 1e300)
+          std::cout << n * steps / tl << ", ratio " << tl / t1 << "\n";
         else
           std::cout << "not run (lmp not found or failed)\n";
       }

@@ -146,7 +146,8 @@ namespace shearzone::particles
         m << n_bad << " pairs overlap by more than the limit "
           << prm.overlap_limit << " of the smaller radius; the worst, spheres "
           << wa << " and " << wb << ", by " << worst
-          << ". Fix: start from a looser packing (lower 'Volume fraction') "
+          << ". Fix: start from a looser packing (lower 'Initial volume "
+          << "fraction' in subsection 'Box') "
           << "or raise 'Maximum initial overlap' in subsection 'Run'.";
         throw SetupError(m.str());
       }

@@ -97,7 +97,9 @@ namespace shearzone::particles
     Box box;
     const Vec3 free_size{a[0] * scale, a[1] * scale, a[2] * scale};
     box.length = free_size;
-    const double wall_thickness = 2. * rmax;
+    // a wall layer: spheres of radius <= r_max with centres at
+    // r_max + r_min/2 +- r_min/2 from the box face, so below 2 r_max + r_min
+    const double wall_thickness = 2. * rmax + pp.min_radius;
     if (walls)
       {
         box.periodic = {{true, false, true}};
@@ -129,7 +131,7 @@ namespace shearzone::particles
     if (walls)
       {
         // square lattice of frozen spheres, radii from the same
-        // distribution, centres jittered in y by up to r_min/2 (roughness)
+        // distribution, centres jittered in y by up to +-r_min/2 (roughness)
         const int nx = std::max(1, static_cast<int>(box.length.x / (2. * rmax)));
         const int nz = std::max(1, static_cast<int>(box.length.z / (2. * rmax)));
         const auto wr = uniform_radii(2 * nx * nz, pp.min_radius,
@@ -142,8 +144,9 @@ namespace shearzone::particles
               {
                 const double jitter =
                   pp.min_radius * ((rng() >> 11) * 0x1.0p-53 - 0.5);
-                const double y = g == 1 ? rmax + jitter :
-                                          box.length.y - rmax + jitter;
+                const double c = rmax + 0.5 * pp.min_radius;
+                const double y =
+                  g == 1 ? c + jitter : box.length.y - c + jitter;
                 const unsigned int mat =
                   pp.materials == "halves" && g == 2 ? 1 : 0;
                 p.add({(ix + 0.5) * box.length.x / nx, y,

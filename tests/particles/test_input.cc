@@ -182,3 +182,43 @@ TEST(DemCheckpoint, RestartContinuesBitwise)
   std::error_code ec;
   fs::remove_all(work, ec);
 }
+
+TEST(DemWalls, ServoDrivesTheUpperWallUntilItCarriesTheLoad)
+{
+  // rough walls, the upper wall on the servo v_y = V_s (sigma - p)/p: it
+  // first moves down at -V_s (no contact), then meets the spheres and
+  // carries a force; the lower wall moves at -V/2 along x
+  const DemParameters prm = read_parameters(
+    std::string(SHEARZONE_SOURCE_DIR) + "/tests/prm/dem_walls_short.prm");
+  Engine e = make_engine(prm);
+  e.setup();
+  const auto top = [&]() {
+    double y = 0.;
+    int n = 0;
+    for (std::size_t i = 0; i < e.particles().size(); ++i)
+      if (e.particles().group[i] == 2)
+        {
+          y += e.particles().x[i].y;
+          ++n;
+        }
+    return y / n;
+  };
+  const double y0 = top();
+  e.run(100);
+  EXPECT_NEAR(top() - y0, -prm.pressure.servo_velocity * e.time(), 1e-12);
+  EXPECT_NEAR(e.walls()[0].velocity.x,
+              -0.5 * prm.box.shear_rate *
+                (e.box().length.y - 2. * (2. * 1.3 + 1.) * 5e-4),
+              1e-12);
+  double fy = 0.;
+  for (int s = 0; s < 400 && fy == 0.; ++s)
+    {
+      e.run(100);
+      fy = e.walls()[1].force.y;
+    }
+  std::cout << "upper wall: moved " << y0 - top() << " m, force " << fy
+            << " N at t = " << e.time() << " s\n";
+  EXPECT_GT(fy, 0.); // the spheres push the wall outwards
+  e.step();          // the servo reacts to the force
+  EXPECT_GT(e.walls()[1].velocity.y, -prm.pressure.servo_velocity);
+}

@@ -18,10 +18,12 @@ namespace shearzone::particles
   int dem_command(int argc, char **argv);
 
   /**
-   * `shearzone bench dem [--sizes N1,N2,...] [--steps S] [--lammps PATH]`:
-   * a dense sheared polydisperse box (volume fraction 0.6, mu = 0.5, linear
-   * contacts with history, Lees-Edwards shear) at each size, timed on one
-   * and two threads, and the same exported system in LAMMPS when found;
+   * `shearzone bench dem [--sizes N1,N2,...] [--steps S] [--repeat R]
+   * [--lammps PATH] [--keep DIR] [--one-thread]`: a dense sheared
+   * polydisperse box (volume fraction 0.6, mu = 0.5, linear contacts with
+   * history, Lees-Edwards shear) at each size, timed on one and two threads,
+   * and the same exported system in LAMMPS when found, in R rounds one
+   * after the other (best of each reported, for a shared machine);
    * prints `particle-steps/s: shearzone X, LAMMPS Y, ratio X/Y` per size,
    * the 2-thread speed-up and the memory per particle.
    */
