@@ -422,9 +422,11 @@ namespace shearzone::particles
         max_d2 = std::max(max_d2, dot(d, d));
       }
 
-    if (bx.lees_edwards && bx.shear_rate != 0.)
+    const bool shearing = bx.lees_edwards && bx.shear_rate != 0.;
+    if (shearing)
       {
-        bx.advance_offset(dt);
+        if (!prm.lammps_offset_lag)
+          bx.advance_offset(dt);
         image_drift += std::fabs(bx.shear_velocity()) * dt;
         strain_now += bx.shear_rate * dt;
       }
@@ -457,6 +459,8 @@ namespace shearzone::particles
     if (2. * std::sqrt(max_d2) + image_drift > prm.skin)
       rebuild();
     compute_forces(true);
+    if (shearing && prm.lammps_offset_lag)
+      bx.advance_offset(dt);
 
     f = p.f.data();
     t = p.t.data();

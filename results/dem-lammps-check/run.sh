@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The longer cross-check of the DEM engine against LAMMPS (gran/hooke/history,
 # nve/sphere): a frictional packing (volume fraction 0.58, mu = 0.5) of N
-# spheres run for S/10 and S steps in both codes, in a periodic and in a
+# spheres run for S/10, S/5, S/2 and S steps in both codes, in a periodic and in a
 # Lees-Edwards box; largest differences of position, velocity, angular
 # velocity and force over all spheres.
 #   usage: results/dem-lammps-check/run.sh [N] [S]   (from the repository root)

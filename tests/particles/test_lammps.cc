@@ -91,6 +91,8 @@ namespace
         b.shear_rate = 5.;
       }
     ep.overlap_limit = 0.2;
+    // LAMMPS's fix deform sets the tilt at the end of a step
+    ep.lammps_offset_lag = shear;
     return Engine(b, prep.particles(), ContactModel(cp), ep);
   }
 
@@ -142,9 +144,9 @@ namespace
               << " m, |dv|/v_max = " << dv / vscale
               << ", |dw|/w_max = " << dw / wscale
               << ", |df|/f_max = " << df / fscale << "\n";
-    EXPECT_GT(m.n_contacts, p.size() / 2); // a contact network
     if (!check)
       return;
+    EXPECT_GT(m.n_contacts, p.size() / 2); // a contact network
     // the two codes sum the pair forces in different orders, so they
     // differ by round-off, amplified by the dynamics over the run
     EXPECT_LT(dx, 1e-12);
@@ -159,16 +161,21 @@ TEST(Lammps, PeriodicPackingTermByTerm)
   compare(false, 500);
 }
 
+TEST(Lammps, LeesEdwardsPackingTermByTerm)
+{
+  compare(true, 500);
+}
+
 // The longer comparison of results/dem-lammps-check (not in ctest):
-// SHEARZONE_LAMMPS_N spheres, SHEARZONE_LAMMPS_STEPS steps, periodic and
-// Lees-Edwards boxes; prints the differences.
+// SHEARZONE_LAMMPS_N spheres, S/10, S/5, S/2 and S = SHEARZONE_LAMMPS_STEPS
+// steps, periodic and Lees-Edwards boxes; prints the differences.
 TEST(LammpsLong, DISABLED_Report)
 {
   const char *n = std::getenv("SHEARZONE_LAMMPS_N");
   const char *s = std::getenv("SHEARZONE_LAMMPS_STEPS");
   const std::size_t spheres = n ? std::stoul(n) : 4000;
   const std::uint64_t steps = s ? std::stoull(s) : 5000;
-  for (const std::uint64_t k : {steps / 10, steps})
+  for (const std::uint64_t k : {steps / 10, steps / 5, steps / 2, steps})
     {
       compare(false, k, spheres, false);
       compare(true, k, spheres, false);

@@ -91,6 +91,11 @@ namespace shearzone::particles
     unsigned int check_interval = 100;
     /// gravitational acceleration on the free spheres (m/s^2)
     Vec3 gravity;
+    /// advance the Lees-Edwards offset after the force computation instead
+    /// of before it, so that the forces of step n+1 see the offset of step
+    /// n: the order of LAMMPS's fix deform (end_of_step), for the
+    /// cross-check only (it lags by one step)
+    bool lammps_offset_lag = false;
   };
 
   /// Measured quantities (Measurement of the README).
