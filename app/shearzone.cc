@@ -2,6 +2,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <shearzone/continuum/run.h>
+#include <shearzone/particles/run.h>
 
 #include <cstdlib>
 #include <cstring>
@@ -24,6 +25,10 @@ namespace
       << "  bench continuum [SCENE.prm] [--output DIR] [--quick]\n"
       << "                  error against run time and peak memory of the\n"
       << "                  solver's strategies and the peers (bench.csv, .png)\n"
+      << "  dem FILE.prm    particle (DEM) run of a scene\n"
+      << "  dem --help      every parameter of `dem`, with documentation\n"
+      << "  bench dem [--sizes N1,N2] [--steps S]\n"
+      << "                  DEM speed in particle-steps/s, against LAMMPS\n"
       << "  version         the git revision of this build\n";
   }
 
@@ -62,6 +67,10 @@ int main(int argc, char **argv)
       if (command == "study")
         return shearzone::continuum::study_command(argc - 2, argv + 2,
                                                    MPI_COMM_WORLD);
+      if (command == "dem")
+        return shearzone::particles::dem_command(argc - 2, argv + 2);
+      if (command == "bench" && argc > 2 && !std::strcmp(argv[2], "dem"))
+        return shearzone::particles::bench_command(argc - 3, argv + 3);
       if (command == "bench")
         return shearzone::continuum::bench_command(argc - 2, argv + 2,
                                                    MPI_COMM_WORLD);

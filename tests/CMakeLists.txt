@@ -44,3 +44,57 @@ if(FREEFEM_NW AND TARGET rheolef_peer)
   set_tests_properties(peers.pipeline PROPERTIES
     ENVIRONMENT "ALG2=${CMAKE_BINARY_DIR}/bin/antiplane_alg2")
 endif()
+
+# The DEM engine (issue 4).
+add_executable(test_dem particles/test_physics.cc particles/test_engine.cc)
+target_link_libraries(test_dem shearzone_dem_core GTest::gtest_main)
+add_test(NAME verification.dem_collision_linear
+  COMMAND test_dem --gtest_filter=Collision.Linear*)
+add_test(NAME verification.dem_collision_hertz
+  COMMAND test_dem --gtest_filter=Collision.Hertz*)
+add_test(NAME verification.dem_coulomb_sliding
+  COMMAND test_dem --gtest_filter=Sliding.*)
+add_test(NAME verification.dem_energy_conservation
+  COMMAND test_dem --gtest_filter=Conservation.Energy*)
+add_test(NAME verification.dem_momentum_conservation
+  COMMAND test_dem --gtest_filter=Conservation.Momentum*)
+add_test(NAME unit.dem_neighbour_list COMMAND test_dem --gtest_filter=Neighbours.*)
+add_test(NAME unit.dem_lees_edwards COMMAND test_dem --gtest_filter=LeesEdwards.*)
+add_test(NAME unit.dem_stress COMMAND test_dem --gtest_filter=Stress.*)
+add_test(NAME regression.dem_reproducibility
+  COMMAND test_dem --gtest_filter=Reproducibility.*)
+set_tests_properties(regression.dem_reproducibility PROPERTIES PROCESSORS 2)
+
+# Cross-check against LAMMPS, when `lmp` (Debian package lammps) is found.
+if(SHEARZONE_LAMMPS)
+  add_executable(test_dem_lammps particles/test_lammps.cc)
+  target_link_libraries(test_dem_lammps shearzone_particles GTest::gtest_main)
+  target_compile_definitions(test_dem_lammps PRIVATE
+    SHEARZONE_LAMMPS="${SHEARZONE_LAMMPS}")
+  deal_ii_setup_target(test_dem_lammps)
+  add_test(NAME verification.dem_lammps_cross_check
+    COMMAND test_dem_lammps --gtest_filter=Lammps.*)
+endif()
+
+# Bad input, failure paths and the restart of `shearzone dem`.
+add_executable(test_dem_input test_main.cc particles/test_input.cc)
+target_link_libraries(test_dem_input shearzone_particles GTest::gtest)
+target_compile_definitions(test_dem_input PRIVATE
+  SHEARZONE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+deal_ii_setup_target(test_dem_input)
+add_test(NAME input.dem_bad_parameters
+  COMMAND test_dem_input --gtest_filter=DemInput.*)
+add_test(NAME regression.dem_checkpoint_restart
+  COMMAND test_dem_input --gtest_filter=DemCheckpoint.*)
+add_test(NAME unit.dem_walls_servo COMMAND test_dem_input --gtest_filter=DemWalls.*)
+# The command line: a DEM scene end to end, and a missing file (exit 2).
+add_test(NAME regression.dem_command
+  COMMAND sh -c "rm -rf dem-short dem-short.previous && \"$0\" dem \"$1\" > dem-short.log && test $(grep -c '^[0-9]' dem-short/timeseries.csv) -ge 3 && test -s dem-short/snapshots.xdmf"
+          $<TARGET_FILE:shearzone> ${CMAKE_CURRENT_SOURCE_DIR}/prm/dem_short.prm)
+add_test(NAME input.dem_cli_missing_file
+  COMMAND sh -c "\"$0\" dem no-such-file.prm; test $? -eq 2"
+          $<TARGET_FILE:shearzone>)
+# Rough walls with a servo, end to end (the wall physics: unit.dem_walls_servo).
+add_test(NAME regression.dem_walls_command
+  COMMAND sh -c "rm -rf dem-walls-short dem-walls-short.previous && \"$0\" dem \"$1\" > dem-walls-short.log && test $(grep -c '^[0-9]' dem-walls-short/timeseries.csv) -ge 5 && test -s dem-walls-short/snapshots.xdmf"
+          $<TARGET_FILE:shearzone> ${CMAKE_CURRENT_SOURCE_DIR}/prm/dem_walls_short.prm)
