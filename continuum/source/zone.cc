@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace shearzone::continuum
 {
@@ -166,8 +167,44 @@ namespace shearzone::continuum
     ZoneMeasurement m;
     if (rates.empty())
       throw NumericalFailure("measure_zone: no interface faces found");
+
+    // The centre line: the first sign change of u along the interface.
+    std::optional<std::size_t> crossing;
+    for (std::size_t i = 0; i + 1 < values.size(); ++i)
+      {
+        const auto [s0, u0] = values[i];
+        const auto [s1, u1] = values[i + 1];
+        if ((u0 < 0.) != (u1 < 0.) && s1 > s0)
+          {
+            const double s = s0 + (s1 - s0) * (-u0) / (u1 - u0);
+            m.zero_crossing = geom.interface_point(s);
+            const auto a = geom.angles_from_point(*m.zero_crossing);
+            m.centre_phi1 = a[0];
+            m.centre_phi2 = a[1];
+            crossing = i;
+            break;
+          }
+      }
+
+    // The largest shear rate of the zone: searched where the zone crosses
+    // the interface, the samples around the centre line over which u is
+    // still in transition (|u| < 0.45 V), so that the high shear rate of
+    // the fan at a cut point near an end of the interface is not taken for
+    // the refraction point. The same Gauss points carry both samples.
+    std::size_t lo = 0, hi = rates.size() - 1;
+    if (crossing && values.size() == rates.size())
+      {
+        const double V = params.loading.wall_speed;
+        lo = *crossing;
+        hi = *crossing + 1;
+        while (lo > 0 && std::abs(values[lo - 1].second) < 0.45 * V)
+          --lo;
+        while (hi + 1 < values.size() &&
+               std::abs(values[hi + 1].second) < 0.45 * V)
+          ++hi;
+      }
     const std::size_t k =
-      std::max_element(rates.begin(), rates.end(),
+      std::max_element(rates.begin() + lo, rates.begin() + hi + 1,
                        [](const auto &a, const auto &b) {
                          return a.second < b.second;
                        }) -
@@ -190,21 +227,6 @@ namespace shearzone::continuum
     const auto ang = geom.angles_from_point(m.refraction_point);
     m.phi1 = ang[0];
     m.phi2 = ang[1];
-
-    for (std::size_t i = 0; i + 1 < values.size(); ++i)
-      {
-        const auto [s0, u0] = values[i];
-        const auto [s1, u1] = values[i + 1];
-        if ((u0 < 0.) != (u1 < 0.) && s1 > s0)
-          {
-            const double s = s0 + (s1 - s0) * (-u0) / (u1 - u0);
-            m.zero_crossing = geom.interface_point(s);
-            const auto a = geom.angles_from_point(*m.zero_crossing);
-            m.centre_phi1 = a[0];
-            m.centre_phi2 = a[1];
-            break;
-          }
-      }
     return m;
   }
 } // namespace shearzone::continuum
