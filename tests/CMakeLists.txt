@@ -24,6 +24,7 @@ add_test(NAME regression.study_command
   COMMAND sh -c "rm -rf study-short study-short.previous && \"$0\" study refinement \"$1\" > study-short.log && test $(grep -c '^[0-9]' study-short/refinement.csv) -eq 3 && test -s study-short/refinement.png"
           $<TARGET_FILE:shearzone> ${CMAKE_CURRENT_SOURCE_DIR}/prm/study_short.prm)
 add_test(NAME input.bad_parameters COMMAND shearzone_tests --gtest_filter=Cases/BadInput.*)
+add_test(NAME regression.stress_cases COMMAND shearzone_tests --gtest_filter=Stress.*)
 add_test(NAME input.newton_failure COMMAND shearzone_tests --gtest_filter=Failure.*)
 add_test(NAME mpi.two_processes
   COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe -np 2

@@ -7,6 +7,7 @@
 #include <shearzone/continuum/run.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -275,4 +276,85 @@ TEST(Failure, NewtonThatDoesNotConvergeIsReportedNotWritten)
   EXPECT_THROW(run_scene(text, MPI_COMM_WORLD, true), NumericalFailure);
   EXPECT_FALSE(fs::exists(dir));
   EXPECT_FALSE(fs::exists(dir + "/summary.json"));
+}
+
+// A few cases of results/continuum-stress, short enough for CI: extremes
+// that must converge to the exact answer, and one that cannot reach the
+// accuracy target and must say so.
+TEST(Stress, TinyRegularisationConverges)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "serial test";
+  const auto s = run_scene(default_scene() + R"(
+subsection Nonlinear solver
+  set Final regularisation = 1e-8
+end
+subsection Mesh refinement
+  set Adaptive cycles = 2
+  set Target angle accuracy = 0
+end
+subsection Output
+  set Verbosity = 0
+end
+)",
+                           MPI_COMM_WORLD, true, false);
+  // measured: 0.02 and 0.04 deg at two cycles
+  EXPECT_NEAR(s["errors"]["phi1_deg"].get<double>(), 0., 0.2);
+  EXPECT_NEAR(s["errors"]["phi2_deg"].get<double>(), 0., 0.2);
+  EXPECT_NEAR(s["errors"]["dissipation_relative"].get<double>(), 0., 0.01);
+}
+
+TEST(Stress, CoarsestMeshAndExtremeRatio)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "serial test";
+  // one coarse cell size of R, no initial refinement, friction ratio 20
+  const auto s = run_scene(R"(
+subsection Material 1
+  set Static friction = 0.02
+end
+subsection Material 2
+  set Static friction = 0.4
+end
+subsection Mesh refinement
+  set Coarse cell size = 1
+  set Initial refinements = 0
+  set Adaptive cycles = 4
+  set Target angle accuracy = 0
+end
+subsection Output
+  set Verbosity = 0
+end
+)",
+                           MPI_COMM_WORLD, true, false);
+  EXPECT_EQ(s["exact"]["path"], "crossing");
+  EXPECT_NEAR(s["errors"]["phi1_deg"].get<double>(), 0., 0.5);
+  EXPECT_NEAR(s["errors"]["phi2_deg"].get<double>(), 0., 0.5);
+  EXPECT_NEAR(s["errors"]["dissipation_relative"].get<double>(), 0., 0.02);
+}
+
+TEST(Stress, GrazingZoneReportsItsUncertainty)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "serial test";
+  // alpha = 85 deg with only two cycles: far from the 0.05 deg target, and
+  // the summary must say so rather than look converged
+  const auto s = run_scene(default_scene() + R"(
+subsection Geometry
+  set Interface angle = 85
+end
+subsection Mesh refinement
+  set Adaptive cycles = 2
+  set Maximum cycles = 2
+end
+subsection Output
+  set Verbosity = 0
+end
+)",
+                           MPI_COMM_WORLD, true, false);
+  ASSERT_TRUE(s["angle_uncertainty_deg"].is_number());
+  const double error = std::max(std::abs(s["errors"]["phi1_deg"].get<double>()),
+                                std::abs(s["errors"]["phi2_deg"].get<double>()));
+  EXPECT_GT(error, 0.05);
+  EXPECT_GT(s["angle_uncertainty_deg"].get<double>(), 0.05);
 }
