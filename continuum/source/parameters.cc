@@ -16,26 +16,6 @@ namespace shearzone::continuum
   using dealii::Patterns::Integer;
   using dealii::Patterns::Selection;
 
-  namespace
-  {
-    /// Throw InputError unless @p ok, naming section/entry, value, range, fix.
-    void require(const bool ok,
-                 const std::string &section,
-                 const std::string &entry,
-                 const double value,
-                 const std::string &allowed)
-    {
-      if (ok && std::isfinite(value))
-        return;
-      std::ostringstream msg;
-      msg << "Parameter '" << entry << "' in subsection '" << section
-          << "' has the value " << value << ", which is not allowed: it must "
-          << allowed << ". Fix the entry 'set " << entry
-          << " = ...' in 'subsection " << section << "'.";
-      throw InputError(msg.str());
-    }
-  } // namespace
-
   void GeometryParameters::declare(ParameterHandler &prm)
   {
     prm.enter_subsection("Geometry");
@@ -64,15 +44,15 @@ namespace shearzone::continuum
 
   void GeometryParameters::check() const
   {
-    require(radius > 0., "Geometry", "Radius", radius, "be > 0 (m)");
-    require(interface_angle_deg >= 0. && interface_angle_deg < 90.,
+    require_parameter(radius > 0., "Geometry", "Radius", radius, "be > 0 (m)");
+    require_parameter(interface_angle_deg >= 0. && interface_angle_deg < 90.,
             "Geometry",
             "Interface angle",
             interface_angle_deg,
             "lie in [0, 90) degrees");
     std::ostringstream range;
     range << "satisfy |offset| < Radius = " << radius << " (m)";
-    require(std::abs(interface_offset) < radius,
+    require_parameter(std::abs(interface_offset) < radius,
             "Geometry",
             "Interface offset",
             interface_offset,
@@ -115,16 +95,16 @@ namespace shearzone::continuum
 
   void MaterialParameters::check(const std::string &s) const
   {
-    require(law.mu_s > 0., s, "Static friction", law.mu_s, "be > 0");
-    require(law.mu_2 >= law.mu_s,
+    require_parameter(law.mu_s > 0., s, "Static friction", law.mu_s, "be > 0");
+    require_parameter(law.mu_2 >= law.mu_s,
             s,
             "Friction increment",
             law.mu_2 - law.mu_s,
             "be >= 0");
-    require(law.I_0 > 0., s, "Reference inertial number", law.I_0, "be > 0");
-    require(grain_diameter > 0., s, "Grain diameter", grain_diameter,
+    require_parameter(law.I_0 > 0., s, "Reference inertial number", law.I_0, "be > 0");
+    require_parameter(grain_diameter > 0., s, "Grain diameter", grain_diameter,
             "be > 0 (m)");
-    require(grain_density > 0., s, "Grain density", grain_density,
+    require_parameter(grain_density > 0., s, "Grain density", grain_density,
             "be > 0 (kg/m^3)");
   }
 
@@ -161,8 +141,8 @@ namespace shearzone::continuum
 
   void LoadingParameters::check() const
   {
-    require(pressure > 0., "Loading", "Pressure", pressure, "be > 0 (Pa)");
-    require(wall_speed > 0., "Loading", "Wall speed", wall_speed,
+    require_parameter(pressure > 0., "Loading", "Pressure", pressure, "be > 0 (Pa)");
+    require_parameter(wall_speed > 0., "Loading", "Wall speed", wall_speed,
             "be > 0 (m/s)");
   }
 
@@ -245,21 +225,21 @@ namespace shearzone::continuum
   void SolverParameters::check() const
   {
     const std::string s = "Nonlinear solver";
-    require(initial_regularisation > 0., s, "Initial regularisation",
+    require_parameter(initial_regularisation > 0., s, "Initial regularisation",
             initial_regularisation, "be > 0 (units of V/R)");
-    require(final_regularisation > 0. &&
+    require_parameter(final_regularisation > 0. &&
               final_regularisation <= initial_regularisation,
             s, "Final regularisation", final_regularisation,
             "be > 0 and <= Initial regularisation (units of V/R)");
-    require(regularisation_reduction > 0. && regularisation_reduction < 1.,
+    require_parameter(regularisation_reduction > 0. && regularisation_reduction < 1.,
             s, "Regularisation reduction", regularisation_reduction,
             "lie in (0, 1)");
-    require(tolerance > 0., s, "Tolerance", tolerance, "be > 0");
-    require(intermediate_tolerance >= tolerance, s, "Intermediate tolerance",
+    require_parameter(tolerance > 0., s, "Tolerance", tolerance, "be > 0");
+    require_parameter(intermediate_tolerance >= tolerance, s, "Intermediate tolerance",
             intermediate_tolerance, "be >= Tolerance");
-    require(armijo > 0. && armijo < 0.5, s, "Armijo constant", armijo,
+    require_parameter(armijo > 0. && armijo < 0.5, s, "Armijo constant", armijo,
             "lie in (0, 0.5)");
-    require(min_step > 0. && min_step < 1., s, "Minimum step length",
+    require_parameter(min_step > 0. && min_step < 1., s, "Minimum step length",
             min_step, "lie in (0, 1)");
   }
 
@@ -341,13 +321,13 @@ namespace shearzone::continuum
   void RefinementParameters::check() const
   {
     const std::string s = "Mesh refinement";
-    require(coarse_cell_size > 0. && coarse_cell_size <= 1., s,
+    require_parameter(coarse_cell_size > 0. && coarse_cell_size <= 1., s,
             "Coarse cell size", coarse_cell_size, "lie in (0, 1] (units of R)");
-    require(zone_threshold > 0. && zone_threshold < 1., s, "Zone threshold",
+    require_parameter(zone_threshold > 0. && zone_threshold < 1., s, "Zone threshold",
             zone_threshold, "lie in (0, 1)");
-    require(target_angle_accuracy >= 0., s, "Target angle accuracy",
+    require_parameter(target_angle_accuracy >= 0., s, "Target angle accuracy",
             target_angle_accuracy, "be >= 0 (degrees; 0 switches it off)");
-    require(maximum_cycles >= adaptive_cycles, s, "Maximum cycles",
+    require_parameter(maximum_cycles >= adaptive_cycles, s, "Maximum cycles",
             maximum_cycles,
             "be at least Adaptive cycles (" + std::to_string(adaptive_cycles) +
               ")");
@@ -434,12 +414,27 @@ namespace shearzone::continuum
     return rheology::DissipationPotential(mat.law, k);
   }
 
-  void read_parameters(const std::string &file_or_text,
-                       ParameterHandler &prm,
-                       RunParameters &params,
-                       const bool is_text)
+  void require_parameter(const bool ok,
+                         const std::string &section,
+                         const std::string &entry,
+                         const double value,
+                         const std::string &allowed)
   {
-    RunParameters::declare(prm);
+    if (ok && std::isfinite(value))
+      return;
+    std::ostringstream msg;
+    msg << "Parameter '" << entry << "' in subsection '" << section
+        << "' has the value " << value << ", which is not allowed: it must "
+        << allowed << ". Fix the entry 'set " << entry
+        << " = ...' in 'subsection " << section << "'.";
+    throw InputError(msg.str());
+  }
+
+  void parse_parameter_input(const std::string &file_or_text,
+                             ParameterHandler &prm,
+                             const bool is_text,
+                             const std::string &command)
+  {
     try
       {
         if (is_text)
@@ -477,9 +472,18 @@ namespace shearzone::continuum
         throw InputError("Error in the parameter file '" +
                          (is_text ? std::string("<text>") : file_or_text) +
                          "':\n" + info.str() +
-                         "Fix the entry named above; `shearzone run --help` "
-                         "lists every parameter with its range.");
+                         "Fix the entry named above; `shearzone " + command +
+                         " --help` lists every parameter with its range.");
       }
+  }
+
+  void read_parameters(const std::string &file_or_text,
+                       ParameterHandler &prm,
+                       RunParameters &params,
+                       const bool is_text)
+  {
+    RunParameters::declare(prm);
+    parse_parameter_input(file_or_text, prm, is_text, "run");
     params.parse(prm);
     params.check();
   }

@@ -26,14 +26,7 @@ namespace shearzone::particles
                  const std::string &entry, const double value,
                  const std::string &allowed)
     {
-      if (ok && std::isfinite(value))
-        return;
-      std::ostringstream msg;
-      msg << "Parameter '" << entry << "' in subsection '" << section
-          << "' has the value " << value << ", which is not allowed: it must "
-          << allowed << ". Fix the entry 'set " << entry
-          << " = ...' in 'subsection " << section << "'.";
-      throw InputError(msg.str());
+      continuum::require_parameter(ok, section, entry, value, allowed);
     }
 
     std::vector<double> doubles(const std::string &text,
@@ -428,29 +421,7 @@ namespace shearzone::particles
   {
     ParameterHandler prm;
     DemParameters::declare(prm);
-    try
-      {
-        if (is_text)
-          prm.parse_input_from_string(file_or_text, "", false);
-        else
-          {
-            std::ifstream in(file_or_text);
-            if (!in)
-              throw InputError("Cannot open the parameter file '" +
-                               file_or_text + "'. Fix: give an existing file.");
-            prm.parse_input(in, file_or_text, "", false);
-          }
-      }
-    catch (const dealii::ExceptionBase &e)
-      {
-        std::ostringstream info;
-        e.print_info(info);
-        throw InputError("Error in the parameter file '" +
-                         (is_text ? std::string("<text>") : file_or_text) +
-                         "':\n" + info.str() +
-                         "Fix the entry named above; `shearzone dem --help` "
-                         "lists every parameter with its range and units.");
-      }
+    continuum::parse_parameter_input(file_or_text, prm, is_text, "dem");
     DemParameters p;
     p.parse(prm);
     if (complete)

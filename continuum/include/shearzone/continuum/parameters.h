@@ -170,6 +170,27 @@ namespace shearzone::continuum
   };
 
   /**
+   * Throw InputError unless @p ok and @p value is finite: the message names
+   * the entry, its subsection, the value, what is @p allowed, and the fix.
+   */
+  void require_parameter(bool ok,
+                         const std::string &section,
+                         const std::string &entry,
+                         double value,
+                         const std::string &allowed);
+
+  /**
+   * Parse a parameter file (or, if @p is_text, the text itself) into @p prm,
+   * whose entries are declared. A malformed line, an unknown entry or a
+   * value outside its pattern throws InputError quoting the line and
+   * pointing to `shearzone COMMAND --help`.
+   */
+  void parse_parameter_input(const std::string &file_or_text,
+                             dealii::ParameterHandler &prm,
+                             bool is_text,
+                             const std::string &command);
+
+  /**
    * Parse a parameter file (or, if @p is_text, the text itself) into
    * @p params, with @p prm holding every declared entry afterwards.
    * Throws InputError naming the problem; nothing is computed or written.
