@@ -37,6 +37,7 @@ add_custom_target(revision_header
 
 add_subdirectory(continuum)
 add_subdirectory(particles)
+add_subdirectory(calibration)
 add_subdirectory(app)
 
 enable_testing()

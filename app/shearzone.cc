@@ -1,6 +1,7 @@
 // shearzone: one executable with sub-commands.
 #include <deal.II/base/mpi.h>
 
+#include <shearzone/calibration/campaign.h>
 #include <shearzone/continuum/run.h>
 #include <shearzone/particles/run.h>
 
@@ -29,6 +30,11 @@ namespace
       << "  dem --help      every parameter of `dem`, with documentation\n"
       << "  bench dem [--sizes N1,N2] [--steps S]\n"
       << "                  DEM speed in particle-steps/s, against LAMMPS\n"
+      << "  calibrate FILE.prm [--report] [--time-limit S]\n"
+      << "                  plane-shear calibration campaign: mu_eff(mu) and\n"
+      << "                  the mu(I) laws (points.csv, mu_eff.csv, plots)\n"
+      << "  calibrate --help\n"
+      << "                  every parameter of `calibrate`, with documentation\n"
       << "  version         the git revision of this build\n";
   }
 
@@ -69,6 +75,8 @@ int main(int argc, char **argv)
                                                    MPI_COMM_WORLD);
       if (command == "dem")
         return shearzone::particles::dem_command(argc - 2, argv + 2);
+      if (command == "calibrate")
+        return shearzone::calibration::calibrate_command(argc - 2, argv + 2);
       if (command == "bench" && argc > 2 && !std::strcmp(argv[2], "dem"))
         return shearzone::particles::bench_command(argc - 3, argv + 3);
       if (command == "bench")

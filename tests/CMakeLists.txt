@@ -99,3 +99,22 @@ add_test(NAME input.dem_cli_missing_file
 add_test(NAME regression.dem_walls_command
   COMMAND sh -c "rm -rf dem-walls-short dem-walls-short.previous && \"$0\" dem \"$1\" > dem-walls-short.log && test $(grep -c '^[0-9]' dem-walls-short/timeseries.csv) -ge 5 && test -s dem-walls-short/snapshots.xdmf"
           $<TARGET_FILE:shearzone> ${CMAKE_CURRENT_SOURCE_DIR}/prm/dem_walls_short.prm)
+
+# The calibration (issue 5): statistics and fits against known answers, a
+# tiny plane-shear run, the resume of an interrupted campaign.
+add_executable(test_calibration_core calibration/test_statistics.cc)
+target_link_libraries(test_calibration_core shearzone_calibration_core
+  GTest::gtest_main)
+add_test(NAME unit.calibration_blocking
+  COMMAND test_calibration_core --gtest_filter=Blocking.*:Autocorrelation.*:Mser.*:Drift.*)
+add_test(NAME verification.calibration_fit
+  COMMAND test_calibration_core --gtest_filter=Fit.*)
+add_executable(test_calibration calibration/test_campaign.cc)
+target_link_libraries(test_calibration shearzone_calibration GTest::gtest)
+deal_ii_setup_target(test_calibration)
+add_test(NAME regression.calibration_plane_shear
+  COMMAND test_calibration --gtest_filter=PlaneShear.*)
+add_test(NAME regression.calibration_resume
+  COMMAND test_calibration --gtest_filter=Campaign.Resume*:Campaign.Mismatched*)
+add_test(NAME input.calibration_bad_parameters
+  COMMAND test_calibration --gtest_filter=Campaign.BadInput)

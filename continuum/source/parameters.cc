@@ -11,6 +11,7 @@
 namespace shearzone::continuum
 {
   using dealii::ParameterHandler;
+  using dealii::Patterns::Anything;
   using dealii::Patterns::Bool;
   using dealii::Patterns::Double;
   using dealii::Patterns::Integer;
@@ -75,6 +76,16 @@ namespace shearzone::continuum
                       "0.279",
                       Double(),
                       "I_0 of the mu(I) law (dimensionless), > 0.");
+    prm.declare_entry("Calibrated material",
+                      "",
+                      Anything(),
+                      "A material of the DEM calibration, named by its "
+                      "microscopic friction: 'mu = 0.5'. Its frictions then "
+                      "come from the table of subsection Calibration "
+                      "(quasi-static: mu_s = the table's mu_eff; mu(I): the "
+                      "table's mu_s, mu_2, I_0), and Static friction, "
+                      "Friction increment and Reference inertial number "
+                      "must be left unset. Empty: the frictions below.");
     prm.declare_entry("Grain diameter", "1e-3", Double(), "d (m), > 0.");
     prm.declare_entry("Grain density",
                       "2500",
@@ -90,7 +101,104 @@ namespace shearzone::continuum
     law.I_0 = prm.get_double("Reference inertial number");
     grain_diameter = prm.get_double("Grain diameter");
     grain_density = prm.get_double("Grain density");
+    calibrated = prm.get("Calibrated material");
+    if (!calibrated.empty())
+      for (const auto &[entry, default_value] :
+           {std::pair<const char *, const char *>{"Static friction", "0.38"},
+            {"Friction increment", "0.26"},
+            {"Reference inertial number", "0.279"}})
+        if (prm.get(entry) != default_value)
+          throw InputError("Subsection '" + s + "' names the calibrated "
+                           "material '" + calibrated + "' and also sets '" +
+                           entry + "'. Fix: give one of them: the calibrated "
+                           "material takes its frictions from the table.");
     prm.leave_subsection();
+  }
+
+  void MaterialParameters::apply_calibration(const std::string &table,
+                                             const bool quasi_static,
+                                             const std::string &section)
+  {
+    // the name: "mu = M" (spaces optional)
+    std::string name;
+    for (const char c : calibrated)
+      if (c != ' ')
+        name += c;
+    char *end = nullptr;
+    const double mu = name.rfind("mu=", 0) == 0 ?
+                        std::strtod(name.c_str() + 3, &end) :
+                        std::nan("");
+    if (!std::isfinite(mu) || !end || *end != '\0')
+      throw InputError("Parameter 'Calibrated material' in subsection '" +
+                       section + "' is '" + calibrated + "'. Fix: name a "
+                       "material by its microscopic friction, as 'mu = 0.5'.");
+    std::ifstream in(table);
+    if (!in)
+      throw InputError("The calibration table '" + table + "' (subsection "
+                       "'Calibration', 'Table') cannot be read, and '" +
+                       section + "' names the calibrated material '" +
+                       calibrated + "'. Fix: run `shearzone calibrate "
+                       "results/calibration/campaign.prm` or point 'Table' "
+                       "to a mu_eff.csv.");
+    std::string line;
+    std::getline(in, line);
+    const auto split = [](const std::string &l) {
+      std::vector<std::string> out;
+      std::stringstream ss(l);
+      std::string item;
+      while (std::getline(ss, item, ','))
+        out.push_back(item);
+      return out;
+    };
+    const std::vector<std::string> header = split(line);
+    const auto column = [&](const std::string &key) {
+      for (std::size_t k = 0; k < header.size(); ++k)
+        if (header[k] == key)
+          return k;
+      throw InputError("The calibration table '" + table + "' has no column '" +
+                       key + "'. Fix: use the mu_eff.csv that `shearzone "
+                       "calibrate` writes.");
+    };
+    const std::size_t c_mu = column("mu"), c_eff = column("mu_eff"),
+                      c_s = column("mu_s"), c_2 = column("mu_2"),
+                      c_0 = column("I_0");
+    std::vector<double> known;
+    while (std::getline(in, line))
+      {
+        const std::vector<std::string> row = split(line);
+        if (row.size() < header.size())
+          continue;
+        const double m = std::atof(row[c_mu].c_str());
+        known.push_back(m);
+        if (std::fabs(m - mu) > 1e-9 * (1. + mu))
+          continue;
+        if (quasi_static)
+          {
+            law.mu_s = std::atof(row[c_eff].c_str());
+            law.mu_2 = law.mu_s;
+          }
+        else
+          {
+            law.mu_s = std::atof(row[c_s].c_str());
+            law.mu_2 = std::atof(row[c_2].c_str());
+            law.I_0 = std::atof(row[c_0].c_str());
+            if (!std::isfinite(law.I_0) || law.I_0 > 1e2)
+              throw InputError("The calibration table '" + table + "' has no "
+                               "constrained I_0 for '" + calibrated + "' (" +
+                               row[c_0] + "): the measured points do not fix "
+                               "the mu(I) law. Fix: Rheology/Model = "
+                               "quasi-static, or calibrate at more inertial "
+                               "numbers.");
+          }
+        return;
+      }
+    std::ostringstream list;
+    for (const double m : known)
+      list << (list.tellp() > 0 ? ", " : "") << m;
+    throw InputError("The calibration table '" + table + "' has no row for '" +
+                     calibrated + "' (subsection '" + section + "'); it has mu "
+                     "= " + list.str() + ". Fix: name one of these, or add the "
+                     "friction to the campaign.");
   }
 
   void MaterialParameters::check(const std::string &s) const
@@ -376,6 +484,15 @@ namespace shearzone::continuum
         MaterialParameters::declare(prm);
         prm.leave_subsection();
       }
+    prm.enter_subsection("Calibration");
+    prm.declare_entry("Table",
+                      "results/calibration/mu_eff.csv",
+                      Anything(),
+                      "The table of calibrated materials (mu_eff.csv of "
+                      "`shearzone calibrate`), read when a material names "
+                      "a 'Calibrated material'; relative to the working "
+                      "directory.");
+    prm.leave_subsection();
     LoadingParameters::declare(prm);
     SolverParameters::declare(prm);
     RefinementParameters::declare(prm);
@@ -388,6 +505,13 @@ namespace shearzone::continuum
     material[0].parse(prm, "Material 1");
     material[1].parse(prm, "Material 2");
     loading.parse(prm);
+    prm.enter_subsection("Calibration");
+    calibration_table = prm.get("Table");
+    prm.leave_subsection();
+    for (unsigned int m = 0; m < 2; ++m)
+      if (!material[m].calibrated.empty())
+        material[m].apply_calibration(calibration_table, loading.quasi_static,
+                                      m == 0 ? "Material 1" : "Material 2");
     solver.parse(prm);
     refinement.parse(prm);
     output.parse(prm);

@@ -625,6 +625,17 @@ namespace shearzone::particles
     return m;
   }
 
+  void Engine::set_shear_rate(const double rate)
+  {
+    if (rate != 0. && !(bx.periodic[0] && bx.periodic[1]))
+      throw SetupError("Lees-Edwards shear needs a box periodic in x and y.");
+    bx.shear_rate = rate;
+    bx.lees_edwards = rate != 0.;
+    // the list must be rebuilt with the Lees-Edwards stencil at the next
+    // step: mark the images as moved by more than the skin
+    image_drift += 2. * prm.skin + 1.;
+  }
+
   void Engine::deform(const Vec3 &factor)
   {
     double change = 0.;
@@ -706,6 +717,8 @@ namespace shearzone::particles
   {
     put(out, bx.length);
     put(out, bx.offset);
+    put(out, bx.shear_rate);
+    put(out, static_cast<std::uint8_t>(bx.lees_edwards));
     put(out, t_now);
     put(out, strain_now);
     put(out, n_steps);
@@ -744,6 +757,10 @@ namespace shearzone::particles
     const std::size_t n = p.size();
     get(in, pos, bx.length);
     get(in, pos, bx.offset);
+    get(in, pos, bx.shear_rate);
+    std::uint8_t le = 0;
+    get(in, pos, le);
+    bx.lees_edwards = le != 0;
     get(in, pos, t_now);
     get(in, pos, strain_now);
     get(in, pos, n_steps);

@@ -58,7 +58,8 @@ namespace shearzone::particles
     }
 
     const char magic[8] = {'S', 'Z', 'D', 'E', 'M', 'C', 'P', '1'};
-    const std::uint32_t format_version = 1;
+    // 2: the Lees-Edwards shear rate and switch are part of the engine state
+    const std::uint32_t format_version = 2;
   } // namespace
 
   void write_snapshot(const Engine &engine, const std::string &file)

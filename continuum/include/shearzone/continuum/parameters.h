@@ -49,9 +49,21 @@ namespace shearzone::continuum
     double grain_diameter = 1e-3;
     /// grain density rho_s (kg/m^3)
     double grain_density = 2500.;
+    /// the calibrated material ("mu = 0.5": the microscopic friction of the
+    /// DEM calibration), empty if the frictions are given directly
+    std::string calibrated;
 
     static void declare(dealii::ParameterHandler &prm);
     void parse(dealii::ParameterHandler &prm, const std::string &section);
+    /**
+     * Take the law from the calibration table @p table (mu_eff.csv of
+     * `shearzone calibrate`): the row of the microscopic friction named by
+     * @p calibrated; with @p quasi_static mu_s = the table's quasi-static
+     * mu_eff, otherwise the table's mu(I) law (mu_s, mu_2, I_0). Throws
+     * InputError naming @p section if the table or the row is missing.
+     */
+    void apply_calibration(const std::string &table, bool quasi_static,
+                           const std::string &section);
     void check(const std::string &section) const;
   };
 
@@ -153,6 +165,8 @@ namespace shearzone::continuum
   {
     GeometryParameters geometry;
     MaterialParameters material[2];
+    /// subsection Calibration: the table of calibrated materials
+    std::string calibration_table = "results/calibration/mu_eff.csv";
     LoadingParameters loading;
     SolverParameters solver;
     RefinementParameters refinement;

@@ -214,6 +214,15 @@ namespace shearzone::particles
     double strain() const { return strain_now; }
 
     /**
+     * Switch Lees-Edwards shear on (rate != 0) or off (rate = 0) from the
+     * next step on, with the offset kept; the neighbour list is rebuilt at
+     * that step. The velocities are not changed (add the streaming profile
+     * u_x = rate (y - L_y/2) if the shear is to start without a transient
+     * of its own). Throws SetupError unless x and y are periodic.
+     */
+    void set_shear_rate(double rate);
+
+    /**
      * Scale the box edges and every position by @p factor (component-wise,
      * about the origin): an affine compression or expansion, e.g. to
      * prepare a dense packing.

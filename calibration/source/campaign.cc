@@ -1,0 +1,626 @@
+#include <deal.II/base/parameter_handler.h>
+
+#include <shearzone/calibration/campaign.h>
+#include <shearzone/continuum/files.h>
+#include <shearzone/continuum/parameters.h>
+#include <shearzone/continuum/run.h>
+#include <shearzone/particles/engine.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+namespace shearzone::calibration
+{
+  using continuum::InputError;
+  using dealii::ParameterHandler;
+  namespace fs = std::filesystem;
+
+  namespace
+  {
+    const char *campaign_section = "Campaign";
+    const char *point_section = "Plane shear";
+
+    std::atomic<bool> stop_requested{false};
+
+    extern "C" void request_stop(int)
+    {
+      stop_requested.store(true);
+    }
+
+    std::vector<double> doubles(const std::string &text,
+                                const std::string &entry)
+    {
+      std::vector<double> out;
+      std::stringstream in(text);
+      std::string item;
+      while (std::getline(in, item, ','))
+        {
+          char *end = nullptr;
+          const double v = std::strtod(item.c_str(), &end);
+          while (end && *end == ' ')
+            ++end;
+          if (end == item.c_str() || (end && *end != '\0') || !std::isfinite(v))
+            throw InputError("Parameter '" + entry + "' in subsection '" +
+                             campaign_section + "' holds '" + item +
+                             "', which is not a number. Fix: a comma-"
+                             "separated list of numbers.");
+          out.push_back(v);
+        }
+      return out;
+    }
+
+    /// "mu=0.5 I=1e-2 N=8000 kappa=1e3 target=0.01; ..." on the defaults.
+    std::vector<PlaneShearParameters>
+    additional_points(const std::string &text, const PlaneShearParameters &d)
+    {
+      std::vector<PlaneShearParameters> out;
+      std::stringstream in(text);
+      std::string item;
+      const std::string where = "Parameter 'Additional points' in subsection '" +
+                                std::string(campaign_section) + "'";
+      while (std::getline(in, item, ';'))
+        {
+          std::stringstream words(item);
+          std::string word;
+          PlaneShearParameters p = d;
+          bool mu = false, I = false, any = false;
+          while (words >> word)
+            {
+              any = true;
+              const auto eq = word.find('=');
+              if (eq == std::string::npos)
+                throw InputError(where + ": '" + word + "' is not key=value. "
+                                 "Fix: points like 'mu=0.5 I=1e-3; mu=0 "
+                                 "I=1e-3 N=8000' (keys mu, I, N, kappa, "
+                                 "target).");
+              const std::string key = word.substr(0, eq);
+              const std::string val = word.substr(eq + 1);
+              char *end = nullptr;
+              const double v = std::strtod(val.c_str(), &end);
+              if (val.empty() || *end != '\0' || !std::isfinite(v))
+                throw InputError(where + ": '" + word + "' has no number "
+                                 "after '='.");
+              if (key == "mu")
+                p.friction = v, mu = true;
+              else if (key == "I")
+                p.inertial_number = v, I = true;
+              else if (key == "N")
+                p.particles = static_cast<unsigned int>(v);
+              else if (key == "kappa")
+                p.stiffness = v;
+              else if (key == "target")
+                p.target_error = v;
+              else
+                throw InputError(where + ": unknown key '" + key +
+                                 "'. Fix: use mu, I, N, kappa or target.");
+            }
+          if (!any)
+            continue;
+          if (!mu || !I)
+            throw InputError(where + ": the point '" + item + "' needs both "
+                             "mu= and I=.");
+          p.check("Campaign/Additional points");
+          out.push_back(p);
+        }
+      return out;
+    }
+
+    /// Relative cost of a point: steps ~ strain / (I dt), dt ~ kappa^-1/2.
+    double cost(const PlaneShearParameters &p)
+    {
+      return p.particles * std::sqrt(p.stiffness) *
+             (p.transient_strain + p.minimum_strain) / p.inertial_number;
+    }
+
+    void declare(ParameterHandler &prm)
+    {
+      using namespace dealii::Patterns;
+      prm.enter_subsection(campaign_section);
+      prm.declare_entry("Directory", "output/calibration", Anything(),
+                        "Output directory. It holds the campaign's state "
+                        "(one directory per point with its checkpoint and "
+                        "result); run the same command again to continue.");
+      prm.declare_entry("Frictions", "0, 0.1, 0.5", Anything(),
+                        "Microscopic frictions mu of the sweep (comma-"
+                        "separated, each >= 0).");
+      prm.declare_entry("Inertial numbers", "1e-2, 3e-2, 1e-1", Anything(),
+                        "Inertial numbers I of the sweep (comma-separated, "
+                        "each in (0, 1]); every friction is run at every I.");
+      prm.declare_entry("Additional points", "", Anything(),
+                        "Further points, ';'-separated, each 'mu=M I=I' with "
+                        "optional 'N=N kappa=K target=E' overriding the "
+                        "defaults of 'Plane shear'. A point whose N or kappa "
+                        "differs from the defaults is a finite-size or "
+                        "stiffness check: reported in checks.csv against the "
+                        "point of the same mu and I, not fitted.");
+      prm.declare_entry("Jobs", "1", Integer(1, 64),
+                        "Points run at the same time (each on 'Threads' "
+                        "threads).");
+      prm.declare_entry("Threads", "1", Integer(1, 64),
+                        "OpenMP threads of each point.");
+      prm.declare_entry("Checkpoint interval", "120", Double(1.),
+                        "Wall seconds between checkpoints of a point.");
+      prm.declare_entry("Progress interval", "30", Double(0.),
+                        "Wall seconds between progress lines of a point.");
+      prm.declare_entry("Time limit", "0", Double(0.),
+                        "Stop every point with a checkpoint after this many "
+                        "wall seconds (0: no limit); the exit code is then 5.");
+      prm.leave_subsection();
+      prm.enter_subsection(point_section);
+      const PlaneShearParameters d;
+      prm.declare_entry("Particles", std::to_string(d.particles), Integer(100),
+                        "Number of spheres N, >= 100.");
+      prm.declare_entry("Stiffness", "1e4", Double(0.),
+                        "kappa = k_n / (p d) (dimensionless, linear spring), "
+                        ">= 100.");
+      prm.declare_entry("Restitution coefficient", "0.5", Double(0., 1.),
+                        "Normal restitution of a binary collision, in (0, 1].");
+      prm.declare_entry("Radius ratio", "1.3", Double(1., 3.),
+                        "r_max / r_min (radii uniform in [r_min, ratio "
+                        "r_min]); d is the mean diameter r_min (1 + ratio).");
+      prm.declare_entry("Seed", "1", Integer(0),
+                        "Seed of the radii and the random initial positions.");
+      prm.declare_entry("Servo rate", "0.1", Double(0.),
+                        "Gain g t_i of the servo on L_y: dL_y/dt = g L_y "
+                        "(sigma_yy - p) / p, t_i = d sqrt(rho / p); in (0, 1].");
+      prm.declare_entry("Transient strain", "1", Double(0.),
+                        "Shear strain always discarded at the start of the "
+                        "shear (the MSER-5 rule may discard more).");
+      prm.declare_entry("Minimum averaging strain", "2", Double(0.),
+                        "Least strain averaged over after the transient.");
+      prm.declare_entry("Maximum averaging strain", "20", Double(0.),
+                        "Most strain averaged over: the run ends there even "
+                        "if the target error is not reached (reported).");
+      prm.declare_entry("Target error", "0.005", Double(0.),
+                        "The run ends when the standard error of mu_eff is at "
+                        "most this, the blocking analysis has its plateau "
+                        "and the two halves of the window agree within 3 "
+                        "standard errors.");
+      prm.declare_entry("Sample strain", "0.005", Double(0.),
+                        "Shear strain between two stress samples.");
+      prm.declare_entry("Time step", "0.02", Double(0.),
+                        "Time step in units of the contact duration t_c, in "
+                        "(0, 0.1].");
+      prm.leave_subsection();
+    }
+  } // namespace
+
+  std::vector<PlaneShearParameters> CampaignParameters::points() const
+  {
+    std::vector<PlaneShearParameters> out;
+    for (const double mu : frictions)
+      for (const double I : inertial_numbers)
+        {
+          PlaneShearParameters p = point;
+          p.friction = mu;
+          p.inertial_number = I;
+          out.push_back(p);
+        }
+    for (const auto &p : additional)
+      {
+        const bool seen = std::any_of(out.begin(), out.end(), [&](const auto &q) {
+          return q.name() == p.name();
+        });
+        if (!seen)
+          out.push_back(p);
+      }
+    std::stable_sort(out.begin(), out.end(), [](const auto &a, const auto &b) {
+      return cost(a) < cost(b);
+    });
+    return out;
+  }
+
+  bool CampaignParameters::is_check(const PlaneShearParameters &p) const
+  {
+    return p.particles != point.particles || p.stiffness != point.stiffness;
+  }
+
+  CampaignParameters read_campaign(const std::string &file_or_text,
+                                   const bool is_text, std::string *complete)
+  {
+    ParameterHandler prm;
+    declare(prm);
+    continuum::parse_parameter_input(file_or_text, prm, is_text, "calibrate");
+    CampaignParameters c;
+    prm.enter_subsection(point_section);
+    c.point.particles = prm.get_integer("Particles");
+    c.point.stiffness = prm.get_double("Stiffness");
+    c.point.restitution = prm.get_double("Restitution coefficient");
+    c.point.radius_ratio = prm.get_double("Radius ratio");
+    c.point.seed = prm.get_integer("Seed");
+    c.point.servo_rate = prm.get_double("Servo rate");
+    c.point.transient_strain = prm.get_double("Transient strain");
+    c.point.minimum_strain = prm.get_double("Minimum averaging strain");
+    c.point.maximum_strain = prm.get_double("Maximum averaging strain");
+    c.point.target_error = prm.get_double("Target error");
+    c.point.sample_strain = prm.get_double("Sample strain");
+    c.point.time_step = prm.get_double("Time step");
+    prm.leave_subsection();
+    c.point.check(point_section);
+    prm.enter_subsection(campaign_section);
+    c.directory = continuum::output_directory_name(prm.get("Directory"));
+    c.frictions = doubles(prm.get("Frictions"), "Frictions");
+    c.inertial_numbers = doubles(prm.get("Inertial numbers"), "Inertial numbers");
+    c.additional = additional_points(prm.get("Additional points"), c.point);
+    c.jobs = prm.get_integer("Jobs");
+    c.threads = prm.get_integer("Threads");
+    c.checkpoint_seconds = prm.get_double("Checkpoint interval");
+    c.progress_seconds = prm.get_double("Progress interval");
+    c.time_limit = prm.get_double("Time limit");
+    prm.leave_subsection();
+    for (const double mu : c.frictions)
+      continuum::require_parameter(mu >= 0., campaign_section, "Frictions", mu,
+                                   "be >= 0");
+    for (const double I : c.inertial_numbers)
+      continuum::require_parameter(I > 0. && I <= 1., campaign_section,
+                                   "Inertial numbers", I, "lie in (0, 1]");
+    if (c.points().empty())
+      throw InputError("The campaign has no points. Fix: set 'Frictions' and "
+                       "'Inertial numbers', or 'Additional points', in "
+                       "subsection 'Campaign'.");
+    if (complete)
+      {
+        std::ostringstream o;
+        prm.print_parameters(o, ParameterHandler::PRM);
+        *complete = o.str();
+      }
+    return c;
+  }
+
+  std::vector<FrictionFits> write_report(const CampaignParameters &prm)
+  {
+    const std::string dir = prm.directory;
+    fs::create_directories(dir);
+    struct Row
+    {
+      PlaneShearParameters p;
+      PlaneShearResult r;
+      std::string revision;
+    };
+    std::vector<Row> done;
+    std::size_t pending = 0, failed = 0;
+    for (const auto &p : prm.points())
+      {
+        const std::string pdir = dir + "/points/" + p.name();
+        PlaneShearResult r;
+        if (read_result(p, pdir, r))
+          {
+            std::string revision;
+            std::ifstream in(pdir + "/result.json");
+            nlohmann::json j;
+            in >> j;
+            revision = j.value("revision", "");
+            done.push_back({p, r, revision});
+          }
+        else if (fs::exists(pdir + "/failed.txt"))
+          ++failed;
+        else
+          ++pending;
+      }
+    const auto row_text = [](const Row &w) {
+      std::ostringstream o;
+      o << std::setprecision(8) << w.p.friction << ',' << w.r.inertial_number
+        << ',' << w.r.mu_eff << ',' << w.r.mu_eff_error << ','
+        << w.r.volume_fraction << ',' << w.r.coordination << ','
+        << w.p.particles << ',' << w.p.stiffness << ','
+        << w.p.inertial_number << ',' << w.r.volume_fraction_error << ','
+        << w.r.coordination_error << ',' << w.r.normal_stress << ','
+        << w.r.transient_strain << ',' << w.r.averaged_strain << ','
+        << w.r.drift_z << ',' << (w.r.reached_target ? 1 : 0) << ','
+        << w.r.mu_eff_error_blocking << ',' << w.r.correlation_strain << ','
+        << w.r.wall_seconds << ',' << w.revision;
+      return o.str();
+    };
+    const std::string header =
+      "mu,I,mu_eff,mu_eff_err,phi,Z,N,kappa,I_imposed,phi_err,Z_err,"
+      "sigma_yy_over_p,transient_strain,averaged_strain,drift_z,"
+      "reached_target,mu_eff_err_blocking,correlation_strain,wall_seconds,"
+      "revision";
+    std::ostringstream points, checks;
+    points << header << '\n';
+    checks << header << ",mu_eff_reference,difference_in_errors\n";
+    std::vector<FrictionFits> fits;
+    for (const auto &w : done)
+      if (!prm.is_check(w.p))
+        {
+          points << row_text(w) << '\n';
+          auto f = std::find_if(fits.begin(), fits.end(), [&](const auto &x) {
+            return x.friction == w.p.friction;
+          });
+          if (f == fits.end())
+            {
+              fits.push_back({});
+              fits.back().friction = w.p.friction;
+              f = fits.end() - 1;
+            }
+          f->points.push_back({w.r.inertial_number, w.r.mu_eff,
+                               w.r.mu_eff_error});
+        }
+    for (const auto &w : done)
+      if (prm.is_check(w.p))
+        {
+          checks << row_text(w);
+          const auto ref = std::find_if(done.begin(), done.end(), [&](const Row &x) {
+            return !prm.is_check(x.p) && x.p.friction == w.p.friction &&
+                   x.p.inertial_number == w.p.inertial_number;
+          });
+          if (ref != done.end())
+            checks << ',' << ref->r.mu_eff << ','
+                   << (w.r.mu_eff - ref->r.mu_eff) /
+                        std::hypot(w.r.mu_eff_error, ref->r.mu_eff_error);
+          else
+            checks << ",,";
+          checks << '\n';
+        }
+    std::sort(fits.begin(), fits.end(),
+              [](const auto &a, const auto &b) { return a.friction < b.friction; });
+    std::ostringstream fit_csv, table;
+    fit_csv << "mu,form,c0,c0_err,c1,c1_err,theta,theta_err,chi2,dof,"
+               "theta_at_bound,residuals\n";
+    table << "mu,mu_eff,mu_eff_err,mu_2,mu_2_err,I_0,I_0_err,mu_eff_form,"
+             "mu_s,mu_s_err,chi2_mu_i,power_mu_0,power_mu_0_err,power_a,"
+             "power_a_err,power_b,power_b_err,chi2_power,points,I_min,I_max\n";
+    for (auto &f : fits)
+      {
+        std::sort(f.points.begin(), f.points.end(),
+                  [](const auto &a, const auto &b) { return a.I < b.I; });
+        if (f.points.size() < 3)
+          continue;
+        f.fitted = true;
+        f.mu_i = fit_law(f.points, LawForm::mu_i);
+        f.power = fit_law(f.points, LawForm::power_law);
+        for (const LawFit *l : {&f.mu_i, &f.power})
+          {
+            fit_csv << std::setprecision(8) << f.friction << ',' << l->name();
+            for (unsigned int k = 0; k < 3; ++k)
+              fit_csv << ',' << l->parameters[k] << ',' << l->error(k);
+            fit_csv << ',' << l->chi2 << ',' << l->dof << ','
+                    << (l->theta_at_bound ? 1 : 0) << ',';
+            for (std::size_t k = 0; k < l->residuals.size(); ++k)
+              fit_csv << (k ? ";" : "") << std::setprecision(3)
+                      << l->residuals[k];
+            fit_csv << '\n';
+          }
+        // the quasi-static value: c_0 of the form that fits better
+        const bool power_better = f.power.chi2 < f.mu_i.chi2;
+        const LawFit &best = power_better ? f.power : f.mu_i;
+        table << std::setprecision(8) << f.friction << ','
+              << best.parameters[0] << ',' << best.error(0) << ','
+              << f.mu_i.parameters[0] + f.mu_i.parameters[1] << ','
+              << f.mu_i.mu_2_error() << ',' << f.mu_i.parameters[2] << ','
+              << (f.mu_i.theta_at_bound ? HUGE_VAL : f.mu_i.error(2)) << ','
+              << (power_better ? "power law" : "mu(I)") << ','
+              << f.mu_i.parameters[0] << ',' << f.mu_i.error(0) << ','
+              << f.mu_i.chi2 << ',' << f.power.parameters[0] << ','
+              << f.power.error(0) << ',' << f.power.parameters[1] << ','
+              << f.power.error(1) << ',' << f.power.parameters[2] << ','
+              << f.power.error(2) << ',' << f.power.chi2 << ','
+              << f.points.size() << ',' << f.points.front().I << ','
+              << f.points.back().I << '\n';
+      }
+    continuum::write_file_atomically(dir + "/points.csv", points.str());
+    continuum::write_file_atomically(dir + "/checks.csv", checks.str());
+    continuum::write_file_atomically(dir + "/fits.csv", fit_csv.str());
+    continuum::write_file_atomically(dir + "/mu_eff.csv", table.str());
+    std::cout << "calibrate: report in " << dir << ": " << done.size()
+              << " points finished, " << pending << " pending, " << failed
+              << " failed" << std::endl;
+    for (const auto &f : fits)
+      if (f.fitted)
+        std::cout << "calibrate:   mu = " << f.friction << ": mu_eff = "
+                  << std::setprecision(4)
+                  << (f.power.chi2 < f.mu_i.chi2 ? f.power : f.mu_i).parameters[0]
+                  << " +- " << std::setprecision(2)
+                  << (f.power.chi2 < f.mu_i.chi2 ? f.power : f.mu_i).error(0)
+                  << " (mu(I): chi2 " << f.mu_i.chi2 << ", power law: chi2 "
+                  << f.power.chi2 << ")" << std::endl;
+    if (!done.empty())
+      continuum::draw_with_script(SHEARZONE_SCRIPT_DIR "/plot_calibration.py", dir);
+    return fits;
+  }
+
+  int run_campaign(const CampaignParameters &prm)
+  {
+    const std::vector<PlaneShearParameters> all = prm.points();
+    std::vector<PlaneShearParameters> todo;
+    for (const auto &p : all)
+      {
+        PlaneShearResult r;
+        if (!read_result(p, prm.directory + "/points/" + p.name(), r))
+          todo.push_back(p);
+      }
+    double total = 0.;
+    for (const auto &p : todo)
+      total += cost(p);
+    std::cout << "calibrate: " << all.size() << " points, "
+              << all.size() - todo.size() << " finished before, "
+              << todo.size() << " to run, " << prm.jobs << " at a time"
+              << std::endl;
+    stop_requested.store(false);
+    auto old_int = std::signal(SIGINT, request_stop);
+    auto old_term = std::signal(SIGTERM, request_stop);
+    std::mutex lock;
+    std::size_t next = 0, n_failed = 0, n_interrupted = 0, n_done = 0;
+    double cost_done = 0.;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto elapsed = [&]() {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+        .count();
+    };
+    const auto say = [&](const std::string &line) {
+      std::lock_guard<std::mutex> g(lock);
+      std::cout << "calibrate: " << line << std::endl;
+    };
+    const auto worker = [&]() {
+      while (true)
+        {
+          PlaneShearParameters p;
+          {
+            std::lock_guard<std::mutex> g(lock);
+            if (next >= todo.size() || stop_requested.load())
+              return;
+            p = todo[next++];
+          }
+          const std::string pdir = prm.directory + "/points/" + p.name();
+          PointControl control;
+          control.stop = &stop_requested;
+          control.checkpoint_seconds = prm.checkpoint_seconds;
+          control.progress_seconds = prm.progress_seconds;
+          control.threads = prm.threads;
+          control.log = say;
+          PlaneShearResult r;
+          try
+            {
+              fs::remove(pdir + "/failed.txt");
+              const PointStatus s = run_point(p, pdir, control, r);
+              std::lock_guard<std::mutex> g(lock);
+              if (s == PointStatus::interrupted)
+                ++n_interrupted;
+              else
+                {
+                  ++n_done;
+                  cost_done += cost(p);
+                  const double t = elapsed();
+                  std::ostringstream o;
+                  o << "calibrate: " << n_done << " of " << todo.size()
+                    << " points done";
+                  if (cost_done < total)
+                    o << ", ETA " << std::fixed << std::setprecision(1)
+                      << t * (total - cost_done) / cost_done / 60.
+                      << " min (from the cost model N kappa^1/2 / I)";
+                  std::cout << o.str() << std::endl;
+                }
+            }
+          catch (const std::exception &e)
+            {
+              std::lock_guard<std::mutex> g(lock);
+              ++n_failed;
+              std::cout << "calibrate: [" << p.name() << "] failed: "
+                        << e.what() << std::endl;
+              try
+                {
+                  fs::create_directories(pdir);
+                  continuum::write_file_atomically(pdir + "/failed.txt",
+                                                   std::string(e.what()) + "\n");
+                }
+              catch (const std::exception &)
+                {}
+            }
+        }
+    };
+    std::atomic<bool> finished{false};
+    std::thread monitor([&]() {
+      while (!finished.load())
+        {
+          std::this_thread::sleep_for(std::chrono::milliseconds(200));
+          if (prm.time_limit > 0. && elapsed() > prm.time_limit &&
+              !stop_requested.load())
+            {
+              say("time limit of " + std::to_string(prm.time_limit) +
+                  " s reached: stopping with checkpoints");
+              stop_requested.store(true);
+            }
+        }
+    });
+    std::vector<std::thread> workers;
+    for (unsigned int k = 0; k < std::max(1u, prm.jobs); ++k)
+      workers.emplace_back(worker);
+    for (auto &w : workers)
+      w.join();
+    finished.store(true);
+    monitor.join();
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+    const bool interrupted = n_interrupted > 0 || next < todo.size();
+    write_report(prm);
+    if (n_failed > 0)
+      {
+        std::cout << "calibrate: " << n_failed << " point(s) failed (see "
+                  << "failed.txt in their directories)" << std::endl;
+        return continuum::numerical_failure;
+      }
+    if (interrupted)
+      {
+        std::cout << "calibrate: interrupted; run the same command again to "
+                     "continue from the checkpoints" << std::endl;
+        return 5;
+      }
+    return continuum::success;
+  }
+
+  int calibrate_command(const int argc, char **argv)
+  {
+    if (argc < 1 || std::string(argv[0]) == "--help" ||
+        std::string(argv[0]) == "-h")
+      {
+        std::cout
+          << "usage: shearzone calibrate FILE.prm [--report] [--time-limit S]\n\n"
+             "Runs the plane-shear points of the campaign that are not yet\n"
+             "finished (continuing from checkpoints), then writes points.csv,\n"
+             "checks.csv, fits.csv, mu_eff.csv and the plots. --report only\n"
+             "writes the tables from the points finished so far. --time-limit\n"
+             "overrides the file's 'Time limit' (wall seconds). Exit codes:\n"
+             "0 done, 2 bad input, 3 a point failed, 4 output failure, 5\n"
+             "interrupted (signal or time limit; run again to continue).\n\n"
+             "Parameters (defaults, documentation, ranges):\n\n";
+        ParameterHandler prm;
+        declare(prm);
+        prm.print_parameters(std::cout, ParameterHandler::PRM);
+        return argc < 1 ? continuum::bad_input : continuum::success;
+      }
+    try
+      {
+        std::string complete;
+        CampaignParameters prm = read_campaign(argv[0], false, &complete);
+        bool report_only = false;
+        for (int k = 1; k < argc; ++k)
+          {
+            const std::string a = argv[k];
+            if (a == "--report")
+              report_only = true;
+            else if (a == "--time-limit" && k + 1 < argc)
+              {
+                char *end = nullptr;
+                prm.time_limit = std::strtod(argv[++k], &end);
+                if (*end != '\0' || !(prm.time_limit >= 0.))
+                  throw InputError("--time-limit takes seconds >= 0, got '" +
+                                   std::string(argv[k]) + "'.");
+              }
+            else
+              throw InputError("unknown argument '" + a + "'. Fix: shearzone "
+                               "calibrate FILE.prm [--report] [--time-limit "
+                               "SECONDS].");
+          }
+        fs::create_directories(prm.directory);
+        if (report_only)
+          {
+            write_report(prm);
+            return continuum::success;
+          }
+        continuum::write_file_atomically(prm.directory + "/parameters.prm",
+                                         complete);
+        return run_campaign(prm);
+      }
+    catch (const InputError &e)
+      {
+        std::cerr << "shearzone calibrate: bad input: " << e.what() << std::endl;
+        return continuum::bad_input;
+      }
+    catch (const continuum::OutputError &e)
+      {
+        std::cerr << "shearzone calibrate: output failure: " << e.what()
+                  << std::endl;
+        return continuum::output_failure;
+      }
+  }
+} // namespace shearzone::calibration

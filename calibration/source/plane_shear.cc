@@ -1,0 +1,559 @@
+#include <shearzone/calibration/plane_shear.h>
+#include <shearzone/calibration/statistics.h>
+#include <shearzone/continuum/files.h>
+#include <shearzone/continuum/parameters.h>
+#include <shearzone/continuum/run.h>
+#include <shearzone/particles/io.h>
+#include <shearzone/particles/scene.h>
+
+#include <nlohmann/json.hpp>
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace shearzone::calibration
+{
+  using continuum::InputError;
+  using continuum::OutputError;
+  namespace fs = std::filesystem;
+  using Clock = std::chrono::steady_clock;
+
+  namespace
+  {
+    // the units of the scene: mean diameter, grain density, pressure
+    constexpr double diameter = 1e-3, density = 2500., pressure = 100.;
+    // inertial time t_i = d sqrt(rho / p)
+    const double inertial_time = diameter * std::sqrt(density / pressure);
+
+    std::string number(const double v)
+    {
+      std::ostringstream o;
+      o << std::setprecision(6) << v;
+      return o.str();
+    }
+
+    std::uint64_t fnv1a(const std::string &s)
+    {
+      std::uint64_t h = 1469598103934665603ull;
+      for (const unsigned char c : s)
+        h = (h ^ c) * 1099511628211ull;
+      return h;
+    }
+
+    std::string hex(const std::uint64_t h)
+    {
+      std::ostringstream o;
+      o << std::hex << std::setw(16) << std::setfill('0') << h;
+      return o.str();
+    }
+
+    /// Shear rate of the point (1/s).
+    double shear_rate(const PlaneShearParameters &s)
+    {
+      return s.inertial_number / inertial_time;
+    }
+
+    /// The DEM parameters of the point's box (shear off: the compression).
+    particles::DemParameters dem_parameters(const PlaneShearParameters &s)
+    {
+      particles::DemParameters d;
+      d.particles.number = s.particles;
+      d.particles.radius_ratio = s.radius_ratio;
+      // uniform radii in [r_min, ratio r_min]: mean diameter r_min (1 + ratio)
+      d.particles.min_radius = diameter / (1. + s.radius_ratio);
+      d.particles.density = density;
+      d.particles.seed = s.seed;
+      d.contact.law.normal_law = particles::NormalLaw::linear;
+      d.contact.law.normal_stiffness = s.stiffness * pressure * diameter;
+      d.contact.law.damping = particles::DampingMode::restitution;
+      d.contact.law.restitution = s.restitution;
+      d.contact.law.friction = {s.friction};
+      d.box.initial_volume_fraction = 0.3;
+      // L_y shrinks by about two in the compression: roughly cubic after it
+      d.box.aspect = {1., 2., 1.};
+      d.box.shear_rate = 0.;
+      d.pressure.pressure = pressure;
+      d.pressure.servo_rate = s.servo_rate / inertial_time;
+      d.run.time_step = 0.;
+      d.run.skin = 0.2;
+      return d;
+    }
+
+    /// The engine of the point with its time step, set up.
+    particles::Engine make_point_engine(const PlaneShearParameters &s)
+    {
+      particles::DemParameters d = dem_parameters(s);
+      const particles::Engine probe = particles::make_engine(d);
+      // largest_stable_time_step() is t_c / 10
+      d.run.time_step = 10. * s.time_step * probe.largest_stable_time_step();
+      particles::Engine e = particles::make_engine(d);
+      try
+        {
+          e.setup();
+        }
+      catch (const particles::SetupError &x)
+        {
+          throw InputError(x.what());
+        }
+      return e;
+    }
+
+    ShearSample take_sample(const particles::Engine &e)
+    {
+      const particles::Measurement m = e.measure();
+      ShearSample q;
+      q.strain = e.strain();
+      q.shear_stress = -(m.stress_contact[1] + m.stress_kinetic[1]) / pressure;
+      q.normal_stress = (m.stress_contact[4] + m.stress_kinetic[4]) / pressure;
+      q.volume_fraction = m.volume_fraction;
+      q.coordination = m.coordination;
+      return q;
+    }
+
+    nlohmann::json parameters_json(const PlaneShearParameters &s)
+    {
+      nlohmann::json j;
+      j["friction"] = s.friction;
+      j["inertial_number"] = s.inertial_number;
+      j["particles"] = s.particles;
+      j["stiffness"] = s.stiffness;
+      j["restitution"] = s.restitution;
+      j["radius_ratio"] = s.radius_ratio;
+      j["seed"] = s.seed;
+      j["servo_rate"] = s.servo_rate;
+      j["transient_strain"] = s.transient_strain;
+      j["minimum_strain"] = s.minimum_strain;
+      j["maximum_strain"] = s.maximum_strain;
+      j["target_error"] = s.target_error;
+      j["sample_strain"] = s.sample_strain;
+      j["time_step"] = s.time_step;
+      return j;
+    }
+
+    nlohmann::json result_json(const PlaneShearResult &r)
+    {
+      nlohmann::json j;
+      j["mu_eff"] = r.mu_eff;
+      j["mu_eff_error"] = r.mu_eff_error;
+      j["error_converged"] = r.error_converged;
+      j["volume_fraction"] = r.volume_fraction;
+      j["volume_fraction_error"] = r.volume_fraction_error;
+      j["coordination"] = r.coordination;
+      j["coordination_error"] = r.coordination_error;
+      j["normal_stress_over_p"] = r.normal_stress;
+      j["inertial_number"] = r.inertial_number;
+      j["transient_strain"] = r.transient_strain;
+      j["averaged_strain"] = r.averaged_strain;
+      j["drift_z"] = r.drift_z;
+      j["mu_eff_error_blocking"] = r.mu_eff_error_blocking;
+      j["correlation_strain"] = r.correlation_strain;
+      j["samples"] = r.samples;
+      j["reached_target"] = r.reached_target;
+      j["compression_time_ti"] = r.compression_time;
+      j["steps"] = r.steps;
+      j["wall_seconds"] = r.wall_seconds;
+      j["particle_steps_per_second"] = r.particle_steps_per_second;
+      return j;
+    }
+
+    std::string format_seconds(const double s)
+    {
+      std::ostringstream o;
+      o << std::fixed << std::setprecision(s < 120. ? 0 : 1);
+      if (s < 120.)
+        o << s << " s";
+      else if (s < 7200.)
+        o << s / 60. << " min";
+      else
+        o << s / 3600. << " h";
+      return o.str();
+    }
+  } // namespace
+
+  std::string PlaneShearParameters::name() const
+  {
+    return "mu" + number(friction) + "_I" + number(inertial_number) + "_N" +
+           std::to_string(particles) + "_kappa" + number(stiffness);
+  }
+
+  std::uint64_t PlaneShearParameters::physics_hash() const
+  {
+    std::ostringstream s;
+    s.precision(17);
+    s << friction << ' ' << inertial_number << ' ' << particles << ' '
+      << stiffness << ' ' << restitution << ' ' << radius_ratio << ' ' << seed
+      << ' ' << servo_rate << ' ' << sample_strain << ' ' << time_step;
+    return fnv1a(s.str());
+  }
+
+  std::uint64_t PlaneShearParameters::result_hash() const
+  {
+    std::ostringstream s;
+    s.precision(17);
+    s << physics_hash() << ' ' << transient_strain << ' ' << minimum_strain
+      << ' ' << maximum_strain << ' ' << target_error;
+    return fnv1a(s.str());
+  }
+
+  void PlaneShearParameters::check(const std::string &section) const
+  {
+    using continuum::require_parameter;
+    require_parameter(friction >= 0., section, "Friction", friction, "be >= 0");
+    require_parameter(inertial_number > 0. && inertial_number <= 1., section,
+                      "Inertial number", inertial_number, "lie in (0, 1]");
+    require_parameter(particles >= 100, section, "Particles", particles,
+                      "be >= 100 (the box edge must exceed twice the cut-off)");
+    require_parameter(stiffness >= 1e2, section, "Stiffness", stiffness,
+                      "be >= 100 (softer grains overlap by more than 1 %)");
+    require_parameter(restitution > 0. && restitution <= 1., section,
+                      "Restitution coefficient", restitution, "lie in (0, 1]");
+    require_parameter(radius_ratio >= 1. && radius_ratio <= 3., section,
+                      "Radius ratio", radius_ratio, "lie in [1, 3]");
+    require_parameter(servo_rate > 0. && servo_rate <= 1., section,
+                      "Servo rate", servo_rate,
+                      "lie in (0, 1] (units of 1/t_i; larger gains make the "
+                      "box edge ring)");
+    require_parameter(transient_strain >= 0., section, "Transient strain",
+                      transient_strain, "be >= 0");
+    require_parameter(minimum_strain > 0., section, "Minimum averaging strain",
+                      minimum_strain, "be > 0");
+    require_parameter(maximum_strain >= minimum_strain, section,
+                      "Maximum averaging strain", maximum_strain,
+                      "be >= the minimum averaging strain");
+    require_parameter(target_error > 0., section, "Target error",
+                      target_error, "be > 0");
+    require_parameter(sample_strain > 0. && 32. * sample_strain <= minimum_strain,
+                      section, "Sample strain", sample_strain,
+                      "be > 0 and give at least 32 samples over the minimum "
+                      "averaging strain");
+    require_parameter(time_step > 0. && time_step <= 0.1, section, "Time step",
+                      time_step,
+                      "lie in (0, 0.1] (units of the contact duration; 0.1 is "
+                      "the stability limit)");
+  }
+
+  PlaneShearResult analyse(const PlaneShearParameters &prm,
+                           const std::vector<ShearSample> &samples)
+  {
+    std::size_t first = 0;
+    while (first < samples.size() &&
+           samples[first].strain < prm.transient_strain)
+      ++first;
+    std::vector<double> ratio;
+    for (std::size_t k = first; k < samples.size(); ++k)
+      ratio.push_back(samples[k].shear_stress / samples[k].normal_stress);
+    const std::size_t cut = mser_truncation(ratio);
+    first += cut;
+    ratio.erase(ratio.begin(), ratio.begin() + cut);
+    if (ratio.size() < 32)
+      throw std::invalid_argument(
+        "the steady part holds " + std::to_string(ratio.size()) +
+        " samples; the analysis needs 32");
+    PlaneShearResult r;
+    double tau = 0., sigma = 0.;
+    std::vector<double> phi, z;
+    for (std::size_t k = first; k < samples.size(); ++k)
+      {
+        tau += samples[k].shear_stress;
+        sigma += samples[k].normal_stress;
+        phi.push_back(samples[k].volume_fraction);
+        z.push_back(samples[k].coordination);
+      }
+    const double n = static_cast<double>(samples.size() - first);
+    tau /= n;
+    sigma /= n;
+    r.mu_eff = tau / sigma;
+    // the error of a ratio of means: blocking of the linearised ratio
+    std::vector<double> lin;
+    for (std::size_t k = first; k < samples.size(); ++k)
+      lin.push_back((samples[k].shear_stress -
+                     r.mu_eff * samples[k].normal_stress) / sigma);
+    const AutocorrelationAverage a = autocorrelation_average(lin);
+    r.mu_eff_error = a.error;
+    r.error_converged = a.converged;
+    r.correlation_strain = a.tau * prm.sample_strain;
+    r.mu_eff_error_blocking = block_average(lin).error;
+    const AutocorrelationAverage bp = autocorrelation_average(phi),
+                                 bz = autocorrelation_average(z);
+    r.volume_fraction = bp.mean;
+    r.volume_fraction_error = bp.error;
+    r.coordination = bz.mean;
+    r.coordination_error = bz.error;
+    r.normal_stress = sigma;
+    r.inertial_number = prm.inertial_number / std::sqrt(sigma);
+    r.transient_strain = first > 0 ? samples[first - 1].strain : 0.;
+    r.averaged_strain = samples.back().strain - r.transient_strain;
+    r.drift_z = ratio.size() >= 32 ? drift(ratio).z : 0.;
+    r.samples = samples.size() - first;
+    r.reached_target = r.error_converged && r.mu_eff_error <= prm.target_error &&
+                       r.drift_z < 3. &&
+                       r.averaged_strain >= prm.minimum_strain;
+    return r;
+  }
+
+  bool read_result(const PlaneShearParameters &prm, const std::string &dir,
+                   PlaneShearResult &r)
+  {
+    std::ifstream in(dir + "/result.json");
+    if (!in)
+      return false;
+    nlohmann::json j;
+    try
+      {
+        in >> j;
+        if (j.at("result_hash").get<std::string>() != hex(prm.result_hash()))
+          return false;
+        const auto &q = j.at("result");
+        r.mu_eff = q.at("mu_eff");
+        r.mu_eff_error = q.at("mu_eff_error");
+        r.error_converged = q.at("error_converged");
+        r.volume_fraction = q.at("volume_fraction");
+        r.volume_fraction_error = q.at("volume_fraction_error");
+        r.coordination = q.at("coordination");
+        r.coordination_error = q.at("coordination_error");
+        r.normal_stress = q.at("normal_stress_over_p");
+        r.inertial_number = q.at("inertial_number");
+        r.transient_strain = q.at("transient_strain");
+        r.averaged_strain = q.at("averaged_strain");
+        r.drift_z = q.at("drift_z");
+        r.mu_eff_error_blocking = q.at("mu_eff_error_blocking");
+        r.correlation_strain = q.at("correlation_strain");
+        r.samples = q.at("samples");
+        r.reached_target = q.at("reached_target");
+        r.compression_time = q.at("compression_time_ti");
+        r.steps = q.at("steps");
+        r.wall_seconds = q.at("wall_seconds");
+        r.particle_steps_per_second = q.at("particle_steps_per_second");
+      }
+    catch (const nlohmann::json::exception &e)
+      {
+        throw InputError("The result file '" + dir + "/result.json' is "
+                         "unreadable (" + e.what() + "). Fix: delete it; the "
+                         "point then continues from its checkpoint.");
+      }
+    return true;
+  }
+
+  PointStatus run_point(const PlaneShearParameters &prm,
+                        const std::string &dir, const PointControl &control,
+                        PlaneShearResult &result)
+  {
+    prm.check("Plane shear");
+    const auto log = [&](const std::string &line) {
+      if (control.log)
+        control.log(line);
+      else
+        std::cout << line << std::endl;
+    };
+    const std::string tag = "[" + prm.name() + "] ";
+    omp_set_num_threads(static_cast<int>(std::max(1u, control.threads)));
+    fs::create_directories(dir);
+    particles::Engine engine = make_point_engine(prm);
+    const std::uint64_t hash = prm.physics_hash();
+    const std::string checkpoint = dir + "/checkpoint";
+    std::string phase = "compress";
+    std::vector<ShearSample> samples;
+    double wall_before = 0., compression_time = 0.;
+    std::uint64_t steps_before = 0;
+    if (fs::exists(checkpoint))
+      {
+        std::string state;
+        try
+          {
+            state = particles::read_checkpoint(engine, hash, checkpoint);
+          }
+        catch (const particles::CheckpointError &e)
+          {
+            throw InputError("Point " + prm.name() + ": " + e.what());
+          }
+        const nlohmann::json j = nlohmann::json::parse(state);
+        phase = j.at("phase");
+        wall_before = j.at("wall_seconds");
+        compression_time = j.at("compression_time");
+        for (const auto &q : j.at("samples"))
+          samples.push_back({q[0], q[1], q[2], q[3], q[4]});
+        steps_before = engine.steps();
+        log(tag + "continues from its checkpoint (" + phase + ", strain " +
+            number(engine.strain()) + ")");
+      }
+    const auto t0 = Clock::now();
+    const auto elapsed = [&]() {
+      return std::chrono::duration<double>(Clock::now() - t0).count();
+    };
+    const auto save = [&]() {
+      nlohmann::json j;
+      j["phase"] = phase;
+      j["wall_seconds"] = wall_before + elapsed();
+      j["compression_time"] = compression_time;
+      nlohmann::json s = nlohmann::json::array();
+      for (const auto &q : samples)
+        s.push_back({q.strain, q.shear_stress, q.normal_stress,
+                     q.volume_fraction, q.coordination});
+      j["samples"] = s;
+      particles::write_checkpoint(engine, hash, j.dump(), checkpoint);
+      // the samples so far, to follow a long point
+      std::ostringstream csv;
+      csv << "strain,shear_stress_over_p,normal_stress_over_p,mu_eff,"
+             "volume_fraction,coordination\n"
+          << std::setprecision(10);
+      for (const auto &q : samples)
+        csv << q.strain << ',' << q.shear_stress << ',' << q.normal_stress
+            << ',' << q.shear_stress / q.normal_stress << ','
+            << q.volume_fraction << ',' << q.coordination << '\n';
+      continuum::write_file_atomically(dir + "/samples.csv", csv.str());
+    };
+    const double n = static_cast<double>(engine.particles().size());
+    const double dt = engine.parameters().time_step;
+    const double gdot = shear_rate(prm);
+    double t_checkpoint = 0., t_progress = 0.;
+    const auto stopping = [&]() {
+      return control.stop && control.stop->load();
+    };
+
+    if (phase == "compress")
+      {
+        // to the target stress nearly at rest: sigma_yy within 1 % of p and
+        // the kinetic energy per sphere below 1e-6 p d^3 (velocity
+        // fluctuations of an inertial number of about 1e-3), checked every
+        // 100 steps, after at least one servo time; at most 2000 t_i
+        const double ke_scale = 1e-6 * pressure * std::pow(diameter, 3) * n;
+        const double servo_time = inertial_time / prm.servo_rate;
+        while (true)
+          {
+            engine.run(100);
+            const particles::Measurement m = engine.measure();
+            const double syy =
+              (m.stress_contact[4] + m.stress_kinetic[4]) / pressure;
+            if (engine.time() > servo_time && std::fabs(syy - 1.) < 0.01 &&
+                m.kinetic_energy < ke_scale)
+              break;
+            if (engine.time() > 2000. * inertial_time)
+              throw particles::NumericalBlowUp(
+                "Point " + prm.name() + ": the compression did not settle at "
+                "p within 2000 t_i (sigma_yy/p = " + number(syy) +
+                ", volume fraction " + number(m.volume_fraction) +
+                "). Fix: a larger 'Servo rate' or a larger 'Restitution "
+                "coefficient' damping.");
+            if (stopping())
+              {
+                save();
+                return PointStatus::interrupted;
+              }
+          }
+        compression_time = engine.time() / inertial_time;
+        const particles::Measurement m = engine.measure();
+        log(tag + "compressed to p in " + number(compression_time) +
+            " t_i: volume fraction " + number(m.volume_fraction) +
+            ", coordination " + number(m.coordination));
+        // the shear starts with the streaming profile
+        engine.set_shear_rate(gdot);
+        auto &p = engine.particles();
+        const double ly = engine.box().length.y;
+        for (std::size_t i = 0; i < p.size(); ++i)
+          if (p.group[i] == 0)
+            p.v[i].x += gdot * (p.x[i].y - 0.5 * ly);
+        phase = "shear";
+        save();
+      }
+
+    const std::uint64_t per_sample = std::max<std::uint64_t>(
+      1, static_cast<std::uint64_t>(std::llround(prm.sample_strain / (gdot * dt))));
+    const double strain_end = prm.transient_strain + prm.maximum_strain;
+    const double strain_min = prm.transient_strain + prm.minimum_strain;
+    while (true)
+      {
+        engine.run(per_sample);
+        samples.push_back(take_sample(engine));
+        const double strain = samples.back().strain;
+        if (!std::isfinite(samples.back().shear_stress))
+          throw particles::NumericalBlowUp("Point " + prm.name() +
+                                           ": the stress is not finite at "
+                                           "strain " + number(strain));
+        bool done = strain >= strain_end;
+        PlaneShearResult now;
+        bool analysed = false;
+        if (samples.size() % 50 == 0 && strain >= strain_min)
+          {
+            now = analyse(prm, samples);
+            analysed = true;
+            done = done || now.reached_target;
+          }
+        if (done)
+          {
+            result = analysed ? now : analyse(prm, samples);
+            break;
+          }
+        if (strain >= control.stop_at_strain || stopping())
+          {
+            save();
+            log(tag + "stopped at strain " + number(strain) +
+                " with a checkpoint");
+            return PointStatus::interrupted;
+          }
+        if (elapsed() - t_checkpoint > control.checkpoint_seconds)
+          {
+            t_checkpoint = elapsed();
+            save();
+          }
+        if (elapsed() - t_progress > control.progress_seconds)
+          {
+            t_progress = elapsed();
+            const double speed =
+              (engine.steps() - steps_before) * n / std::max(1e-9, elapsed());
+            // strain still needed: to the minimum, or, from the current
+            // error, to the target (error ~ strain^-1/2)
+            double needed = strain_min;
+            std::string est;
+            if (strain >= prm.transient_strain + 32 * prm.sample_strain)
+              {
+                const PlaneShearResult e = analyse(prm, samples);
+                const double target = e.transient_strain +
+                  e.averaged_strain *
+                    std::pow(e.mu_eff_error / prm.target_error, 2);
+                needed = std::min(strain_end, std::max(needed, target));
+                std::ostringstream o;
+                o << ", mu_eff " << std::setprecision(4) << e.mu_eff << " +- "
+                  << std::setprecision(2) << e.mu_eff_error;
+                est = o.str();
+              }
+            const double left = std::max(0., needed - strain) / (gdot * dt) *
+                                n / std::max(speed, 1.);
+            std::ostringstream o;
+            o << tag << "strain " << std::setprecision(3) << strain << est
+              << ", " << std::setprecision(3) << speed
+              << " particle-steps/s, ETA " << format_seconds(left);
+            log(o.str());
+          }
+      }
+
+    result.compression_time = compression_time;
+    result.steps = engine.steps();
+    result.wall_seconds = wall_before + elapsed();
+    result.particle_steps_per_second =
+      (engine.steps() - steps_before) * n / std::max(1e-9, elapsed());
+    save();
+    nlohmann::json j;
+    j["revision"] = continuum::revision();
+    j["name"] = prm.name();
+    j["result_hash"] = hex(prm.result_hash());
+    j["parameters"] = parameters_json(prm);
+    j["result"] = result_json(result);
+    continuum::write_file_atomically(dir + "/result.json", j.dump(2) + "\n");
+    std::ostringstream o;
+    o << tag << "mu_eff = " << std::setprecision(4) << result.mu_eff << " +- "
+      << std::setprecision(2) << result.mu_eff_error << " over strain "
+      << std::setprecision(3) << result.averaged_strain << " ("
+      << (result.reached_target ? "target reached" : "maximum strain")
+      << "), volume fraction " << std::setprecision(4)
+      << result.volume_fraction << ", I = " << std::setprecision(3)
+      << result.inertial_number << ", " << format_seconds(result.wall_seconds);
+    log(o.str());
+    return PointStatus::finished;
+  }
+} // namespace shearzone::calibration
