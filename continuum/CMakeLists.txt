@@ -1,6 +1,7 @@
 # Zone geometry, exact reference and the mu(I) law: no deal.II, shared with
 # the particle code.
-add_library(shearzone_geometry STATIC source/split_cylinder.cc)
+add_library(shearzone_geometry STATIC source/split_cylinder.cc
+  source/zone_profile.cc)
 target_include_directories(shearzone_geometry PUBLIC include)
 
 # The deal.II solver.

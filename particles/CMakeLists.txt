@@ -5,9 +5,11 @@ add_library(shearzone_dem_core STATIC
   source/contact.cc
   source/particles.cc
   source/neighbours.cc
-  source/engine.cc)
+  source/engine.cc
+  source/coarse_grain.cc)
 target_include_directories(shearzone_dem_core PUBLIC include)
-target_link_libraries(shearzone_dem_core PUBLIC OpenMP::OpenMP_CXX)
+target_link_libraries(shearzone_dem_core PUBLIC OpenMP::OpenMP_CXX
+  shearzone_geometry)
 # deal.II's cached variables leave CMAKE_CXX_FLAGS_RELEASE empty for targets
 # that do not use deal_ii_setup_target, so the optimisation is set here.
 target_compile_options(shearzone_dem_core PRIVATE -Wall -Wextra
@@ -30,6 +32,7 @@ add_library(shearzone_particles STATIC
   source/scene.cc
   source/io.cc
   source/run.cc
+  source/cylinder.cc
   source/bench.cc)
 target_include_directories(shearzone_particles PUBLIC include
   PRIVATE ${SHEARZONE_HDF5_INCLUDE})

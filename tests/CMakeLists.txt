@@ -47,7 +47,8 @@ if(FREEFEM_NW AND TARGET rheolef_peer)
 endif()
 
 # The DEM engine (issue 4).
-add_executable(test_dem particles/test_physics.cc particles/test_engine.cc)
+add_executable(test_dem particles/test_physics.cc particles/test_engine.cc
+  particles/test_coarse_grain.cc)
 target_link_libraries(test_dem shearzone_dem_core GTest::gtest_main)
 add_test(NAME verification.dem_collision_linear
   COMMAND test_dem --gtest_filter=Collision.Linear*)
@@ -62,6 +63,9 @@ add_test(NAME verification.dem_momentum_conservation
 add_test(NAME unit.dem_neighbour_list COMMAND test_dem --gtest_filter=Neighbours.*)
 add_test(NAME unit.dem_lees_edwards COMMAND test_dem --gtest_filter=LeesEdwards.*)
 add_test(NAME unit.dem_stress COMMAND test_dem --gtest_filter=Stress.*)
+add_test(NAME unit.dem_coarse_graining COMMAND test_dem --gtest_filter=CoarseGrain.*)
+add_test(NAME verification.dem_zone_measurement
+  COMMAND test_dem --gtest_filter=ZoneMeasurement.*)
 add_test(NAME regression.dem_reproducibility
   COMMAND test_dem --gtest_filter=Reproducibility.*)
 set_tests_properties(regression.dem_reproducibility PROPERTIES PROCESSORS 2)
@@ -118,3 +122,16 @@ add_test(NAME regression.calibration_resume
   COMMAND test_calibration --gtest_filter=Campaign.Resume*:Campaign.Mismatched*)
 add_test(NAME input.calibration_bad_parameters
   COMMAND test_calibration --gtest_filter=Campaign.BadInput)
+add_test(NAME input.calibration_table
+  COMMAND test_calibration --gtest_filter=Table.*)
+
+# The split cylinder (issue 6).
+add_executable(test_dem_cylinder particles/test_cylinder.cc)
+target_link_libraries(test_dem_cylinder shearzone_particles GTest::gtest)
+target_compile_definitions(test_dem_cylinder PRIVATE
+  SHEARZONE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+deal_ii_setup_target(test_dem_cylinder)
+add_test(NAME regression.dem_split_cylinder
+  COMMAND test_dem_cylinder --gtest_filter=SplitCylinder.Tiny*)
+add_test(NAME input.dem_split_cylinder
+  COMMAND test_dem_cylinder --gtest_filter=SplitCylinder.BadInput)

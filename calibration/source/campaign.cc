@@ -115,11 +115,12 @@ namespace shearzone::calibration
       return out;
     }
 
-    /// Relative cost of a point: steps ~ strain / (I dt), dt ~ kappa^-1/2.
+    /// Relative cost of a point: steps ~ (strain / I + t_compression) / dt
+    /// with dt ~ kappa^-1/2 and a compression of about 30 t_i.
     double cost(const PlaneShearParameters &p)
     {
       return p.particles * std::sqrt(p.stiffness) *
-             (p.transient_strain + p.minimum_strain) / p.inertial_number;
+             ((p.transient_strain + p.minimum_strain) / p.inertial_number + 30.);
     }
 
     void declare(ParameterHandler &prm)
@@ -497,7 +498,7 @@ namespace shearzone::calibration
                   if (cost_done < total)
                     o << ", ETA " << std::fixed << std::setprecision(1)
                       << t * (total - cost_done) / cost_done / 60.
-                      << " min (from the cost model N kappa^1/2 / I)";
+                      << " min (from the cost model N kappa^1/2 (strain / I + 30))";
                   std::cout << o.str() << std::endl;
                 }
             }

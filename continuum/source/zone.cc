@@ -8,6 +8,7 @@
 
 #include <shearzone/continuum/mesh.h>
 #include <shearzone/continuum/solver.h>
+#include <shearzone/geometry/zone_profile.h>
 
 #include <algorithm>
 #include <cmath>
@@ -164,69 +165,18 @@ namespace shearzone::continuum
     const auto rates = gather_sorted(rate_samples);
     const auto values = gather_sorted(u_samples);
 
-    ZoneMeasurement m;
     if (rates.empty())
       throw NumericalFailure("measure_zone: no interface faces found");
-
-    // The centre line: the first sign change of u along the interface.
-    std::optional<std::size_t> crossing;
-    for (std::size_t i = 0; i + 1 < values.size(); ++i)
-      {
-        const auto [s0, u0] = values[i];
-        const auto [s1, u1] = values[i + 1];
-        if ((u0 < 0.) != (u1 < 0.) && s1 > s0)
-          {
-            const double s = s0 + (s1 - s0) * (-u0) / (u1 - u0);
-            m.zero_crossing = geom.interface_point(s);
-            const auto a = geom.angles_from_point(*m.zero_crossing);
-            m.centre_phi1 = a[0];
-            m.centre_phi2 = a[1];
-            crossing = i;
-            break;
-          }
-      }
-
-    // The largest shear rate of the zone: searched where the zone crosses
-    // the interface, the samples around the centre line over which u is
-    // still in transition (|u| < 0.45 V), so that the high shear rate of
-    // the fan at a cut point near an end of the interface is not taken for
-    // the refraction point. The same Gauss points carry both samples.
-    std::size_t lo = 0, hi = rates.size() - 1;
-    if (crossing && values.size() == rates.size())
-      {
-        const double V = params.loading.wall_speed;
-        lo = *crossing;
-        hi = *crossing + 1;
-        while (lo > 0 && std::abs(values[lo - 1].second) < 0.45 * V)
-          --lo;
-        while (hi + 1 < values.size() &&
-               std::abs(values[hi + 1].second) < 0.45 * V)
-          ++hi;
-      }
-    const std::size_t k =
-      std::max_element(rates.begin() + lo, rates.begin() + hi + 1,
-                       [](const auto &a, const auto &b) {
-                         return a.second < b.second;
-                       }) -
-      rates.begin();
-    double s_peak = rates[k].first;
-    m.max_shear_rate = rates[k].second;
-    if (k > 0 && k + 1 < rates.size())
-      {
-        // Vertex of the parabola through the maximum and its neighbours.
-        const double x0 = rates[k - 1].first, x1 = rates[k].first,
-                     x2 = rates[k + 1].first;
-        const double y0 = rates[k - 1].second, y1 = rates[k].second,
-                     y2 = rates[k + 1].second;
-        const double d1 = (y1 - y0) / (x1 - x0), d2 = (y2 - y1) / (x2 - x1);
-        const double curv = (d2 - d1) / (x2 - x0);
-        if (x1 > x0 && x2 > x1 && curv < 0.)
-          s_peak = std::clamp(0.5 * (x0 + x1) - d1 / (2. * curv), x0, x2);
-      }
-    m.refraction_point = geom.interface_point(s_peak);
-    const auto ang = geom.angles_from_point(m.refraction_point);
-    m.phi1 = ang[0];
-    m.phi2 = ang[1];
+    const geometry::ZoneOnInterface z = geometry::measure_zone_on_interface(
+      geom, rates, values, params.loading.wall_speed);
+    ZoneMeasurement m;
+    m.refraction_point = z.refraction_point;
+    m.phi1 = z.phi1;
+    m.phi2 = z.phi2;
+    m.max_shear_rate = z.max_shear_rate;
+    m.zero_crossing = z.zero_crossing;
+    m.centre_phi1 = z.centre_phi1;
+    m.centre_phi2 = z.centre_phi2;
     return m;
   }
 } // namespace shearzone::continuum

@@ -195,10 +195,13 @@ namespace shearzone::particles
                       "gamma_dot (1/s): without walls, Lees-Edwards images "
                       "(flow x, gradient y); with walls, wall velocities "
                       "+-gamma_dot L_y/2 along x. 0: no shear.");
-    prm.declare_entry("Walls", "none", Selection("none|rough y"),
+    prm.declare_entry("Walls", "none", Selection("none|rough y|split cylinder"),
                       "none: periodic in x, y, z; rough y: walls of frozen "
                       "spheres at y = 0 and y = L_y (periodic in x and z), "
-                      "the force on each recorded.");
+                      "the force on each recorded; split cylinder: a "
+                      "cylinder along z (periodic in z) whose wall of "
+                      "frozen spheres moves in two halves along z "
+                      "(subsection Split cylinder; Aspect ratio unused).");
     prm.leave_subsection();
   }
 
@@ -352,8 +355,90 @@ namespace shearzone::particles
             progress_interval, "be > 0 (s)");
   }
 
+  void SplitCylinderParameters::declare(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Split cylinder");
+    prm.declare_entry("Length", "0.01", Double(),
+                      "Axial length L of the periodic cylinder (m), > 0. The "
+                      "radius follows from the number of spheres and the "
+                      "volume fraction reached at the pressure.");
+    prm.declare_entry("Interface angle", "30", Double(),
+                      "alpha (degrees), in [0, 90): the material interface "
+                      "as in the continuum geometry; material 0 (Friction's "
+                      "first entry) is the side holding the cut point A = "
+                      "(-R, 0).");
+    prm.declare_entry("Interface offset", "0", Double(),
+                      "Offset c of the interface as a fraction of the "
+                      "radius, |c| < 1.");
+    prm.declare_entry("Wall speed", "0", Double(),
+                      "Relative axial speed V of the wall halves (m/s), >= "
+                      "0: +V/2 for y > 0, -V/2 for y < 0; 0 chooses V = 10 I "
+                      "sqrt(p / rho) from the target inertial number.");
+    prm.declare_entry("Target inertial number", "0.01", Double(),
+                      "Inertial number aimed at in the zone (dimensionless), "
+                      "in (0, 1]; the one reached is measured and reported.");
+    prm.declare_entry("Transient displacement", "10", Double(),
+                      "Wall displacement V t before averaging, in mean grain "
+                      "diameters, >= 0.");
+    prm.declare_entry("Averaging displacement", "20", Double(),
+                      "Wall displacement averaged over, in mean grain "
+                      "diameters, > 0.");
+    prm.declare_entry("Sample interval", "200", Integer(1),
+                      "Steps between coarse-graining samples, >= 1.");
+    prm.declare_entry("Kernel width", "1", Double(),
+                      "Width w of the coarse-graining kernel, in mean grain "
+                      "diameters, > 0.");
+    prm.declare_entry("Grid spacing", "0.5", Double(),
+                      "Spacing of the field grid, in mean grain diameters, "
+                      "> 0.");
+    prm.declare_entry("Blocks", "4", Integer(2),
+                      "Independent time blocks of the averaging window (the "
+                      "error bars), >= 2.");
+    prm.leave_subsection();
+  }
+
+  void SplitCylinderParameters::parse(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Split cylinder");
+    length = prm.get_double("Length");
+    interface_angle = prm.get_double("Interface angle");
+    interface_offset = prm.get_double("Interface offset");
+    wall_speed = prm.get_double("Wall speed");
+    target_inertial_number = prm.get_double("Target inertial number");
+    transient_displacement = prm.get_double("Transient displacement");
+    averaging_displacement = prm.get_double("Averaging displacement");
+    sample_interval = prm.get_integer("Sample interval");
+    kernel_width = prm.get_double("Kernel width");
+    grid_spacing = prm.get_double("Grid spacing");
+    blocks = prm.get_integer("Blocks");
+    prm.leave_subsection();
+  }
+
+  void SplitCylinderParameters::check() const
+  {
+    const char *s = "Split cylinder";
+    require(length > 0., s, "Length", length, "be > 0 (m)");
+    require(interface_angle >= 0. && interface_angle < 90., s,
+            "Interface angle", interface_angle, "lie in [0, 90) (degrees)");
+    require(std::fabs(interface_offset) < 1., s, "Interface offset",
+            interface_offset, "lie in (-1, 1) (fraction of the radius)");
+    require(wall_speed >= 0., s, "Wall speed", wall_speed, "be >= 0 (m/s)");
+    require(target_inertial_number > 0. && target_inertial_number <= 1., s,
+            "Target inertial number", target_inertial_number, "lie in (0, 1]");
+    require(transient_displacement >= 0., s, "Transient displacement",
+            transient_displacement, "be >= 0 (grain diameters)");
+    require(averaging_displacement > 0., s, "Averaging displacement",
+            averaging_displacement, "be > 0 (grain diameters)");
+    require(kernel_width > 0., s, "Kernel width", kernel_width,
+            "be > 0 (grain diameters)");
+    require(grid_spacing > 0. && grid_spacing <= kernel_width, s,
+            "Grid spacing", grid_spacing,
+            "be > 0 and at most the kernel width (grain diameters)");
+  }
+
   void DemParameters::declare(ParameterHandler &prm)
   {
+    SplitCylinderParameters::declare(prm);
     ParticleParameters::declare(prm);
     ContactSection::declare(prm);
     BoxParameters::declare(prm);
@@ -370,13 +455,30 @@ namespace shearzone::particles
     pressure.parse(prm);
     run.parse(prm);
     output.parse(prm);
+    cylinder.parse(prm);
     check();
   }
 
   void DemParameters::check() const
   {
     particles.check();
-    contact.check(particles.materials == "halves" ? 2 : 1);
+    const bool cyl = box.walls == "split cylinder";
+    contact.check(particles.materials == "halves" || cyl ? 2 : 1);
+    if (cyl)
+      {
+        cylinder.check();
+        require(pressure.pressure > 0., "Pressure control", "Pressure",
+                pressure.pressure,
+                "be > 0 (Pa) for a split cylinder (the wall's radial servo "
+                "holds it)");
+        require(box.shear_rate == 0., "Box", "Shear rate", box.shear_rate,
+                "be 0 for a split cylinder (its walls move with 'Wall "
+                "speed')");
+        if (output.checkpoint_interval > 0 || !output.restart_file.empty())
+          throw InputError("Checkpoints of split-cylinder runs are not "
+                           "implemented yet. Fix: set 'Checkpoint interval' "
+                           "= 0 and no 'Restart file' in subsection 'Output'.");
+      }
     box.check();
     pressure.check();
     run.check();
@@ -410,6 +512,13 @@ namespace shearzone::particles
       << box.walls << ' ' << pressure.pressure << ' ' << pressure.servo_rate
       << ' ' << pressure.servo_velocity << ' ' << run.time_step << ' '
       << run.skin << ' ' << run.overlap_limit;
+    // the split cylinder's entries only where they matter, so that the
+    // hashes of other scenes (and their checkpoints) are unchanged
+    if (box.walls == "split cylinder")
+      s << ' ' << cylinder.length << ' ' << cylinder.interface_angle << ' '
+        << cylinder.interface_offset << ' ' << cylinder.wall_speed << ' '
+        << cylinder.target_inertial_number << ' '
+        << cylinder.transient_displacement << ' ' << cylinder.sample_interval;
     std::uint64_t h = 1469598103934665603ull;
     for (const unsigned char ch : s.str())
       h = (h ^ ch) * 1099511628211ull;

@@ -1,6 +1,7 @@
 #include <shearzone/continuum/output.h>
 #include <shearzone/continuum/parameters.h>
 #include <shearzone/continuum/run.h>
+#include <shearzone/particles/cylinder.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run.h>
 #include <shearzone/particles/scene.h>
@@ -81,6 +82,11 @@ namespace shearzone::particles
   {
     std::string complete;
     const DemParameters prm = read_parameters(file_or_text, is_text, &complete);
+    if (prm.box.walls == "split cylinder")
+      {
+        run_split_cylinder(prm, complete);
+        return;
+      }
     if (prm.run.threads > 0)
       omp_set_num_threads(prm.run.threads);
     Engine engine = make_engine(prm);

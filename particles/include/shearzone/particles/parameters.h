@@ -59,8 +59,10 @@ namespace shearzone::particles
     /// shear rate gamma_dot (1/s): Lees-Edwards images without walls,
     /// wall velocities +-gamma_dot L_y / 2 with walls
     double shear_rate = 0.;
-    /// "none" (periodic in every direction) or "rough y" (walls of frozen
-    /// spheres at y = 0 and y = L_y, periodic in x and z)
+    /// "none" (periodic in every direction), "rough y" (walls of frozen
+    /// spheres at y = 0 and y = L_y, periodic in x and z) or "split
+    /// cylinder" (a cylinder along z, periodic in z, its wall of frozen
+    /// spheres in two halves moving along z; subsection Split cylinder)
     std::string walls = "none";
 
     static void declare(dealii::ParameterHandler &prm);
@@ -127,6 +129,37 @@ namespace shearzone::particles
     void check() const;
   };
 
+  /// subsection Split cylinder (Box/Walls = split cylinder)
+  struct SplitCylinderParameters
+  {
+    /// axial length L of the periodic cylinder (m)
+    double length = 0.01;
+    /// interface angle alpha (degrees), as in the continuum geometry
+    double interface_angle = 30.;
+    /// interface offset c as a fraction of the radius
+    double interface_offset = 0.;
+    /// relative axial speed V of the wall halves (m/s); 0: from the target
+    /// inertial number
+    double wall_speed = 0.;
+    /// target inertial number of the zone: V = 10 I sqrt(p / rho) (a zone
+    /// of about 10 grain diameters)
+    double target_inertial_number = 1e-2;
+    /// wall displacement before averaging, in mean grain diameters
+    double transient_displacement = 10.;
+    /// wall displacement averaged over, in mean grain diameters
+    double averaging_displacement = 20.;
+    /// steps between coarse-graining samples
+    unsigned int sample_interval = 200;
+    /// kernel width w and grid spacing, in mean grain diameters
+    double kernel_width = 1., grid_spacing = 0.5;
+    /// independent time blocks for the error bars
+    unsigned int blocks = 4;
+
+    static void declare(dealii::ParameterHandler &prm);
+    void parse(dealii::ParameterHandler &prm);
+    void check() const;
+  };
+
   /// All parameters of a DEM run.
   struct DemParameters
   {
@@ -142,6 +175,8 @@ namespace shearzone::particles
     RunControl run;
     /// subsection Output
     OutputParameters output;
+    /// subsection Split cylinder
+    SplitCylinderParameters cylinder;
 
     /// Declare every subsection.
     static void declare(dealii::ParameterHandler &prm);

@@ -9,18 +9,36 @@
 #include <shearzone/particles/engine.h>
 #include <shearzone/particles/parameters.h>
 
+#include <functional>
+
 namespace shearzone::particles
 {
   /**
    * Spheres of @p radii placed one by one at uniformly random positions of
    * [lo, hi) without overlap (cell grid for the overlap test), from a
-   * 64-bit Mersenne twister seeded with @p seed. Throws InputError if a
+   * 64-bit Mersenne twister seeded with @p seed; only positions where
+   * @p inside (centre, radius) holds, if given. Throws InputError if a
    * sphere finds no place in 1e6 tries (too dense).
    */
-  std::vector<Vec3> random_placement(const Box &box, const Vec3 &lo,
-                                     const Vec3 &hi,
-                                     const std::vector<double> &radii,
-                                     std::uint64_t seed);
+  std::vector<Vec3> random_placement(
+    const Box &box, const Vec3 &lo, const Vec3 &hi,
+    const std::vector<double> &radii, std::uint64_t seed,
+    const std::function<bool(const Vec3 &, double)> &inside = {});
+
+  /// Where a split-cylinder scene lies in its box: the axis (x, y) and the
+  /// radius of the wall's inner surface.
+  struct CylinderFrame
+  {
+    /// axis position in the box (m)
+    double cx = 0., cy = 0.;
+    /// radius R0 inside which the free spheres are placed; wall sphere
+    /// centres lie at R0 + r_max + r_min/2 + jitter (m)
+    double radius = 0.;
+  };
+
+  /// The frame of the split-cylinder engine built by make_engine() from
+  /// @p prm (the radius at the start, before the compression).
+  CylinderFrame cylinder_frame(const DemParameters &prm);
 
   /**
    * The engine of a parameter set: box, spheres, walls, servo, contact

@@ -1,0 +1,55 @@
+#pragma once
+/**
+ * @file cylinder.h
+ * The split-cylinder scene of `shearzone dem` (issue 6): a cylinder along
+ * z, periodic in z, filled with spheres of two materials on either side of
+ * a tilted plane, its wall of frozen spheres on a radial pressure servo and
+ * moving in two halves along the axis; the coarse-grained axial velocity,
+ * shear-rate and volume-fraction fields and the paper's angles, in time
+ * blocks for error bars (particles/README.md, "Split cylinder").
+ */
+
+#include <shearzone/particles/coarse_grain.h>
+#include <shearzone/particles/engine.h>
+#include <shearzone/particles/parameters.h>
+#include <shearzone/particles/scene.h>
+
+#include <string>
+#include <vector>
+
+namespace shearzone::particles
+{
+  /**
+   * One step of the radial servo of the wall spheres (group != 0) about the
+   * axis of @p frame: sigma_rr = sum_i f_i . e_r / (2 pi R L) with R the
+   * mean of |x_i - axis| - radius_i (the wall's inner surface), then every
+   * wall sphere's distance from the axis scaled by
+   * 1 + dt rate (sigma_rr - p) / p. Returns sigma_rr (Pa); sets @p radius
+   * to R before the scaling.
+   */
+  double radial_servo(Engine &engine, const CylinderFrame &frame,
+                      double length, double pressure, double rate,
+                      double &radius);
+
+  /// The angles of one averaging window.
+  struct CylinderAngles
+  {
+    /// refraction point (largest shear rate on the interface): phi1, phi2
+    /// (degrees)
+    double phi1 = 0., phi2 = 0.;
+    /// centre line (u = 0 on the interface): phi1, phi2 (degrees)
+    double centre_phi1 = 0., centre_phi2 = 0.;
+    /// false if the zone did not cross the interface in this window
+    bool crosses = false;
+    /// largest shear rate on the interface (1/s)
+    double max_shear_rate = 0.;
+  };
+
+  /**
+   * Run a split-cylinder parameter set to its end and write the output
+   * directory (parameters.prm = @p complete, summary.json, angles.csv,
+   * fields.csv, timeseries.csv, snapshots). Throws InputError,
+   * NumericalBlowUp, OutputError.
+   */
+  void run_split_cylinder(const DemParameters &prm, const std::string &complete);
+} // namespace shearzone::particles

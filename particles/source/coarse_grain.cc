@@ -1,0 +1,199 @@
+#include <shearzone/particles/coarse_grain.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace shearzone::particles
+{
+  bool Grid2::at(const double px, const double py, double &out) const
+  {
+    const double fx = (px - x0) / h, fy = (py - y0) / h;
+    if (!(fx >= 0. && fy >= 0.) || nx < 2 || ny < 2)
+      return false;
+    const unsigned int i = std::min(static_cast<unsigned int>(fx), nx - 2);
+    const unsigned int j = std::min(static_cast<unsigned int>(fy), ny - 2);
+    if (fx > nx - 1 || fy > ny - 1)
+      return false;
+    const double a = fx - i, b = fy - j;
+    const std::size_t k = static_cast<std::size_t>(j) * nx + i;
+    if (!valid[k] || !valid[k + 1] || !valid[k + nx] || !valid[k + nx + 1])
+      return false;
+    out = (1. - a) * (1. - b) * value[k] + a * (1. - b) * value[k + 1] +
+          (1. - a) * b * value[k + nx] + a * b * value[k + nx + 1];
+    return true;
+  }
+
+  CoarseGrainer::CoarseGrainer(const double xmin, const double xmax,
+                               const double ymin, const double ymax,
+                               const double spacing, const double width,
+                               const double length, const unsigned int axis)
+    : width(width)
+    , length(length)
+    , axis(axis)
+  {
+    if (!(spacing > 0.) || !(width > 0.) || !(length > 0.) || !(xmax > xmin) ||
+        !(ymax > ymin) || axis > 2)
+      throw std::invalid_argument("CoarseGrainer: a grid spacing, kernel "
+                                  "width and length > 0 and a non-empty "
+                                  "rectangle are needed");
+    grid.x0 = xmin;
+    grid.y0 = ymin;
+    grid.h = spacing;
+    grid.nx = static_cast<unsigned int>(std::floor((xmax - xmin) / spacing)) + 1;
+    grid.ny = static_cast<unsigned int>(std::floor((ymax - ymin) / spacing)) + 1;
+    const std::size_t n = static_cast<std::size_t>(grid.nx) * grid.ny;
+    mass_sum.assign(n, 0.);
+    momentum_sum.assign(n, 0.);
+    volume_sum.assign(n, 0.);
+  }
+
+  void CoarseGrainer::add(const std::vector<Vec3> &x, const std::vector<Vec3> &v,
+                          const std::vector<double> &mass,
+                          const std::vector<double> &radius,
+                          const std::vector<std::uint32_t> &group)
+  {
+    // the Gaussian shifted to vanish at the cut: continuous, so that the
+    // sums do not jump when a sphere crosses the cut-off circle
+    const double cut = 3. * width;
+    const double tail = std::exp(-4.5);
+    const double norm =
+      1. / (2. * M_PI * width * width * (1. - 5.5 * tail) * length);
+    const double inv2w2 = 1. / (2. * width * width);
+    const auto &g = grid;
+    for (std::size_t p = 0; p < x.size(); ++p)
+      {
+        if (group[p] != 0)
+          continue;
+        const double px = x[p].x, py = x[p].y;
+        const int i0 = std::max(0, static_cast<int>(std::ceil((px - cut - g.x0) / g.h)));
+        const int i1 = std::min(static_cast<int>(g.nx) - 1,
+                                static_cast<int>(std::floor((px + cut - g.x0) / g.h)));
+        const int j0 = std::max(0, static_cast<int>(std::ceil((py - cut - g.y0) / g.h)));
+        const int j1 = std::min(static_cast<int>(g.ny) - 1,
+                                static_cast<int>(std::floor((py + cut - g.y0) / g.h)));
+        const double vol = 4. / 3. * M_PI * radius[p] * radius[p] * radius[p];
+        const double vel = v[p][axis];
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i)
+            {
+              const double dx = g.x(i) - px, dy = g.y(j) - py;
+              const double r2 = dx * dx + dy * dy;
+              if (r2 > cut * cut)
+                continue;
+              const double w = norm * (std::exp(-r2 * inv2w2) - tail);
+              const std::size_t k = static_cast<std::size_t>(j) * g.nx + i;
+              mass_sum[k] += w * mass[p];
+              momentum_sum[k] += w * mass[p] * vel;
+              volume_sum[k] += w * vol;
+            }
+      }
+    ++n_snapshots;
+  }
+
+  Grid2 CoarseGrainer::volume_fraction() const
+  {
+    Grid2 f = grid;
+    const std::size_t n = volume_sum.size();
+    f.value.assign(n, 0.);
+    f.valid.assign(n, 1);
+    if (n_snapshots > 0)
+      for (std::size_t k = 0; k < n; ++k)
+        f.value[k] = volume_sum[k] / n_snapshots;
+    return f;
+  }
+
+  Grid2 CoarseGrainer::velocity() const
+  {
+    Grid2 u = grid;
+    const std::size_t n = mass_sum.size();
+    u.value.assign(n, 0.);
+    u.valid.assign(n, 0);
+    const Grid2 phi = volume_fraction();
+    double mean = 0.;
+    std::size_t count = 0;
+    for (std::size_t k = 0; k < n; ++k)
+      if (phi.value[k] > 0.)
+        {
+          mean += phi.value[k];
+          ++count;
+        }
+    if (count == 0)
+      return u;
+    mean /= count;
+    for (std::size_t k = 0; k < n; ++k)
+      if (phi.value[k] > 0.1 * mean && mass_sum[k] > 0.)
+        {
+          u.value[k] = momentum_sum[k] / mass_sum[k];
+          u.valid[k] = 1;
+        }
+    return u;
+  }
+
+  Grid2 shear_rate(const Grid2 &u)
+  {
+    Grid2 r = u;
+    std::fill(r.value.begin(), r.value.end(), 0.);
+    std::fill(r.valid.begin(), r.valid.end(), 0);
+    const auto ok = [&](const int i, const int j) {
+      return i >= 0 && j >= 0 && i < static_cast<int>(u.nx) &&
+             j < static_cast<int>(u.ny) &&
+             u.valid[static_cast<std::size_t>(j) * u.nx + i];
+    };
+    const auto val = [&](const int i, const int j) {
+      return u.value[static_cast<std::size_t>(j) * u.nx + i];
+    };
+    // derivative along one direction: central where both neighbours are
+    // valid, one-sided where one is, undefined where none is
+    const auto derivative = [&](const int i, const int j, const int di,
+                                const int dj, double &d) {
+      const bool up = ok(i + di, j + dj), down = ok(i - di, j - dj);
+      if (up && down)
+        d = (val(i + di, j + dj) - val(i - di, j - dj)) / (2. * u.h);
+      else if (up)
+        d = (val(i + di, j + dj) - val(i, j)) / u.h;
+      else if (down)
+        d = (val(i, j) - val(i - di, j - dj)) / u.h;
+      else
+        return false;
+      return true;
+    };
+    for (int j = 0; j < static_cast<int>(u.ny); ++j)
+      for (int i = 0; i < static_cast<int>(u.nx); ++i)
+        {
+          if (!ok(i, j))
+            continue;
+          double gx, gy;
+          if (derivative(i, j, 1, 0, gx) && derivative(i, j, 0, 1, gy))
+            {
+              const std::size_t k = static_cast<std::size_t>(j) * u.nx + i;
+              r.value[k] = std::hypot(gx, gy);
+              r.valid[k] = 1;
+            }
+        }
+    return r;
+  }
+
+  geometry::ZoneOnInterface measure_zone(const Grid2 &u, const Grid2 &rate,
+                                         const geometry::SplitCylinder &geom,
+                                         const double wall_speed,
+                                         const double ds)
+  {
+    std::vector<std::pair<double, double>> rates, values;
+    const double half = geom.chord_half_length();
+    for (double s = -half; s <= half; s += ds)
+      {
+        const geometry::Point2 p = geom.interface_point(s);
+        double uu, rr;
+        if (u.at(p[0], p[1], uu) && rate.at(p[0], p[1], rr))
+          {
+            values.emplace_back(s, uu);
+            rates.emplace_back(s, rr);
+          }
+      }
+    if (rates.empty())
+      throw std::invalid_argument("measure_zone: the fields are not defined "
+                                  "anywhere on the interface");
+    return geometry::measure_zone_on_interface(geom, rates, values, wall_speed);
+  }
+} // namespace shearzone::particles

@@ -1,0 +1,338 @@
+#include <shearzone/continuum/files.h>
+#include <shearzone/continuum/parameters.h>
+#include <shearzone/continuum/run.h>
+#include <shearzone/particles/cylinder.h>
+#include <shearzone/particles/io.h>
+
+#include <nlohmann/json.hpp>
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace shearzone::particles
+{
+  using continuum::InputError;
+
+  double radial_servo(Engine &engine, const CylinderFrame &frame,
+                      const double length, const double pressure,
+                      const double rate, double &radius)
+  {
+    Particles &p = engine.particles();
+    double force = 0., r_sum = 0.;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.group[i] != 0)
+        {
+          const double dx = p.x[i].x - frame.cx, dy = p.x[i].y - frame.cy;
+          const double r = std::hypot(dx, dy);
+          force += (p.f[i].x * dx + p.f[i].y * dy) / r;
+          r_sum += r - p.radius[i];
+          ++n;
+        }
+    radius = n > 0 ? r_sum / n : frame.radius;
+    const double sigma = force / (2. * M_PI * radius * length);
+    const double ratio =
+      1. + engine.parameters().time_step * rate * (sigma - pressure) / pressure;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.group[i] != 0)
+        {
+          p.x[i].x = frame.cx + ratio * (p.x[i].x - frame.cx);
+          p.x[i].y = frame.cy + ratio * (p.x[i].y - frame.cy);
+        }
+    return sigma;
+  }
+
+  namespace
+  {
+    using Clock = std::chrono::steady_clock;
+
+    CylinderAngles angles_of(const CoarseGrainer &cg,
+                             const geometry::SplitCylinder &geom,
+                             const double V, const double ds)
+    {
+      const Grid2 u = cg.velocity();
+      const Grid2 rate = shear_rate(u);
+      CylinderAngles a;
+      const geometry::ZoneOnInterface z = measure_zone(u, rate, geom, V, ds);
+      const double deg = 180. / M_PI;
+      a.phi1 = z.phi1 * deg;
+      a.phi2 = z.phi2 * deg;
+      a.max_shear_rate = z.max_shear_rate;
+      a.crosses = z.zero_crossing.has_value();
+      if (a.crosses)
+        {
+          a.centre_phi1 = z.centre_phi1 * deg;
+          a.centre_phi2 = z.centre_phi2 * deg;
+        }
+      return a;
+    }
+
+    /// Mean and standard error of the mean over blocks.
+    std::pair<double, double> block_mean(const std::vector<double> &v)
+    {
+      double m = 0.;
+      for (const double x : v)
+        m += x;
+      m /= v.size();
+      double s = 0.;
+      for (const double x : v)
+        s += (x - m) * (x - m);
+      const double err =
+        v.size() > 1 ? std::sqrt(s / (v.size() - 1) / v.size()) : 0.;
+      return {m, err};
+    }
+  } // namespace
+
+  void run_split_cylinder(const DemParameters &prm, const std::string &complete)
+  {
+    const auto &cp = prm.cylinder;
+    const auto &pp = prm.particles;
+    if (prm.run.threads > 0)
+      omp_set_num_threads(prm.run.threads);
+    Engine engine = make_engine(prm);
+    try
+      {
+        engine.setup();
+      }
+    catch (const SetupError &e)
+      {
+        throw InputError(e.what());
+      }
+    const CylinderFrame frame = cylinder_frame(prm);
+    const double p = prm.pressure.pressure, g = prm.pressure.servo_rate;
+    const double d = pp.min_radius * (1. + pp.radius_ratio);
+    const double ti = d * std::sqrt(pp.density / p);
+    const double V = cp.wall_speed > 0. ?
+                       cp.wall_speed :
+                       10. * cp.target_inertial_number * std::sqrt(p / pp.density);
+    const double dt = engine.parameters().time_step;
+    const double n_free = static_cast<double>(engine.particles().n_free());
+    continuum::StagedDirectory out(prm.output.directory, MPI_COMM_SELF);
+    const std::string dir = out.path();
+    continuum::write_file_atomically(dir + "/parameters.prm", complete);
+    write_snapshot(engine, dir + "/snapshot_start.h5");
+    std::cout << "dem: split cylinder, " << engine.particles().n_free()
+              << " spheres, " << engine.particles().size() - n_free
+              << " wall spheres, radius " << frame.radius / pp.min_radius
+              << " r_min before the compression, length "
+              << cp.length / pp.min_radius << " r_min, time step " << dt
+              << " s, t_i = " << ti << " s" << std::endl;
+    std::ostringstream series;
+    series << "time,phase,wall_displacement_over_d,sigma_rr_over_p,"
+              "radius_over_rmin,kinetic_energy\n"
+           << std::setprecision(8);
+    const auto t0 = Clock::now();
+    const auto elapsed = [&]() {
+      return std::chrono::duration<double>(Clock::now() - t0).count();
+    };
+
+    // 1. compression at rest to p on the radial servo
+    double radius = frame.radius, sigma = 0.;
+    const double ke_limit = 1e-6 * n_free * p * d * d * d;
+    while (true)
+      {
+        engine.step();
+        sigma = radial_servo(engine, frame, cp.length, p, g, radius);
+        if (engine.steps() % 100 == 0)
+          {
+            const double ke = engine.measure().kinetic_energy;
+            if (engine.steps() % prm.output.sample_interval == 0)
+              series << engine.time() << ",compress,0," << sigma / p << ','
+                     << radius / pp.min_radius << ',' << ke << '\n';
+            if (engine.time() > 1. / g && std::fabs(sigma / p - 1.) < 0.02 &&
+                ke < ke_limit)
+              break;
+            if (engine.time() > prm.run.end_time)
+              throw NumericalBlowUp(
+                "The split cylinder did not settle at the pressure before "
+                "'End time' (sigma_rr/p = " + std::to_string(sigma / p) +
+                ", kinetic energy " + std::to_string(ke) + " J). Fix: a "
+                "larger 'End time', or a larger 'Servo rate' in subsection "
+                "'Pressure control'.");
+          }
+      }
+    const double t_compressed = engine.time();
+    std::cout << "dem: compressed to p in " << t_compressed / ti
+              << " t_i: radius " << radius / pp.min_radius << " r_min, "
+              << elapsed() << " s" << std::endl;
+
+    // 2. materials by the side of the interface, at the compressed radius
+    const double alpha = cp.interface_angle * M_PI / 180.;
+    {
+      const geometry::SplitCylinder geom(radius, alpha,
+                                         cp.interface_offset * radius);
+      Particles &q = engine.particles();
+      for (std::size_t i = 0; i < q.size(); ++i)
+        q.material[i] =
+          geom.material({{q.x[i].x - frame.cx, q.x[i].y - frame.cy}}) == 1 ? 0 : 1;
+    }
+
+    // 3. shear: the wall halves along the axis, +V/2 above, -V/2 below
+    engine.walls()[0].velocity = {0., 0., 0.5 * V};
+    engine.walls()[1].velocity = {0., 0., -0.5 * V};
+    const double t_start = engine.time();
+    const double t_avg = t_start + cp.transient_displacement * d / V;
+    const double t_end = t_avg + cp.averaging_displacement * d / V;
+    if (t_end > prm.run.end_time)
+      throw InputError("The split cylinder needs a simulated time of " +
+                       std::to_string(t_end) + " s (compression " +
+                       std::to_string(t_start) + " s, then a wall "
+                       "displacement of " +
+                       std::to_string(cp.transient_displacement +
+                                      cp.averaging_displacement) +
+                       " d at V = " + std::to_string(V) + " m/s), beyond "
+                       "'End time' = " + std::to_string(prm.run.end_time) +
+                       " s. Fix: a larger 'End time' in subsection 'Run'.");
+    const double h = cp.grid_spacing * d, w = cp.kernel_width * d;
+    const double extent = radius + 2. * w;
+    const auto grainer = [&]() {
+      return CoarseGrainer(-extent, extent, -extent, extent, h, w, cp.length);
+    };
+    CoarseGrainer total = grainer();
+    std::vector<CoarseGrainer> blocks(cp.blocks, grainer());
+    double radius_sum = 0., sigma_sum = 0.;
+    std::size_t n_samples = 0;
+    std::vector<Vec3> centred;
+    auto t_report = Clock::now();
+    while (engine.time() < t_end)
+      {
+        engine.step();
+        sigma = radial_servo(engine, frame, cp.length, p, g, radius);
+        const double disp = (engine.time() - t_start) * V / d;
+        if (engine.steps() % prm.output.sample_interval == 0)
+          series << engine.time() << ",shear," << disp << ',' << sigma / p
+                 << ',' << radius / pp.min_radius << ','
+                 << engine.measure().kinetic_energy << '\n';
+        if (engine.time() >= t_avg && engine.steps() % cp.sample_interval == 0)
+          {
+            const Particles &q = engine.particles();
+            centred.resize(q.size());
+            for (std::size_t i = 0; i < q.size(); ++i)
+              centred[i] = {q.x[i].x - frame.cx, q.x[i].y - frame.cy, q.x[i].z};
+            const unsigned int b = std::min<unsigned int>(
+              cp.blocks - 1, static_cast<unsigned int>(
+                               cp.blocks * (engine.time() - t_avg) / (t_end - t_avg)));
+            total.add(centred, q.v, q.mass, q.radius, q.group);
+            blocks[b].add(centred, q.v, q.mass, q.radius, q.group);
+            radius_sum += radius;
+            sigma_sum += sigma;
+            ++n_samples;
+          }
+        if (std::chrono::duration<double>(Clock::now() - t_report).count() >
+            prm.output.progress_interval)
+          {
+            t_report = Clock::now();
+            const double frac = (engine.time() - t_start) / (t_end - t_start);
+            const double sheared = elapsed();
+            std::cout << "dem: wall displacement " << std::setprecision(3)
+                      << disp << " d of "
+                      << cp.transient_displacement + cp.averaging_displacement
+                      << " (" << 100. * frac << "%), sigma_rr/p "
+                      << sigma / p << ", ETA "
+                      << std::setprecision(2)
+                      << (frac > 0. ? sheared * (1. - frac) / frac / 60. : 0.)
+                      << " min" << std::endl;
+          }
+      }
+    if (n_samples < cp.blocks)
+      throw InputError("The averaging window holds " +
+                       std::to_string(n_samples) + " samples, fewer than the "
+                       "blocks. Fix: a smaller 'Sample interval' or a larger "
+                       "'Averaging displacement' in subsection 'Split "
+                       "cylinder'.");
+    const double r_mean = radius_sum / n_samples;
+    const geometry::SplitCylinder geom(r_mean, alpha, cp.interface_offset * r_mean);
+    const CylinderAngles all = angles_of(total, geom, V, 0.25 * h);
+    std::vector<CylinderAngles> per_block;
+    for (const auto &b : blocks)
+      per_block.push_back(angles_of(b, geom, V, 0.25 * h));
+
+    std::ostringstream angles;
+    angles << "window,phi1_deg,phi2_deg,centre_phi1_deg,centre_phi2_deg,"
+              "crosses,max_shear_rate\n"
+           << std::setprecision(8);
+    const auto row = [&](const std::string &name, const CylinderAngles &a) {
+      angles << name << ',' << a.phi1 << ',' << a.phi2 << ',' << a.centre_phi1
+             << ',' << a.centre_phi2 << ',' << (a.crosses ? 1 : 0) << ','
+             << a.max_shear_rate << '\n';
+    };
+    row("all", all);
+    std::vector<double> b1, b2, c1, c2;
+    for (std::size_t k = 0; k < per_block.size(); ++k)
+      {
+        row("block " + std::to_string(k), per_block[k]);
+        b1.push_back(per_block[k].phi1);
+        b2.push_back(per_block[k].phi2);
+        c1.push_back(per_block[k].centre_phi1);
+        c2.push_back(per_block[k].centre_phi2);
+      }
+    continuum::write_file_atomically(dir + "/angles.csv", angles.str());
+    {
+      const Grid2 u = total.velocity(), rate = shear_rate(u),
+                  phi = total.volume_fraction();
+      std::ostringstream f;
+      f << "x_over_R,y_over_R,u_over_V,shear_rate_ti,volume_fraction,valid\n"
+        << std::setprecision(6);
+      for (unsigned int j = 0; j < u.ny; ++j)
+        for (unsigned int i = 0; i < u.nx; ++i)
+          {
+            const std::size_t k = static_cast<std::size_t>(j) * u.nx + i;
+            f << u.x(i) / r_mean << ',' << u.y(j) / r_mean << ','
+              << u.value[k] / V << ',' << rate.value[k] * ti << ','
+              << phi.value[k] << ',' << (u.valid[k] && rate.valid[k] ? 1 : 0)
+              << '\n';
+          }
+      continuum::write_file_atomically(dir + "/fields.csv", f.str());
+    }
+    continuum::write_file_atomically(dir + "/timeseries.csv", series.str());
+    write_snapshot(engine, dir + "/snapshot_end.h5");
+    write_xdmf({{"snapshot_start.h5", 0., engine.particles().size()},
+                {"snapshot_end.h5", engine.time(), engine.particles().size()}},
+               dir + "/snapshots.xdmf");
+
+    nlohmann::json j;
+    j["revision"] = continuum::revision();
+    j["spheres"] = engine.particles().n_free();
+    j["wall_spheres"] = engine.particles().size() - engine.particles().n_free();
+    j["R_over_Rmin"] = r_mean / pp.min_radius;
+    j["length_over_Rmin"] = cp.length / pp.min_radius;
+    j["wall_speed"] = V;
+    j["mean_diameter"] = d;
+    j["inertial_time"] = ti;
+    j["sigma_rr_over_p"] = sigma_sum / n_samples / p;
+    j["compression_time_ti"] = t_compressed / ti;
+    j["averaged_wall_displacement_over_d"] = cp.averaging_displacement;
+    j["samples"] = n_samples;
+    j["I_zone"] = all.max_shear_rate * d / std::sqrt(p / pp.density);
+    j["zone_crosses_interface"] = all.crosses;
+    const auto put = [&](const std::string &key, const double v_all,
+                         const std::vector<double> &v_blocks) {
+      j[key] = v_all;
+      const auto [m, e] = block_mean(v_blocks);
+      j[key + "_block_mean"] = m;
+      j[key + "_err"] = e;
+    };
+    put("phi1_deg", all.phi1, b1);
+    put("phi2_deg", all.phi2, b2);
+    put("centre_line_phi1_deg", all.centre_phi1, c1);
+    put("centre_line_phi2_deg", all.centre_phi2, c2);
+    j["steps"] = engine.steps();
+    j["wall_seconds"] = elapsed();
+    j["particle_steps_per_second"] =
+      engine.steps() * static_cast<double>(engine.particles().size()) /
+      std::max(1e-9, elapsed());
+    continuum::write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
+    out.commit();
+    std::cout << "dem: phi1 = " << all.phi1 << " +- " << block_mean(b1).second
+              << " deg, phi2 = " << all.phi2 << " +- " << block_mean(b2).second
+              << " deg (centre line " << all.centre_phi1 << ", "
+              << all.centre_phi2 << "), I_zone = " << j["I_zone"].get<double>()
+              << ", " << elapsed() << " s; output in "
+              << continuum::output_directory_name(prm.output.directory)
+              << std::endl;
+  }
+} // namespace shearzone::particles

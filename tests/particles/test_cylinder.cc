@@ -1,0 +1,98 @@
+// The split cylinder of `shearzone dem` (issue 6): a tiny cylinder is
+// compressed to its pressure by the wall's radial servo and sheared by the
+// wall halves; the coarse-grained velocity goes from -V/2 below to +V/2
+// above with the zone between, and the angles are measured.
+#include <gtest/gtest.h>
+
+#include <shearzone/continuum/parameters.h>
+#include <shearzone/particles/run.h>
+
+#include <deal.II/base/mpi.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+TEST(SplitCylinder, TinyCylinderShears)
+{
+  fs::remove_all("dem-cylinder-tiny");
+  shearzone::particles::run_dem(SHEARZONE_SOURCE_DIR
+                                "/tests/prm/dem_cylinder_tiny.prm");
+  std::ifstream in("dem-cylinder-tiny/summary.json");
+  ASSERT_TRUE(in);
+  nlohmann::json j;
+  in >> j;
+  // the radial servo holds the wall stress at p
+  EXPECT_NEAR(j.at("sigma_rr_over_p").get<double>(), 1., 0.05);
+  EXPECT_GT(j.at("R_over_Rmin").get<double>(), 15.);
+  EXPECT_LT(j.at("R_over_Rmin").get<double>(), 35.);
+  EXPECT_TRUE(j.at("zone_crosses_interface").get<bool>());
+  for (const char *k : {"phi1_deg", "phi2_deg", "centre_line_phi1_deg",
+                        "centre_line_phi2_deg", "I_zone"})
+    EXPECT_TRUE(std::isfinite(j.at(k).get<double>())) << k;
+  EXPECT_GT(j.at("I_zone").get<double>(), 0.);
+  // the coarse-grained axial velocity: the upper part moves with the upper
+  // wall half, the lower with the lower one
+  std::ifstream f("dem-cylinder-tiny/fields.csv");
+  std::string line;
+  std::getline(f, line);
+  double up = 0., down = 0.;
+  int n_up = 0, n_down = 0;
+  while (std::getline(f, line))
+    {
+      std::stringstream s(line);
+      double x, y, u, rate, phi, valid;
+      char c;
+      s >> x >> c >> y >> c >> u >> c >> rate >> c >> phi >> c >> valid;
+      if (valid == 0. || x * x + y * y > 0.8 * 0.8)
+        continue;
+      if (y > 0.6)
+        up += u, ++n_up;
+      if (y < -0.6)
+        down += u, ++n_down;
+    }
+  ASSERT_GT(n_up, 10);
+  ASSERT_GT(n_down, 10);
+  EXPECT_GT(up / n_up, 0.2);
+  EXPECT_LT(down / n_down, -0.2);
+  EXPECT_LE(up / n_up, 0.5 + 1e-9);
+  EXPECT_GE(down / n_down, -0.5 - 1e-9);
+}
+
+TEST(SplitCylinder, BadInput)
+{
+  const std::string base = "subsection Box\n  set Walls = split cylinder\nend\n"
+                           "subsection Contact\n  set Friction = 0, 0.5\nend\n";
+  const auto refused = [&](const std::string &extra, const std::string &word) {
+    try
+      {
+        shearzone::particles::run_dem(base + extra, true);
+      }
+    catch (const shearzone::continuum::InputError &e)
+      {
+        EXPECT_NE(std::string(e.what()).find(word), std::string::npos)
+          << e.what();
+        return;
+      }
+    ADD_FAILURE() << "accepted: " << extra;
+  };
+  refused("", "Pressure");
+  refused("subsection Pressure control\n  set Pressure = 100\nend\n"
+          "subsection Split cylinder\n  set Interface angle = 95\nend\n",
+          "Interface angle");
+  refused("subsection Pressure control\n  set Pressure = 100\nend\n"
+          "subsection Output\n  set Checkpoint interval = 10\nend\n",
+          "Checkpoints of split-cylinder runs");
+}
+
+int main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
