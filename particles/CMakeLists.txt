@@ -41,3 +41,5 @@ target_link_libraries(shearzone_particles shearzone_dem_core
 set_source_files_properties(source/bench.cc PROPERTIES COMPILE_DEFINITIONS
   "SHEARZONE_LAMMPS=\"${SHEARZONE_LAMMPS}\"")
 deal_ii_setup_target(shearzone_particles)
+set_source_files_properties(source/cylinder.cc PROPERTIES COMPILE_DEFINITIONS
+  "SHEARZONE_SCRIPT_DIR=\"${CMAKE_SOURCE_DIR}/scripts\"")

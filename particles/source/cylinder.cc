@@ -196,6 +196,8 @@ namespace shearzone::particles
     std::vector<CoarseGrainer> blocks(cp.blocks, grainer());
     double radius_sum = 0., sigma_sum = 0.;
     std::size_t n_samples = 0;
+    // the mean axial velocity of each sphere over the window, by id
+    std::vector<double> vz_sum(engine.particles().size(), 0.);
     std::vector<Vec3> centred;
     auto t_report = Clock::now();
     while (engine.time() < t_end)
@@ -217,6 +219,8 @@ namespace shearzone::particles
               cp.blocks - 1, static_cast<unsigned int>(
                                cp.blocks * (engine.time() - t_avg) / (t_end - t_avg)));
             total.add(centred, q.v, q.mass, q.radius, q.group);
+            for (std::size_t i = 0; i < q.size(); ++i)
+              vz_sum[q.id[i]] += q.v[i].z;
             blocks[b].add(centred, q.v, q.mass, q.radius, q.group);
             radius_sum += radius;
             sigma_sum += sigma;
@@ -289,6 +293,20 @@ namespace shearzone::particles
       continuum::write_file_atomically(dir + "/fields.csv", f.str());
     }
     continuum::write_file_atomically(dir + "/timeseries.csv", series.str());
+    {
+      // the spheres at the end, with their mean axial velocity over the
+      // window (the paper's Fig. 1b marks the slow ones)
+      const Particles &q = engine.particles();
+      std::ostringstream f;
+      f << "x_over_R,y_over_R,radius_over_R,material,group,mean_vz_over_V\n"
+        << std::setprecision(6);
+      for (std::size_t i = 0; i < q.size(); ++i)
+        f << (q.x[i].x - frame.cx) / r_mean << ','
+          << (q.x[i].y - frame.cy) / r_mean << ',' << q.radius[i] / r_mean
+          << ',' << q.material[i] << ',' << q.group[i] << ','
+          << vz_sum[q.id[i]] / n_samples / V << '\n';
+      continuum::write_file_atomically(dir + "/spheres.csv", f.str());
+    }
     write_snapshot(engine, dir + "/snapshot_end.h5");
     write_xdmf({{"snapshot_start.h5", 0., engine.particles().size()},
                 {"snapshot_end.h5", engine.time(), engine.particles().size()}},
@@ -325,7 +343,11 @@ namespace shearzone::particles
     j["particle_steps_per_second"] =
       engine.steps() * static_cast<double>(engine.particles().size()) /
       std::max(1e-9, elapsed());
+    j["interface_angle_deg"] = cp.interface_angle;
+    j["interface_offset_over_R"] = cp.interface_offset;
+    j["frictions"] = prm.contact.law.friction;
     continuum::write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
+    continuum::draw_with_script(SHEARZONE_SCRIPT_DIR "/plot_cylinder.py", dir);
     out.commit();
     std::cout << "dem: phi1 = " << all.phi1 << " +- " << block_mean(b1).second
               << " deg, phi2 = " << all.phi2 << " +- " << block_mean(b2).second
