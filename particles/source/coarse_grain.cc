@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace shearzone::particles
 {
@@ -89,6 +90,28 @@ namespace shearzone::particles
             }
       }
     ++n_snapshots;
+  }
+
+  std::vector<double> CoarseGrainer::sums() const
+  {
+    std::vector<double> s = mass_sum;
+    s.insert(s.end(), momentum_sum.begin(), momentum_sum.end());
+    s.insert(s.end(), volume_sum.begin(), volume_sum.end());
+    return s;
+  }
+
+  void CoarseGrainer::restore(const std::vector<double> &s,
+                              const unsigned int snapshots)
+  {
+    const std::size_t n = mass_sum.size();
+    if (s.size() != 3 * n)
+      throw std::invalid_argument("CoarseGrainer::restore: " +
+                                  std::to_string(s.size()) + " values for " +
+                                  std::to_string(n) + " nodes");
+    std::copy(s.begin(), s.begin() + n, mass_sum.begin());
+    std::copy(s.begin() + n, s.begin() + 2 * n, momentum_sum.begin());
+    std::copy(s.begin() + 2 * n, s.end(), volume_sum.begin());
+    n_snapshots = snapshots;
   }
 
   Grid2 CoarseGrainer::volume_fraction() const

@@ -130,10 +130,91 @@ namespace shearzone::particles
       return std::chrono::duration<double>(Clock::now() - t0).count();
     };
 
+    // the state of the run between steps, restored from a checkpoint
+    const std::uint64_t hash = prm.physics_hash();
+    const std::string checkpoint =
+      prm.output.checkpoint_file.empty() ?
+        continuum::output_directory_name(prm.output.directory) + ".checkpoint" :
+        prm.output.checkpoint_file;
+    bool shearing = false;
+    double t_compressed = 0., t_start = 0., extent = 0.;
+    double radius_sum = 0., sigma_sum = 0.;
+    std::size_t n_samples = 0;
+    // the mean axial velocity of each sphere over the window, by id
+    std::vector<double> vz_sum(engine.particles().size(), 0.);
+    const double h = cp.grid_spacing * d, w = cp.kernel_width * d;
+    const auto grainer = [&]() {
+      return CoarseGrainer(-extent, extent, -extent, extent, h, w, cp.length);
+    };
+    std::vector<CoarseGrainer> grainers; // the whole window, then the blocks
+    if (!prm.output.restart_file.empty())
+      {
+        std::string state;
+        try
+          {
+            state = read_checkpoint(engine, hash, prm.output.restart_file);
+            const nlohmann::json j = nlohmann::json::parse(state);
+            shearing = j.at("shearing");
+            t_compressed = j.at("t_compressed");
+            t_start = j.at("t_start");
+            extent = j.at("extent");
+            radius_sum = j.at("radius_sum");
+            sigma_sum = j.at("sigma_sum");
+            n_samples = j.at("n_samples");
+            vz_sum = j.at("vz_sum").get<std::vector<double>>();
+            // the whole series so far, its header included
+            series.str("");
+            series << j.at("series").get<std::string>();
+            if (shearing)
+              for (const auto &g : j.at("grainers"))
+                {
+                  grainers.push_back(grainer());
+                  grainers.back().restore(g.at("sums").get<std::vector<double>>(),
+                                          g.at("snapshots"));
+                }
+          }
+        catch (const CheckpointError &e)
+          {
+            throw InputError(e.what());
+          }
+        catch (const std::exception &e)
+          {
+            throw InputError("The checkpoint '" + prm.output.restart_file +
+                             "' does not hold a split-cylinder state (" +
+                             e.what() + "). Fix: restart from a checkpoint "
+                             "of this scene.");
+          }
+        std::cout << "dem: restarted from '" << prm.output.restart_file
+                  << "' at t = " << engine.time() << " s ("
+                  << (shearing ? "shear" : "compression") << ")" << std::endl;
+      }
+    const auto save = [&]() {
+      nlohmann::json j;
+      j["shearing"] = shearing;
+      j["t_compressed"] = t_compressed;
+      j["t_start"] = t_start;
+      j["extent"] = extent;
+      j["radius_sum"] = radius_sum;
+      j["sigma_sum"] = sigma_sum;
+      j["n_samples"] = n_samples;
+      j["vz_sum"] = vz_sum;
+      j["series"] = series.str();
+      nlohmann::json gs = nlohmann::json::array();
+      for (const auto &g : grainers)
+        gs.push_back({{"sums", g.sums()}, {"snapshots", g.snapshots()}});
+      j["grainers"] = gs;
+      write_checkpoint(engine, hash, j.dump(), checkpoint);
+    };
+    const auto maybe_save = [&]() {
+      if (prm.output.checkpoint_interval > 0 &&
+          engine.steps() % prm.output.checkpoint_interval == 0)
+        save();
+    };
+
     // 1. compression at rest to p on the radial servo
     double radius = frame.radius, sigma = 0.;
     const double ke_limit = 1e-6 * n_free * p * d * d * d;
-    while (true)
+    while (!shearing)
       {
         engine.step();
         sigma = radial_servo(engine, frame, cp.length, p, g, radius);
@@ -145,7 +226,10 @@ namespace shearzone::particles
                      << radius / pp.min_radius << ',' << ke << '\n';
             if (engine.time() > 1. / g && std::fabs(sigma / p - 1.) < 0.02 &&
                 ke < ke_limit)
-              break;
+              {
+                shearing = true;
+                break;
+              }
             if (engine.time() > prm.run.end_time)
               throw NumericalBlowUp(
                 "The split cylinder did not settle at the pressure before "
@@ -154,27 +238,29 @@ namespace shearzone::particles
                 "larger 'End time', or a larger 'Servo rate' in subsection "
                 "'Pressure control'.");
           }
+        maybe_save();
       }
-    const double t_compressed = engine.time();
-    std::cout << "dem: compressed to p in " << t_compressed / ti
-              << " t_i: radius " << radius / pp.min_radius << " r_min, "
-              << elapsed() << " s" << std::endl;
-
-    // 2. materials by the side of the interface, at the compressed radius
     const double alpha = cp.interface_angle * M_PI / 180.;
-    {
-      const geometry::SplitCylinder geom(radius, alpha,
-                                         cp.interface_offset * radius);
-      Particles &q = engine.particles();
-      for (std::size_t i = 0; i < q.size(); ++i)
-        q.material[i] =
-          geom.material({{q.x[i].x - frame.cx, q.x[i].y - frame.cy}}) == 1 ? 0 : 1;
-    }
-
-    // 3. shear: the wall halves along the axis, +V/2 above, -V/2 below
-    engine.walls()[0].velocity = {0., 0., 0.5 * V};
-    engine.walls()[1].velocity = {0., 0., -0.5 * V};
-    const double t_start = engine.time();
+    if (grainers.empty())
+      {
+        t_compressed = engine.time();
+        std::cout << "dem: compressed to p in " << t_compressed / ti
+                  << " t_i: radius " << radius / pp.min_radius << " r_min, "
+                  << elapsed() << " s" << std::endl;
+        // 2. materials by the side of the interface, at the compressed radius
+        const geometry::SplitCylinder geom(radius, alpha,
+                                           cp.interface_offset * radius);
+        Particles &q = engine.particles();
+        for (std::size_t i = 0; i < q.size(); ++i)
+          q.material[i] =
+            geom.material({{q.x[i].x - frame.cx, q.x[i].y - frame.cy}}) == 1 ? 0 : 1;
+        // 3. shear: the wall halves along the axis, +V/2 above, -V/2 below
+        engine.walls()[0].velocity = {0., 0., 0.5 * V};
+        engine.walls()[1].velocity = {0., 0., -0.5 * V};
+        t_start = engine.time();
+        extent = radius + 2. * w;
+        grainers.assign(cp.blocks + 1, grainer());
+      }
     const double t_avg = t_start + cp.transient_displacement * d / V;
     const double t_end = t_avg + cp.averaging_displacement * d / V;
     if (t_end > prm.run.end_time)
@@ -187,17 +273,6 @@ namespace shearzone::particles
                        " d at V = " + std::to_string(V) + " m/s), beyond "
                        "'End time' = " + std::to_string(prm.run.end_time) +
                        " s. Fix: a larger 'End time' in subsection 'Run'.");
-    const double h = cp.grid_spacing * d, w = cp.kernel_width * d;
-    const double extent = radius + 2. * w;
-    const auto grainer = [&]() {
-      return CoarseGrainer(-extent, extent, -extent, extent, h, w, cp.length);
-    };
-    CoarseGrainer total = grainer();
-    std::vector<CoarseGrainer> blocks(cp.blocks, grainer());
-    double radius_sum = 0., sigma_sum = 0.;
-    std::size_t n_samples = 0;
-    // the mean axial velocity of each sphere over the window, by id
-    std::vector<double> vz_sum(engine.particles().size(), 0.);
     std::vector<Vec3> centred;
     auto t_report = Clock::now();
     while (engine.time() < t_end)
@@ -218,14 +293,15 @@ namespace shearzone::particles
             const unsigned int b = std::min<unsigned int>(
               cp.blocks - 1, static_cast<unsigned int>(
                                cp.blocks * (engine.time() - t_avg) / (t_end - t_avg)));
-            total.add(centred, q.v, q.mass, q.radius, q.group);
+            grainers[0].add(centred, q.v, q.mass, q.radius, q.group);
+            grainers[1 + b].add(centred, q.v, q.mass, q.radius, q.group);
             for (std::size_t i = 0; i < q.size(); ++i)
               vz_sum[q.id[i]] += q.v[i].z;
-            blocks[b].add(centred, q.v, q.mass, q.radius, q.group);
             radius_sum += radius;
             sigma_sum += sigma;
             ++n_samples;
           }
+        maybe_save();
         if (std::chrono::duration<double>(Clock::now() - t_report).count() >
             prm.output.progress_interval)
           {
@@ -242,6 +318,8 @@ namespace shearzone::particles
                       << " min" << std::endl;
           }
       }
+    const CoarseGrainer &total = grainers[0];
+    const std::vector<CoarseGrainer> blocks(grainers.begin() + 1, grainers.end());
     if (n_samples < cp.blocks)
       throw InputError("The averaging window holds " +
                        std::to_string(n_samples) + " samples, fewer than the "

@@ -474,10 +474,6 @@ namespace shearzone::particles
         require(box.shear_rate == 0., "Box", "Shear rate", box.shear_rate,
                 "be 0 for a split cylinder (its walls move with 'Wall "
                 "speed')");
-        if (output.checkpoint_interval > 0 || !output.restart_file.empty())
-          throw InputError("Checkpoints of split-cylinder runs are not "
-                           "implemented yet. Fix: set 'Checkpoint interval' "
-                           "= 0 and no 'Restart file' in subsection 'Output'.");
       }
     box.check();
     pressure.check();
@@ -518,7 +514,10 @@ namespace shearzone::particles
       s << ' ' << cylinder.length << ' ' << cylinder.interface_angle << ' '
         << cylinder.interface_offset << ' ' << cylinder.wall_speed << ' '
         << cylinder.target_inertial_number << ' '
-        << cylinder.transient_displacement << ' ' << cylinder.sample_interval;
+        << cylinder.transient_displacement << ' '
+        << cylinder.averaging_displacement << ' ' << cylinder.sample_interval
+        << ' ' << cylinder.kernel_width << ' ' << cylinder.grid_spacing << ' '
+        << cylinder.blocks;
     std::uint64_t h = 1469598103934665603ull;
     for (const unsigned char ch : s.str())
       h = (h ^ ch) * 1099511628211ull;

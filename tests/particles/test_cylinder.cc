@@ -62,6 +62,28 @@ TEST(SplitCylinder, TinyCylinderShears)
   EXPECT_LT(down / n_down, -0.2);
   EXPECT_LE(up / n_up, 0.5 + 1e-9);
   EXPECT_GE(down / n_down, -0.5 - 1e-9);
+
+  // a restart from the last checkpoint (inside the averaging window)
+  // finishes with bitwise the same fields and angles
+  fs::remove_all("dem-cylinder-restart");
+  std::ifstream prm_file(SHEARZONE_SOURCE_DIR "/tests/prm/dem_cylinder_tiny.prm");
+  std::stringstream text;
+  text << prm_file.rdbuf()
+       << "subsection Output\n  set Directory = dem-cylinder-restart\n"
+          "  set Restart file = dem-cylinder-tiny.checkpoint\n"
+          "  set Checkpoint file = dem-cylinder-restart.checkpoint\nend\n";
+  shearzone::particles::run_dem(text.str(), true);
+  const auto slurp = [](const std::string &file) {
+    std::ifstream in(file);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  for (const char *file : {"angles.csv", "fields.csv", "spheres.csv",
+                           "timeseries.csv"})
+    EXPECT_EQ(slurp(std::string("dem-cylinder-tiny/") + file),
+              slurp(std::string("dem-cylinder-restart/") + file))
+      << file;
 }
 
 TEST(SplitCylinder, BadInput)
@@ -86,8 +108,8 @@ TEST(SplitCylinder, BadInput)
           "subsection Split cylinder\n  set Interface angle = 95\nend\n",
           "Interface angle");
   refused("subsection Pressure control\n  set Pressure = 100\nend\n"
-          "subsection Output\n  set Checkpoint interval = 10\nend\n",
-          "Checkpoints of split-cylinder runs");
+          "subsection Split cylinder\n  set Grid spacing = 2\nend\n",
+          "Grid spacing");
 }
 
 int main(int argc, char **argv)

@@ -82,6 +82,13 @@ namespace shearzone::particles
     /// The volume fraction averaged over the snapshots.
     Grid2 volume_fraction() const;
 
+    /// The accumulated sums (mass, momentum, volume per node), for
+    /// checkpoints.
+    std::vector<double> sums() const;
+    /// Restore sums() and the snapshot count; throws std::invalid_argument
+    /// if the size does not match the grid.
+    void restore(const std::vector<double> &sums, unsigned int snapshots);
+
   private:
     Grid2 grid;
     double width, length;
