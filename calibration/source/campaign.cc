@@ -5,6 +5,7 @@
 #include <shearzone/continuum/parameters.h>
 #include <shearzone/continuum/run.h>
 #include <shearzone/particles/engine.h>
+#include <shearzone/particles/parameters.h>
 
 #include <algorithm>
 #include <atomic>
@@ -40,23 +41,7 @@ namespace shearzone::calibration
     std::vector<double> doubles(const std::string &text,
                                 const std::string &entry)
     {
-      std::vector<double> out;
-      std::stringstream in(text);
-      std::string item;
-      while (std::getline(in, item, ','))
-        {
-          char *end = nullptr;
-          const double v = std::strtod(item.c_str(), &end);
-          while (end && *end == ' ')
-            ++end;
-          if (end == item.c_str() || (end && *end != '\0') || !std::isfinite(v))
-            throw InputError("Parameter '" + entry + "' in subsection '" +
-                             campaign_section + "' holds '" + item +
-                             "', which is not a number. Fix: a comma-"
-                             "separated list of numbers.");
-          out.push_back(v);
-        }
-      return out;
+      return particles::parse_number_list(text, campaign_section, entry);
     }
 
     /// "mu=0.5 I=1e-2 N=8000 kappa=1e3 target=0.01; ..." on the defaults.

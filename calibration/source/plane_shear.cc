@@ -92,16 +92,7 @@ namespace shearzone::calibration
       const particles::Engine probe = particles::make_engine(d);
       // largest_stable_time_step() is t_c / 10
       d.run.time_step = 10. * s.time_step * probe.largest_stable_time_step();
-      particles::Engine e = particles::make_engine(d);
-      try
-        {
-          e.setup();
-        }
-      catch (const particles::SetupError &x)
-        {
-          throw InputError(x.what());
-        }
-      return e;
+      return particles::make_set_up_engine(d);
     }
 
     ShearSample take_sample(const particles::Engine &e)

@@ -93,15 +93,7 @@ namespace shearzone::particles
     const auto &pp = prm.particles;
     if (prm.run.threads > 0)
       omp_set_num_threads(prm.run.threads);
-    Engine engine = make_engine(prm);
-    try
-      {
-        engine.setup();
-      }
-    catch (const SetupError &e)
-      {
-        throw InputError(e.what());
-      }
+    Engine engine = make_set_up_engine(prm);
     const CylinderFrame frame = cylinder_frame(prm);
     const double p = prm.pressure.pressure, g = prm.pressure.servo_rate;
     const double d = pp.min_radius * (1. + pp.radius_ratio);

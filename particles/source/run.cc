@@ -89,15 +89,7 @@ namespace shearzone::particles
       }
     if (prm.run.threads > 0)
       omp_set_num_threads(prm.run.threads);
-    Engine engine = make_engine(prm);
-    try
-      {
-        engine.setup();
-      }
-    catch (const SetupError &e)
-      {
-        throw InputError(e.what());
-      }
+    Engine engine = make_set_up_engine(prm);
     const std::uint64_t hash = prm.physics_hash();
     std::string series = series_header;
     std::vector<SnapshotRecord> snapshots;

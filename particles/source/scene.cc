@@ -278,4 +278,18 @@ namespace shearzone::particles
       }
     return engine;
   }
+
+  Engine make_set_up_engine(const DemParameters &prm)
+  {
+    Engine engine = make_engine(prm);
+    try
+      {
+        engine.setup();
+      }
+    catch (const SetupError &e)
+      {
+        throw InputError(e.what());
+      }
+    return engine;
+  }
 } // namespace shearzone::particles

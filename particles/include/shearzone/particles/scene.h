@@ -46,4 +46,8 @@ namespace shearzone::particles
    * yet called.
    */
   Engine make_engine(const DemParameters &prm);
+
+  /// make_engine() and Engine::setup(), a SetupError turned into the
+  /// continuum::InputError of bad input.
+  Engine make_set_up_engine(const DemParameters &prm);
 } // namespace shearzone::particles
