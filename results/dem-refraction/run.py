@@ -1,0 +1,227 @@
+#!/usr/bin/env python3
+"""The DEM refraction sweep of issue 6: split cylinders of systems A
+(mu1 = 0, mu2 = 0.5) and C (mu1 = 0.1, mu2 = 0.5) over the interface angle,
+run with `shearzone dem`, collected into angles.csv with the ratio
+mu_eff2/mu_eff1 that the calibration (results/calibration/mu_eff.csv)
+predicts at the inertial number reached in each zone, and the paper's
+Fig. 2 (sin phi1 / sin phi2 against alpha).
+
+Each run is a directory runs/NAME (the `shearzone dem` output) with its
+parameter file NAME.prm; a run that finished is not run again, one that was
+interrupted continues from NAME.checkpoint.
+
+usage (from the repository root):
+  results/dem-refraction/run.py [--systems A,C] [--alphas 0,15,30,45,60]
+      [--radius 40] [--length 20] [--inertial-number 0.01]
+      [--transient 10] [--averaging 40] [--blocks 4] [--threads 1]
+      [--output results/dem-refraction] [--report]
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+SYSTEMS = {"A": (0.0, 0.5), "C": (0.1, 0.5)}
+R_MIN = 5e-4            # m
+RATIO = 1.3             # r_max / r_min
+DIAMETER = R_MIN * (1 + RATIO)
+DENSITY = 2500.0        # kg/m^3
+PRESSURE = 100.0        # Pa
+KAPPA = 1e4             # k_n / (p d), as the calibration
+RESTITUTION = 0.5       # as the calibration
+# mean sphere volume of radii uniform in [1, 1.3] r_min, in r_min^3
+MEAN_VOLUME = 4.0 / 3.0 * math.pi * (RATIO ** 4 - 1) / (4 * (RATIO - 1))
+
+
+def parameter_file(system, alpha, a):
+    mu1, mu2 = SYSTEMS[system]
+    # spheres for radius R at a volume fraction of about 0.6
+    n = int(round(0.6 * math.pi * a.radius ** 2 * a.length / MEAN_VOLUME))
+    v = 10.0 * a.inertial_number * math.sqrt(PRESSURE / DENSITY)
+    t_i = DIAMETER * math.sqrt(DENSITY / PRESSURE)
+    # compression (at most 2000 t_i) plus the wall displacement
+    end = 2000 * t_i + (a.transient + a.averaging) * DIAMETER / v
+    return f"""# Split cylinder, system {system} (mu1 = {mu1}, mu2 = {mu2}), alpha = {alpha}
+# (written by results/dem-refraction/run.py)
+subsection Particles
+  set Number = {n}
+  set Minimum radius = {R_MIN}
+  set Radius ratio = {RATIO}
+  set Density = {DENSITY}
+  set Seed = 1
+end
+subsection Contact
+  set Normal law = linear
+  set Normal stiffness = {KAPPA * PRESSURE * DIAMETER}
+  set Damping = restitution
+  set Restitution coefficient = {RESTITUTION}
+  set Friction = {mu1}, {mu2}
+end
+subsection Box
+  set Walls = split cylinder
+end
+subsection Pressure control
+  set Pressure = {PRESSURE}
+  set Servo rate = {0.1 / t_i}
+end
+subsection Split cylinder
+  set Length = {a.length * R_MIN}
+  set Interface angle = {alpha}
+  set Interface offset = 0
+  set Target inertial number = {a.inertial_number}
+  set Transient displacement = {a.transient}
+  set Averaging displacement = {a.averaging}
+  set Sample interval = 200
+  set Kernel width = 1
+  set Grid spacing = 0.5
+  set Blocks = {a.blocks}
+end
+subsection Run
+  set End time = {end}
+  set Threads = {a.threads}
+end
+subsection Output
+  set Directory = {{directory}}
+  set Checkpoint interval = 20000
+  set Progress interval = 60
+end
+"""
+
+
+def friction_law(table, mu):
+    """The calibrated law of microscopic friction mu: a function of I."""
+    for row in table:
+        if abs(float(row["mu"]) - mu) < 1e-9:
+            if row["mu_eff_form"] == "power law":
+                m0, a, b = (float(row[k]) for k in
+                            ("power_mu_0", "power_a", "power_b"))
+                return lambda i: m0 + a * i ** b
+            ms, m2, i0 = (float(row[k]) for k in ("mu_s", "mu_2", "I_0"))
+            return lambda i: ms + (m2 - ms) * i / (i0 + i)
+    return None
+
+
+def report(a, runs):
+    table_path = "results/calibration/mu_eff.csv"
+    table = list(csv.DictReader(open(table_path))) if os.path.exists(
+        table_path) else []
+    rows = []
+    for system, alpha, name in runs:
+        path = os.path.join(a.output, "runs", name, "summary.json")
+        if not os.path.exists(path):
+            continue
+        s = json.load(open(path))
+        mu1, mu2 = SYSTEMS[system]
+        l1, l2 = friction_law(table, mu1), friction_law(table, mu2)
+        i_zone = s["I_zone"]
+        expected = l2(i_zone) / l1(i_zone) if l1 and l2 else float("nan")
+        rows.append({
+            "system": system, "mu1": mu1, "mu2": mu2, "alpha_deg": alpha,
+            "phi1_deg": s["phi1_deg"], "phi1_err": s["phi1_deg_err"],
+            "phi2_deg": s["phi2_deg"], "phi2_err": s["phi2_deg_err"],
+            "R_over_Rmin": s["R_over_Rmin"], "particles": s["spheres"],
+            "I_zone": i_zone, "ratio_expected_at_I": expected,
+            "centre_phi1_deg": s["centre_line_phi1_deg"],
+            "centre_phi1_err": s["centre_line_phi1_deg_err"],
+            "centre_phi2_deg": s["centre_line_phi2_deg"],
+            "centre_phi2_err": s["centre_line_phi2_deg_err"],
+            "revision": s["revision"]})
+    keys = ["system", "mu1", "mu2", "alpha_deg", "phi1_deg", "phi1_err",
+            "phi2_deg", "phi2_err", "R_over_Rmin", "particles", "I_zone",
+            "ratio_expected_at_I", "centre_phi1_deg", "centre_phi1_err",
+            "centre_phi2_deg", "centre_phi2_err", "revision"]
+    with open(os.path.join(a.output, "angles.csv.tmp"), "w") as f:
+        w = csv.DictWriter(f, keys)
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(os.path.join(a.output, "angles.csv.tmp"),
+               os.path.join(a.output, "angles.csv"))
+    print("run.py: %d runs in angles.csv" % len(rows))
+    if not rows:
+        return
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for k, (system, colour) in enumerate((("A", "C0"), ("C", "C1"))):
+        sel = [r for r in rows if r["system"] == system]
+        if not sel:
+            continue
+        for which, marker, dx in (("", "o", -0.5), ("centre_", "s", 0.5)):
+            al, ratio, err = [], [], []
+            for r in sel:
+                p1 = math.radians(r[which + "phi1_deg"])
+                p2 = math.radians(r[which + "phi2_deg"])
+                e1 = math.radians(r[which + "phi1_err"])
+                e2 = math.radians(r[which + "phi2_err"])
+                q = math.sin(p1) / math.sin(p2)
+                al.append(r["alpha_deg"] + dx)
+                ratio.append(q)
+                err.append(q * math.hypot(e1 / math.tan(p1), e2 / math.tan(p2)))
+            ax.errorbar(al, ratio, yerr=err, fmt=marker, color=colour,
+                        capsize=2, label="system %s, %s" % (
+                            system, "largest shear rate" if not which
+                            else "centre line"))
+        ax.plot([r["alpha_deg"] for r in sel],
+                [r["ratio_expected_at_I"] for r in sel], "-", color=colour,
+                label="system %s: mu_eff2/mu_eff1 at I_zone" % system)
+    ax.set_xlabel("interface angle alpha (deg)")
+    ax.set_ylabel("sin phi1 / sin phi2")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.output, "snell.png"), dpi=120)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--systems", default="A,C")
+    p.add_argument("--alphas", default="0,15,30,45,60")
+    p.add_argument("--radius", type=float, default=40.0,
+                   help="R / r_min (about; it follows from the spheres)")
+    p.add_argument("--length", type=float, default=20.0, help="L / r_min")
+    p.add_argument("--inertial-number", type=float, default=0.01)
+    p.add_argument("--transient", type=float, default=10.0,
+                   help="wall displacement before averaging, in d")
+    p.add_argument("--averaging", type=float, default=40.0,
+                   help="wall displacement averaged over, in d")
+    p.add_argument("--blocks", type=int, default=4)
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--output", default="results/dem-refraction")
+    p.add_argument("--shearzone", default="build/bin/shearzone")
+    p.add_argument("--report", action="store_true",
+                   help="only collect the finished runs")
+    a = p.parse_args()
+    runs = []
+    for system in a.systems.split(","):
+        for alpha in (float(x) for x in a.alphas.split(",")):
+            runs.append((system, alpha, "%s_alpha%g_R%g" % (system, alpha,
+                                                             a.radius)))
+    os.makedirs(os.path.join(a.output, "runs"), exist_ok=True)
+    if not a.report:
+        for k, (system, alpha, name) in enumerate(runs):
+            d = os.path.join(a.output, "runs", name)
+            if os.path.exists(os.path.join(d, "summary.json")):
+                print("run.py: %s finished before" % name)
+                continue
+            text = parameter_file(system, alpha, a).replace("{directory}", d)
+            if os.path.exists(d + ".checkpoint"):
+                text += ("subsection Output\n  set Restart file = %s\nend\n"
+                         % (d + ".checkpoint"))
+            prm = d + ".prm"
+            with open(prm, "w") as f:
+                f.write(text)
+            print("run.py: [%d/%d] %s" % (k + 1, len(runs), name), flush=True)
+            rc = subprocess.call([a.shearzone, "dem", prm])
+            if rc != 0:
+                print("run.py: %s failed with exit code %d" % (name, rc))
+                sys.exit(rc)
+    report(a, runs)
+
+
+if __name__ == "__main__":
+    main()
