@@ -343,6 +343,13 @@ namespace shearzone::calibration
         std::cout << line << std::endl;
     };
     const std::string tag = "[" + prm.name() + "] ";
+    // a point finished with these parameters is not run again (another
+    // campaign on the same directory may have finished it)
+    if (read_result(prm, dir, result))
+      {
+        log(tag + "finished before");
+        return PointStatus::finished;
+      }
     omp_set_num_threads(static_cast<int>(std::max(1u, control.threads)));
     fs::create_directories(dir);
     particles::Engine engine = make_point_engine(prm);

@@ -145,6 +145,12 @@ TEST(Campaign, ResumeNeitherRecomputesNorRestarts)
   // a run with nothing left to do recomputes nothing
   ASSERT_EQ(run_campaign(c), 0);
   EXPECT_EQ(fs::last_write_time(a_result), a_time);
+  // nor does a point run on its own (another campaign finished it)
+  PlaneShearResult again;
+  ASSERT_EQ(run_point(a, dir + "/points/" + a.name(), quiet(), again),
+            PointStatus::finished);
+  EXPECT_EQ(fs::last_write_time(a_result), a_time);
+  EXPECT_EQ(slurp(a_result), a_text);
 }
 
 TEST(Campaign, BadInput)

@@ -151,7 +151,9 @@ namespace shearzone::calibration
   };
 
   /**
-   * Run (or continue) the point in @p dir: continue from DIR/checkpoint if
+   * Run (or continue) the point in @p dir: return its result at once if
+   * DIR/result.json holds one of the same parameters (read_result());
+   * continue from DIR/checkpoint if
    * it exists and matches, otherwise start from a random placement. Writes
    * DIR/samples.csv and DIR/result.json (atomically) when the stopping rule
    * is met, and keeps the final checkpoint so that a stricter rule can
