@@ -219,10 +219,11 @@ namespace shearzone::calibration
                       "be >= the minimum averaging strain");
     require_parameter(target_error > 0., section, "Target error",
                       target_error, "be > 0");
-    require_parameter(sample_strain > 0. && 32. * sample_strain <= minimum_strain,
+    require_parameter(sample_strain > 0. && 64. * sample_strain <= minimum_strain,
                       section, "Sample strain", sample_strain,
-                      "be > 0 and give at least 32 samples over the minimum "
-                      "averaging strain");
+                      "be > 0 and give at least 64 samples over the minimum "
+                      "averaging strain (MSER-5 may drop half of them; the "
+                      "analysis needs 32)");
     require_parameter(time_step > 0. && time_step <= 0.1, section, "Time step",
                       time_step,
                       "lie in (0, 0.1] (units of the contact duration; 0.1 is "
@@ -508,7 +509,10 @@ namespace shearzone::calibration
             // error, to the target (error ~ strain^-1/2)
             double needed = strain_min;
             std::string est;
-            if (strain >= prm.transient_strain + 32 * prm.sample_strain)
+            // MSER-5 keeps at least half of the samples after the
+            // transient, so 70 of them leave the 32 the analysis needs
+            if (strain >= prm.transient_strain + 70 * prm.sample_strain)
+              try
               {
                 const PlaneShearResult e = analyse(prm, samples);
                 const double target = e.transient_strain +
@@ -519,6 +523,10 @@ namespace shearzone::calibration
                 o << ", mu_eff " << std::setprecision(4) << e.mu_eff << " +- "
                   << std::setprecision(2) << e.mu_eff_error;
                 est = o.str();
+              }
+              catch (const std::invalid_argument &)
+              {
+                // too few steady samples yet for an estimate: none shown
               }
             const double left = std::max(0., needed - strain) / (gdot * dt) *
                                 n / std::max(speed, 1.);
