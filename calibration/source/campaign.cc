@@ -377,8 +377,11 @@ namespace shearzone::calibration
                       << l->residuals[k];
             fit_csv << '\n';
           }
-        // the quasi-static value: c_0 of the form that fits better
-        const bool power_better = f.power.chi2 < f.mu_i.chi2;
+        // the quasi-static value: c_0 of the mu(I) law (the continuum's),
+        // unless the power law fits better by more than Delta chi^2 = 1
+        // (possible only with a degree of freedom)
+        const bool power_better =
+          f.mu_i.dof > 0 && f.power.chi2 < f.mu_i.chi2 - 1.;
         const LawFit &best = power_better ? f.power : f.mu_i;
         table << std::setprecision(8) << f.friction << ','
               << best.parameters[0] << ',' << best.error(0) << ','
@@ -403,11 +406,11 @@ namespace shearzone::calibration
               << " failed" << std::endl;
     for (const auto &f : fits)
       if (f.fitted)
-        std::cout << "calibrate:   mu = " << f.friction << ": mu_eff = "
-                  << std::setprecision(4)
-                  << (f.power.chi2 < f.mu_i.chi2 ? f.power : f.mu_i).parameters[0]
-                  << " +- " << std::setprecision(2)
-                  << (f.power.chi2 < f.mu_i.chi2 ? f.power : f.mu_i).error(0)
+        std::cout << "calibrate:   mu = " << f.friction << ": mu_s = "
+                  << std::setprecision(4) << f.mu_i.parameters[0] << " +- "
+                  << std::setprecision(2) << f.mu_i.error(0) << ", mu_0 = "
+                  << std::setprecision(4) << f.power.parameters[0] << " +- "
+                  << std::setprecision(2) << f.power.error(0)
                   << " (mu(I): chi2 " << f.mu_i.chi2 << ", power law: chi2 "
                   << f.power.chi2 << ")" << std::endl;
     if (!done.empty())
