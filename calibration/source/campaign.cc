@@ -263,6 +263,16 @@ namespace shearzone::calibration
     return c;
   }
 
+  namespace
+  {
+    /// The error bar of a point: the larger of the autocorrelation and
+    /// the blocking estimates (calibration/README.md).
+    double error_bar(const PlaneShearResult &r)
+    {
+      return std::max(r.mu_eff_error, r.mu_eff_error_blocking);
+    }
+  } // namespace
+
   std::vector<FrictionFits> write_report(const CampaignParameters &prm)
   {
     const std::string dir = prm.directory;
@@ -296,22 +306,23 @@ namespace shearzone::calibration
     const auto row_text = [](const Row &w) {
       std::ostringstream o;
       o << std::setprecision(8) << w.p.friction << ',' << w.r.inertial_number
-        << ',' << w.r.mu_eff << ',' << w.r.mu_eff_error << ','
+        << ',' << w.r.mu_eff << ',' << error_bar(w.r) << ','
         << w.r.volume_fraction << ',' << w.r.coordination << ','
         << w.p.particles << ',' << w.p.stiffness << ','
         << w.p.inertial_number << ',' << w.r.volume_fraction_error << ','
         << w.r.coordination_error << ',' << w.r.normal_stress << ','
         << w.r.transient_strain << ',' << w.r.averaged_strain << ','
         << w.r.drift_z << ',' << (w.r.reached_target ? 1 : 0) << ','
-        << w.r.mu_eff_error_blocking << ',' << w.r.correlation_strain << ','
+        << w.r.mu_eff_error << ',' << w.r.mu_eff_error_blocking << ','
+        << w.r.correlation_strain << ','
         << w.r.wall_seconds << ',' << w.revision;
       return o.str();
     };
     const std::string header =
       "mu,I,mu_eff,mu_eff_err,phi,Z,N,kappa,I_imposed,phi_err,Z_err,"
       "sigma_yy_over_p,transient_strain,averaged_strain,drift_z,"
-      "reached_target,mu_eff_err_blocking,correlation_strain,wall_seconds,"
-      "revision";
+      "reached_target,mu_eff_err_autocorrelation,mu_eff_err_blocking,"
+      "correlation_strain,wall_seconds,revision";
     std::ostringstream points, checks;
     points << header << '\n';
     checks << header << ",mu_eff_reference,difference_in_errors\n";
@@ -330,7 +341,7 @@ namespace shearzone::calibration
               f = fits.end() - 1;
             }
           f->points.push_back({w.r.inertial_number, w.r.mu_eff,
-                               w.r.mu_eff_error});
+                               error_bar(w.r)});
         }
     for (const auto &w : done)
       if (prm.is_check(w.p))
@@ -343,7 +354,7 @@ namespace shearzone::calibration
           if (ref != done.end())
             checks << ',' << ref->r.mu_eff << ','
                    << (w.r.mu_eff - ref->r.mu_eff) /
-                        std::hypot(w.r.mu_eff_error, ref->r.mu_eff_error);
+                        std::hypot(error_bar(w.r), error_bar(ref->r));
           else
             checks << ",,";
           checks << '\n';
