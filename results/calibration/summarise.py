@@ -45,6 +45,31 @@ def main(d):
                   f["I_0_err"], f["chi2_mu_i"], f["power_mu_0"],
                   f["power_a"], f["power_b"], f["power_b_err"],
                   f["chi2_power"]))
+    # the refraction ratio the calibrated laws predict, against I
+    def law(mu):
+        for r in tab:
+            if abs(float(r["mu"]) - mu) < 1e-9:
+                if r["mu_eff_form"] == "power law":
+                    m0, a, b = (float(r[k]) for k in
+                                ("power_mu_0", "power_a", "power_b"))
+                    return lambda i: m0 + a * i ** b
+                ms, m2, i0 = (float(r[k]) for k in ("mu_s", "mu_2", "I_0"))
+                return lambda i: ms + (m2 - ms) * i / (i0 + i)
+        return None
+    grid = [0.0, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1]
+    lines = []
+    for name, (m1, m2) in (("A", (0.0, 0.5)), ("C", (0.1, 0.5))):
+        l1, l2 = law(m1), law(m2)
+        if l1 and l2:
+            lines.append("| %s (mu %g / %g) | %s |" % (
+                name, m1, m2, " | ".join("%.3f" % (l2(i) / l1(i))
+                                         for i in grid)))
+    if lines:
+        print("\nrefraction ratio mu_eff2 / mu_eff1 of the calibrated laws "
+              "(each material's form of mu_eff.csv)\n")
+        print("| system | " + " | ".join("I = %g" % i for i in grid) + " |")
+        print("|---|" + "---|" * len(grid))
+        print("\n".join(lines))
     chk = rows(os.path.join(d, "checks.csv"))
     if chk:
         print("\nchecks against the reference point of the same mu and I\n")
