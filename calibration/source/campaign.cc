@@ -391,8 +391,11 @@ namespace shearzone::calibration
         // the quasi-static value: c_0 of the mu(I) law (the continuum's),
         // unless the power law fits better by more than Delta chi^2 = 1
         // (possible only with a degree of freedom)
+        // (possible only with a degree of freedom), or unless the mu(I)
+        // law's I_0 is unconstrained (at its bound: mu_s has no error bar)
         const bool power_better =
-          f.mu_i.dof > 0 && f.power.chi2 < f.mu_i.chi2 - 1.;
+          (f.mu_i.dof > 0 && f.power.chi2 < f.mu_i.chi2 - 1.) ||
+          (f.mu_i.theta_at_bound && !f.power.theta_at_bound);
         const LawFit &best = power_better ? f.power : f.mu_i;
         table << std::setprecision(8) << f.friction << ','
               << best.parameters[0] << ',' << best.error(0) << ','
