@@ -8,6 +8,10 @@ import csv
 import os
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                "..", "..", "scripts"))
+from calibrated_law import friction_law  # noqa: E402
+
 
 def rows(path):
     return list(csv.DictReader(open(path))) if os.path.exists(path) else []
@@ -47,15 +51,7 @@ def main(d):
                   f["chi2_power"]))
     # the refraction ratio the calibrated laws predict, against I
     def law(mu):
-        for r in tab:
-            if abs(float(r["mu"]) - mu) < 1e-9:
-                if r["mu_eff_form"] == "power law":
-                    m0, a, b = (float(r[k]) for k in
-                                ("power_mu_0", "power_a", "power_b"))
-                    return lambda i: m0 + a * i ** b
-                ms, m2, i0 = (float(r[k]) for k in ("mu_s", "mu_2", "I_0"))
-                return lambda i: ms + (m2 - ms) * i / (i0 + i)
-        return None
+        return friction_law(tab, mu)
     grid = [0.0, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1]
     lines = []
     for name, (m1, m2) in (("A", (0.0, 0.5)), ("C", (0.1, 0.5))):

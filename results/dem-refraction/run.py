@@ -24,6 +24,10 @@ import os
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                "..", "..", "scripts"))
+from calibrated_law import friction_law  # noqa: E402
+
 SYSTEMS = {"A": (0.0, 0.5), "C": (0.1, 0.5)}
 R_MIN = 5e-4            # m
 RATIO = 1.3             # r_max / r_min
@@ -89,19 +93,6 @@ subsection Output
   set Progress interval = 60
 end
 """
-
-
-def friction_law(table, mu):
-    """The calibrated law of microscopic friction mu: a function of I."""
-    for row in table:
-        if abs(float(row["mu"]) - mu) < 1e-9:
-            if row["mu_eff_form"] == "power law":
-                m0, a, b = (float(row[k]) for k in
-                            ("power_mu_0", "power_a", "power_b"))
-                return lambda i: m0 + a * i ** b
-            ms, m2, i0 = (float(row[k]) for k in ("mu_s", "mu_2", "I_0"))
-            return lambda i: ms + (m2 - ms) * i / (i0 + i)
-    return None
 
 
 def report(a, runs):
