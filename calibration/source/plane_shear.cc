@@ -4,6 +4,7 @@
 #include <shearzone/continuum/parameters.h>
 #include <shearzone/continuum/run.h>
 #include <shearzone/particles/io.h>
+#include <shearzone/particles/run.h>
 #include <shearzone/particles/scene.h>
 
 #include <nlohmann/json.hpp>
@@ -151,19 +152,6 @@ namespace shearzone::calibration
       j["wall_seconds"] = r.wall_seconds;
       j["particle_steps_per_second"] = r.particle_steps_per_second;
       return j;
-    }
-
-    std::string format_seconds(const double s)
-    {
-      std::ostringstream o;
-      o << std::fixed << std::setprecision(s < 120. ? 0 : 1);
-      if (s < 120.)
-        o << s << " s";
-      else if (s < 7200.)
-        o << s / 60. << " min";
-      else
-        o << s / 3600. << " h";
-      return o.str();
     }
   } // namespace
 
@@ -533,7 +521,7 @@ namespace shearzone::calibration
             std::ostringstream o;
             o << tag << "strain " << std::setprecision(3) << strain << est
               << ", " << std::setprecision(3) << speed
-              << " particle-steps/s, ETA " << format_seconds(left);
+              << " particle-steps/s, ETA " << particles::format_seconds(left);
             log(o.str());
           }
       }
@@ -558,7 +546,7 @@ namespace shearzone::calibration
       << (result.reached_target ? "target reached" : "maximum strain")
       << "), volume fraction " << std::setprecision(4)
       << result.volume_fraction << ", I = " << std::setprecision(3)
-      << result.inertial_number << ", " << format_seconds(result.wall_seconds);
+      << result.inertial_number << ", " << particles::format_seconds(result.wall_seconds);
     log(o.str());
     return PointStatus::finished;
   }

@@ -3,6 +3,7 @@
 #include <shearzone/continuum/run.h>
 #include <shearzone/particles/cylinder.h>
 #include <shearzone/particles/io.h>
+#include <shearzone/particles/run.h>
 
 #include <nlohmann/json.hpp>
 #include <omp.h>
@@ -305,9 +306,8 @@ namespace shearzone::particles
                       << cp.transient_displacement + cp.averaging_displacement
                       << " (" << 100. * frac << "%), sigma_rr/p "
                       << sigma / p << ", ETA "
-                      << std::setprecision(2)
-                      << (frac > 0. ? sheared * (1. - frac) / frac / 60. : 0.)
-                      << " min" << std::endl;
+                      << format_seconds(frac > 0. ? sheared * (1. - frac) / frac : 0.)
+                      << std::endl;
           }
       }
     const CoarseGrainer &total = grainers[0];

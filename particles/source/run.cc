@@ -64,19 +64,19 @@ namespace shearzone::particles
       o << '\n';
       return o.str();
     }
-
-    std::string format_seconds(const double s)
-    {
-      std::ostringstream o;
-      if (s < 120.)
-        o << std::fixed << std::setprecision(0) << s << " s";
-      else if (s < 7200.)
-        o << std::fixed << std::setprecision(1) << s / 60. << " min";
-      else
-        o << std::fixed << std::setprecision(1) << s / 3600. << " h";
-      return o.str();
-    }
   } // namespace
+
+  std::string format_seconds(const double s)
+  {
+    std::ostringstream o;
+    if (s < 120.)
+      o << std::fixed << std::setprecision(0) << s << " s";
+    else if (s < 7200.)
+      o << std::fixed << std::setprecision(1) << s / 60. << " min";
+    else
+      o << std::fixed << std::setprecision(1) << s / 3600. << " h";
+    return o.str();
+  }
 
   void run_dem(const std::string &file_or_text, const bool is_text)
   {

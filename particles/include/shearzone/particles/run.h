@@ -29,6 +29,9 @@ namespace shearzone::particles
    */
   int bench_command(int argc, char **argv);
 
+  /// A duration for progress lines: "42 s", "3.5 min" or "2.1 h".
+  std::string format_seconds(double seconds);
+
   /**
    * Run the scene of a parameter file or text to its end time, writing
    * the output directory; throws the errors of the engine, input and
