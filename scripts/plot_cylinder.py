@@ -129,6 +129,33 @@ def main(directory):
     fig.savefig(os.path.join(directory, "shear_rate.png"), dpi=120)
     plt.close(fig)
 
+    # the local friction |sigma_nz| / sigma_nn where the grains flow (shear
+    # rate above a fifth of the largest; elsewhere the direction n of grad u
+    # is noise)
+    rates = [float(r["shear_rate_ti"]) for r in fields if r["valid"] == "1"]
+    top = max(rates) if rates else 0.
+    mu = [[float("nan")] * len(xs) for _ in ys]
+    for r in fields:
+        if r["valid"] == "1" and float(r["shear_rate_ti"]) > 0.2 * top \
+                and float(r["friction"]) > 0.:
+            mu[iy[float(r["y_over_R"])]][ix[float(r["x_over_R"])]] = \
+                float(r["friction"])
+    fig, ax = plt.subplots(figsize=(6, 5))
+    m = ax.pcolormesh(xs, ys, mu, shading="nearest", cmap="viridis")
+    fig.colorbar(m, ax=ax, label="local friction |sigma_nz| / sigma_nn")
+    interface(ax, alpha, offset)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x / R")
+    ax.set_ylabel("y / R")
+    ax.set_title("zone friction: %.3f +- %.3f (material 1), "
+                 "%.3f +- %.3f (material 2)"
+                 % (summary["zone_friction1"], summary["zone_friction1_err"],
+                    summary["zone_friction2"], summary["zone_friction2_err"]),
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(directory, "friction.png"), dpi=120)
+    plt.close(fig)
+
 
 if __name__ == "__main__":
     if len(sys.argv) != 2:

@@ -45,15 +45,23 @@ namespace shearzone::particles
     grid.ny = static_cast<unsigned int>(std::floor((ymax - ymin) / spacing)) + 1;
     const std::size_t n = static_cast<std::size_t>(grid.nx) * grid.ny;
     mass_sum.assign(n, 0.);
-    momentum_sum.assign(n, 0.);
+    momentum_sum.assign(3 * n, 0.);
     volume_sum.assign(n, 0.);
+    contact_sum.assign(6 * n, 0.);
+    kinetic_sum.assign(6 * n, 0.);
   }
 
   void CoarseGrainer::add(const std::vector<Vec3> &x, const std::vector<Vec3> &v,
                           const std::vector<double> &mass,
                           const std::vector<double> &radius,
-                          const std::vector<std::uint32_t> &group)
+                          const std::vector<std::uint32_t> &group,
+                          const std::vector<std::array<double, 6>> *stress)
   {
+    if (stress && stress->size() != x.size())
+      throw std::invalid_argument("CoarseGrainer::add: " +
+                                  std::to_string(stress->size()) +
+                                  " stresses for " + std::to_string(x.size()) +
+                                  " spheres");
     // the Gaussian shifted to vanish at the cut: continuous, so that the
     // sums do not jump when a sphere crosses the cut-off circle
     const double cut = 3. * width;
@@ -62,9 +70,13 @@ namespace shearzone::particles
       1. / (2. * M_PI * width * width * (1. - 5.5 * tail) * length);
     const double inv2w2 = 1. / (2. * width * width);
     const auto &g = grid;
+    const std::size_t n = mass_sum.size();
+    // Voigt pairs of the kinetic stress
+    static constexpr int va[6] = {0, 1, 2, 1, 0, 0}, vb[6] = {0, 1, 2, 2, 2, 1};
     for (std::size_t p = 0; p < x.size(); ++p)
       {
-        if (group[p] != 0)
+        const bool free = group[p] == 0;
+        if (!free && !stress)
           continue;
         const double px = x[p].x, py = x[p].y;
         const int i0 = std::max(0, static_cast<int>(std::ceil((px - cut - g.x0) / g.h)));
@@ -74,7 +86,10 @@ namespace shearzone::particles
         const int j1 = std::min(static_cast<int>(g.ny) - 1,
                                 static_cast<int>(std::floor((py + cut - g.y0) / g.h)));
         const double vol = 4. / 3. * M_PI * radius[p] * radius[p] * radius[p];
-        const double vel = v[p][axis];
+        const Vec3 &vp = v[p];
+        double kin[6];
+        for (int c = 0; c < 6; ++c)
+          kin[c] = mass[p] * vp[va[c]] * vp[vb[c]];
         for (int j = j0; j <= j1; ++j)
           for (int i = i0; i <= i1; ++i)
             {
@@ -84,9 +99,17 @@ namespace shearzone::particles
                 continue;
               const double w = norm * (std::exp(-r2 * inv2w2) - tail);
               const std::size_t k = static_cast<std::size_t>(j) * g.nx + i;
+              if (stress)
+                for (int c = 0; c < 6; ++c)
+                  contact_sum[c * n + k] += w * (*stress)[p][c];
+              if (!free)
+                continue;
               mass_sum[k] += w * mass[p];
-              momentum_sum[k] += w * mass[p] * vel;
+              for (int c = 0; c < 3; ++c)
+                momentum_sum[c * n + k] += w * mass[p] * vp[c];
               volume_sum[k] += w * vol;
+              for (int c = 0; c < 6; ++c)
+                kinetic_sum[c * n + k] += w * kin[c];
             }
       }
     ++n_snapshots;
@@ -95,8 +118,8 @@ namespace shearzone::particles
   std::vector<double> CoarseGrainer::sums() const
   {
     std::vector<double> s = mass_sum;
-    s.insert(s.end(), momentum_sum.begin(), momentum_sum.end());
-    s.insert(s.end(), volume_sum.begin(), volume_sum.end());
+    for (const auto *part : {&momentum_sum, &volume_sum, &contact_sum, &kinetic_sum})
+      s.insert(s.end(), part->begin(), part->end());
     return s;
   }
 
@@ -104,14 +127,32 @@ namespace shearzone::particles
                               const unsigned int snapshots)
   {
     const std::size_t n = mass_sum.size();
-    if (s.size() != 3 * n)
+    if (s.size() != 17 * n)
       throw std::invalid_argument("CoarseGrainer::restore: " +
                                   std::to_string(s.size()) + " values for " +
-                                  std::to_string(n) + " nodes");
-    std::copy(s.begin(), s.begin() + n, mass_sum.begin());
-    std::copy(s.begin() + n, s.begin() + 2 * n, momentum_sum.begin());
-    std::copy(s.begin() + 2 * n, s.end(), volume_sum.begin());
+                                  std::to_string(n) + " nodes (17 per node)");
+    auto from = s.begin();
+    for (auto *part : {&mass_sum, &momentum_sum, &volume_sum, &contact_sum,
+                       &kinetic_sum})
+      {
+        std::copy(from, from + part->size(), part->begin());
+        from += part->size();
+      }
     n_snapshots = snapshots;
+  }
+
+  void CoarseGrainer::merge(const CoarseGrainer &other)
+  {
+    if (other.grid.nx != grid.nx || other.grid.ny != grid.ny ||
+        other.grid.x0 != grid.x0 || other.grid.y0 != grid.y0 ||
+        other.grid.h != grid.h || other.width != width ||
+        other.length != length || other.axis != axis)
+      throw std::invalid_argument("CoarseGrainer::merge: the grids differ");
+    const std::vector<double> theirs = other.sums();
+    std::vector<double> mine = sums();
+    for (std::size_t k = 0; k < mine.size(); ++k)
+      mine[k] += theirs[k];
+    restore(mine, n_snapshots + other.n_snapshots);
   }
 
   Grid2 CoarseGrainer::volume_fraction() const
@@ -147,17 +188,44 @@ namespace shearzone::particles
     for (std::size_t k = 0; k < n; ++k)
       if (phi.value[k] > 0.1 * mean && mass_sum[k] > 0.)
         {
-          u.value[k] = momentum_sum[k] / mass_sum[k];
+          u.value[k] = momentum_sum[axis * n + k] / mass_sum[k];
           u.valid[k] = 1;
         }
     return u;
   }
 
-  Grid2 shear_rate(const Grid2 &u)
+  Grid2 CoarseGrainer::stress(const unsigned int c) const
   {
-    Grid2 r = u;
-    std::fill(r.value.begin(), r.value.end(), 0.);
-    std::fill(r.valid.begin(), r.valid.end(), 0);
+    if (c > 5)
+      throw std::invalid_argument("CoarseGrainer::stress: component " +
+                                  std::to_string(c) + " (0 .. 5)");
+    static constexpr int va[6] = {0, 1, 2, 1, 0, 0}, vb[6] = {0, 1, 2, 2, 2, 1};
+    Grid2 s = velocity(); // its validity
+    const std::size_t n = mass_sum.size();
+    for (std::size_t k = 0; k < n; ++k)
+      {
+        if (!s.valid[k])
+          {
+            s.value[k] = 0.;
+            continue;
+          }
+        // time sums: kinetic part sum m v v - rho u u with u = j / rho
+        const double ja = momentum_sum[va[c] * n + k],
+                     jb = momentum_sum[vb[c] * n + k];
+        const double kinetic = kinetic_sum[c * n + k] - ja * jb / mass_sum[k];
+        s.value[k] = (contact_sum[c * n + k] + kinetic) / n_snapshots;
+      }
+    return s;
+  }
+
+  std::array<Grid2, 2> gradient(const Grid2 &u)
+  {
+    std::array<Grid2, 2> g{u, u};
+    for (auto &c : g)
+      {
+        std::fill(c.value.begin(), c.value.end(), 0.);
+        std::fill(c.valid.begin(), c.valid.end(), 0);
+      }
     const auto ok = [&](const int i, const int j) {
       return i >= 0 && j >= 0 && i < static_cast<int>(u.nx) &&
              j < static_cast<int>(u.ny) &&
@@ -190,11 +258,58 @@ namespace shearzone::particles
           if (derivative(i, j, 1, 0, gx) && derivative(i, j, 0, 1, gy))
             {
               const std::size_t k = static_cast<std::size_t>(j) * u.nx + i;
-              r.value[k] = std::hypot(gx, gy);
-              r.valid[k] = 1;
+              g[0].value[k] = gx;
+              g[1].value[k] = gy;
+              g[0].valid[k] = g[1].valid[k] = 1;
             }
         }
+    return g;
+  }
+
+  Grid2 shear_rate(const Grid2 &u)
+  {
+    const std::array<Grid2, 2> g = gradient(u);
+    Grid2 r = g[0];
+    for (std::size_t k = 0; k < r.value.size(); ++k)
+      r.value[k] = r.valid[k] ? std::hypot(g[0].value[k], g[1].value[k]) : 0.;
     return r;
+  }
+
+  ZoneStress zone_stress(const CoarseGrainer &cg, const Grid2 &u)
+  {
+    std::array<Grid2, 6> s;
+    for (unsigned int c = 0; c < 6; ++c)
+      s[c] = cg.stress(c);
+    const std::array<Grid2, 2> g = gradient(u);
+    ZoneStress z{s[0], s[0], s[0], s[0]};
+    for (Grid2 *f : {&z.pressure, &z.normal, &z.shear, &z.friction})
+      {
+        std::fill(f->value.begin(), f->value.end(), 0.);
+        std::fill(f->valid.begin(), f->valid.end(), 0);
+      }
+    for (std::size_t k = 0; k < u.value.size(); ++k)
+      {
+        if (!s[0].valid[k])
+          continue;
+        z.pressure.value[k] = (s[0].value[k] + s[1].value[k] + s[2].value[k]) / 3.;
+        z.pressure.valid[k] = 1;
+        const double gn = g[0].valid[k] ? std::hypot(g[0].value[k], g[1].value[k]) : 0.;
+        if (!(gn > 0.))
+          continue;
+        const double nx = g[0].value[k] / gn, ny = g[1].value[k] / gn;
+        const double snn = nx * nx * s[0].value[k] + ny * ny * s[1].value[k] +
+                           2. * nx * ny * s[5].value[k];
+        const double snz = std::fabs(nx * s[4].value[k] + ny * s[3].value[k]);
+        z.normal.value[k] = snn;
+        z.shear.value[k] = snz;
+        z.normal.valid[k] = z.shear.valid[k] = 1;
+        if (snn > 0.)
+          {
+            z.friction.value[k] = snz / snn;
+            z.friction.valid[k] = 1;
+          }
+      }
+    return z;
   }
 
   geometry::ZoneOnInterface measure_zone(const Grid2 &u, const Grid2 &rate,

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 namespace shearzone::particles
@@ -53,7 +54,8 @@ namespace shearzone::particles
 
     CylinderAngles angles_of(const CoarseGrainer &cg,
                              const geometry::SplitCylinder &geom,
-                             const double V, const double ds)
+                             const double V, const double ds,
+                             const double wall_margin)
     {
       const Grid2 u = cg.velocity();
       const Grid2 rate = shear_rate(u);
@@ -69,6 +71,29 @@ namespace shearzone::particles
           a.centre_phi1 = z.centre_phi1 * deg;
           a.centre_phi2 = z.centre_phi2 * deg;
         }
+      // the stresses of the zone
+      const ZoneStress st = zone_stress(cg, u);
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      if (!st.normal.at(z.refraction_point[0], z.refraction_point[1],
+                        a.normal_stress))
+        a.normal_stress = nan;
+      double sum[2] = {0., 0.};
+      std::size_t count[2] = {0, 0};
+      const double r_in = geom.radius() - wall_margin;
+      for (unsigned int j = 0; j < u.ny; ++j)
+        for (unsigned int i = 0; i < u.nx; ++i)
+          {
+            const std::size_t k = static_cast<std::size_t>(j) * u.nx + i;
+            if (!rate.valid[k] || !st.friction.valid[k] ||
+                rate.value[k] < 0.5 * z.max_shear_rate ||
+                std::hypot(u.x(i), u.y(j)) > r_in)
+              continue;
+            const unsigned int m = geom.material({{u.x(i), u.y(j)}}) - 1;
+            sum[m] += st.friction.value[k];
+            ++count[m];
+          }
+      a.zone_friction1 = count[0] > 0 ? sum[0] / count[0] : nan;
+      a.zone_friction2 = count[1] > 0 ? sum[1] / count[1] : nan;
       return a;
     }
 
@@ -286,8 +311,11 @@ namespace shearzone::particles
             const unsigned int b = std::min<unsigned int>(
               cp.blocks - 1, static_cast<unsigned int>(
                                cp.blocks * (engine.time() - t_avg) / (t_end - t_avg)));
-            grainers[0].add(centred, q.v, q.mass, q.radius, q.group);
-            grainers[1 + b].add(centred, q.v, q.mass, q.radius, q.group);
+            const std::vector<std::array<double, 6>> stresses =
+              engine.sphere_stresses();
+            grainers[0].add(centred, q.v, q.mass, q.radius, q.group, &stresses);
+            grainers[1 + b].add(centred, q.v, q.mass, q.radius, q.group,
+                                &stresses);
             for (std::size_t i = 0; i < q.size(); ++i)
               vz_sum[q.id[i]] += q.v[i].z;
             radius_sum += radius;
@@ -320,22 +348,37 @@ namespace shearzone::particles
                        "cylinder'.");
     const double r_mean = radius_sum / n_samples;
     const geometry::SplitCylinder geom(r_mean, alpha, cp.interface_offset * r_mean);
-    const CylinderAngles all = angles_of(total, geom, V, 0.25 * h);
+    const auto measure = [&](const CoarseGrainer &cg) {
+      return angles_of(cg, geom, V, 0.25 * h, 3. * w);
+    };
+    const CylinderAngles all = measure(total);
     std::vector<CylinderAngles> per_block;
     for (const auto &b : blocks)
-      per_block.push_back(angles_of(b, geom, V, 0.25 * h));
+      per_block.push_back(measure(b));
+    // steady state: the first against the second half of the window
+    CoarseGrainer first = blocks.front(), second = blocks.back();
+    const std::size_t half = blocks.size() / 2;
+    for (std::size_t k = 1; k < half; ++k)
+      first.merge(blocks[k]);
+    for (std::size_t k = half; k + 1 < blocks.size(); ++k)
+      second.merge(blocks[k]);
+    const CylinderAngles first_half = measure(first), second_half = measure(second);
 
     std::ostringstream angles;
     angles << "window,phi1_deg,phi2_deg,centre_phi1_deg,centre_phi2_deg,"
-              "crosses,max_shear_rate\n"
+              "crosses,max_shear_rate,normal_stress_over_p,zone_friction1,"
+              "zone_friction2\n"
            << std::setprecision(8);
     const auto row = [&](const std::string &name, const CylinderAngles &a) {
       angles << name << ',' << a.phi1 << ',' << a.phi2 << ',' << a.centre_phi1
              << ',' << a.centre_phi2 << ',' << (a.crosses ? 1 : 0) << ','
-             << a.max_shear_rate << '\n';
+             << a.max_shear_rate << ',' << a.normal_stress / p << ','
+             << a.zone_friction1 << ',' << a.zone_friction2 << '\n';
     };
     row("all", all);
-    std::vector<double> b1, b2, c1, c2;
+    row("first half", first_half);
+    row("second half", second_half);
+    std::vector<double> b1, b2, c1, c2, f1, f2;
     for (std::size_t k = 0; k < per_block.size(); ++k)
       {
         row("block " + std::to_string(k), per_block[k]);
@@ -343,13 +386,18 @@ namespace shearzone::particles
         b2.push_back(per_block[k].phi2);
         c1.push_back(per_block[k].centre_phi1);
         c2.push_back(per_block[k].centre_phi2);
+        f1.push_back(per_block[k].zone_friction1);
+        f2.push_back(per_block[k].zone_friction2);
       }
     continuum::write_file_atomically(dir + "/angles.csv", angles.str());
     {
       const Grid2 u = total.velocity(), rate = shear_rate(u),
                   phi = total.volume_fraction();
+      const ZoneStress st = zone_stress(total, u);
       std::ostringstream f;
-      f << "x_over_R,y_over_R,u_over_V,shear_rate_ti,volume_fraction,valid\n"
+      f << "x_over_R,y_over_R,u_over_V,shear_rate_ti,volume_fraction,"
+           "pressure_over_p,normal_stress_over_p,shear_stress_over_p,"
+           "friction,valid\n"
         << std::setprecision(6);
       for (unsigned int j = 0; j < u.ny; ++j)
         for (unsigned int i = 0; i < u.nx; ++i)
@@ -357,10 +405,27 @@ namespace shearzone::particles
             const std::size_t k = static_cast<std::size_t>(j) * u.nx + i;
             f << u.x(i) / r_mean << ',' << u.y(j) / r_mean << ','
               << u.value[k] / V << ',' << rate.value[k] * ti << ','
-              << phi.value[k] << ',' << (u.valid[k] && rate.valid[k] ? 1 : 0)
+              << phi.value[k] << ',' << st.pressure.value[k] / p << ','
+              << st.normal.value[k] / p << ',' << st.shear.value[k] / p << ','
+              << (st.friction.valid[k] ? st.friction.value[k] : 0.) << ','
+              << (u.valid[k] && rate.valid[k] ? 1 : 0)
               << '\n';
           }
       continuum::write_file_atomically(dir + "/fields.csv", f.str());
+      // the same fields for ParaView, in the units of fields.csv
+      const auto scaled = [](Grid2 g, const double factor) {
+        for (double &x : g.value)
+          x *= factor;
+        return g;
+      };
+      write_grid_fields({{"u_over_V", scaled(u, 1. / V)},
+                         {"shear_rate_ti", scaled(rate, ti)},
+                         {"volume_fraction", phi},
+                         {"pressure_over_p", scaled(st.pressure, 1. / p)},
+                         {"normal_stress_over_p", scaled(st.normal, 1. / p)},
+                         {"shear_stress_over_p", scaled(st.shear, 1. / p)},
+                         {"friction", st.friction}},
+                        dir, "fields", r_mean);
     }
     continuum::write_file_atomically(dir + "/timeseries.csv", series.str());
     {
@@ -395,7 +460,14 @@ namespace shearzone::particles
     j["compression_time_ti"] = t_compressed / ti;
     j["averaged_wall_displacement_over_d"] = cp.averaging_displacement;
     j["samples"] = n_samples;
-    j["I_zone"] = all.max_shear_rate * d / std::sqrt(p / pp.density);
+    // the zone's inertial number with the normal stress it carries at the
+    // refraction point (the calibration's I = gamma_dot d / sqrt(sigma_yy /
+    // rho)), and with the wall's pressure
+    const double sigma_zone = std::isfinite(all.normal_stress) && all.normal_stress > 0. ?
+                                all.normal_stress : p;
+    j["I_zone"] = all.max_shear_rate * d / std::sqrt(sigma_zone / pp.density);
+    j["I_zone_wall_pressure"] = all.max_shear_rate * d / std::sqrt(p / pp.density);
+    j["normal_stress_at_refraction_point_over_p"] = all.normal_stress / p;
     j["zone_crosses_interface"] = all.crosses;
     const auto put = [&](const std::string &key, const double v_all,
                          const std::vector<double> &v_blocks) {
@@ -408,6 +480,34 @@ namespace shearzone::particles
     put("phi2_deg", all.phi2, b2);
     put("centre_line_phi1_deg", all.centre_phi1, c1);
     put("centre_line_phi2_deg", all.centre_phi2, c2);
+    put("zone_friction1", all.zone_friction1, f1);
+    put("zone_friction2", all.zone_friction2, f2);
+    // the halves differ by twice the error of the whole window's mean if
+    // the blocks are independent: steady if within 3 of those. With fewer
+    // than 4 blocks the halves are the blocks whose scatter gives the
+    // error, and the test says nothing (null).
+    {
+      nlohmann::json h;
+      bool steady = true;
+      const auto halves = [&](const std::string &key, const double a1,
+                              const double a2, const double err) {
+        h[key + "_first_half"] = a1;
+        h[key + "_second_half"] = a2;
+        const double z = std::fabs(a2 - a1) / std::max(2. * err, 1e-12);
+        if (cp.blocks >= 4)
+          h[key + "_difference_sigmas"] = z;
+        else
+          h[key + "_difference_sigmas"] = nullptr;
+        steady = steady && z < 3.;
+      };
+      halves("phi1_deg", first_half.phi1, second_half.phi1, block_mean(b1).second);
+      halves("phi2_deg", first_half.phi2, second_half.phi2, block_mean(b2).second);
+      if (cp.blocks >= 4)
+        h["steady"] = steady;
+      else
+        h["steady"] = nullptr;
+      j["halves"] = h;
+    }
     j["steps"] = engine.steps();
     j["wall_seconds"] = elapsed();
     j["particle_steps_per_second"] =

@@ -625,6 +625,38 @@ namespace shearzone::particles
     return m;
   }
 
+  std::vector<std::array<double, 6>> Engine::sphere_stresses() const
+  {
+    const std::size_t n = p.size();
+    std::vector<std::array<double, 6>> s(n, std::array<double, 6>{});
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k)
+        {
+          const std::uint32_t j = list.j[k];
+          if (p.group[i] != 0 && p.group[j] != 0)
+            continue;
+          int ny;
+          const Vec3 d = bx.separation(p.x[i], p.x[j], ny);
+          const double radsum = p.radius[i] + p.radius[j];
+          if (dot(d, d) >= radsum * radsum)
+            continue;
+          const Vec3 &f = fpair[k];
+          // half of the symmetric part of f (x) d to each of the two
+          const std::array<double, 6> c{0.5 * f.x * d.x,
+                                        0.5 * f.y * d.y,
+                                        0.5 * f.z * d.z,
+                                        0.25 * (f.y * d.z + f.z * d.y),
+                                        0.25 * (f.x * d.z + f.z * d.x),
+                                        0.25 * (f.x * d.y + f.y * d.x)};
+          for (int a = 0; a < 6; ++a)
+            {
+              s[i][a] += c[a];
+              s[j][a] += c[a];
+            }
+        }
+    return s;
+  }
+
   void Engine::set_shear_rate(const double rate)
   {
     if (rate != 0. && !(bx.periodic[0] && bx.periodic[1]))

@@ -145,6 +145,71 @@ namespace shearzone::particles
     continuum::write_file_atomically(file, x.str());
   }
 
+  void write_grid_fields(const std::vector<GridField> &fields,
+                         const std::string &dir, const std::string &stem,
+                         const double unit)
+  {
+    if (fields.empty())
+      throw std::invalid_argument("write_grid_fields: no fields");
+    const Grid2 &g = fields.front().grid;
+    for (const auto &f : fields)
+      if (f.grid.nx != g.nx || f.grid.ny != g.ny || f.grid.x0 != g.x0 ||
+          f.grid.y0 != g.y0 || f.grid.h != g.h ||
+          f.grid.value.size() != static_cast<std::size_t>(g.nx) * g.ny)
+        throw std::invalid_argument("write_grid_fields: the grid of '" +
+                                    f.name + "' differs");
+    const std::string file = dir + "/" + stem + ".h5", tmp = file + ".tmp";
+    const hid_t h = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT,
+                              H5P_DEFAULT);
+    if (h < 0)
+      throw OutputError("Cannot create the field file '" + tmp + "'");
+    bool ok = true;
+    std::vector<double> v;
+    for (const auto &f : fields)
+      {
+        v = f.grid.value;
+        for (std::size_t k = 0; k < v.size(); ++k)
+          if (!f.grid.valid[k])
+            v[k] = std::nan("");
+        dataset(h, f.name.c_str(), v.data(), g.ny, g.nx, ok);
+      }
+    const double origin[2] = {g.x0 / unit, g.y0 / unit}, spacing = g.h / unit;
+    attribute(h, "origin_xy", origin, 2, ok);
+    attribute(h, "spacing", &spacing, 1, ok);
+    ok = (H5Fclose(h) >= 0) && ok;
+    std::error_code ec;
+    if (ok)
+      fs::rename(tmp, file, ec);
+    if (!ok || ec)
+      {
+        fs::remove(tmp, ec);
+        throw OutputError("Cannot write the field file '" + file + "'");
+      }
+    std::ostringstream x;
+    x << std::setprecision(17);
+    // 2DCoRectMesh: dimensions, origin and spacing slowest index first (y, x)
+    x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+      << "<Xdmf Version=\"2.0\">\n <Domain>\n"
+      << "  <Grid Name=\"fields\" GridType=\"Uniform\">\n"
+      << "   <Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"" << g.ny
+      << ' ' << g.nx << "\"/>\n"
+      << "   <Geometry GeometryType=\"ORIGIN_DXDY\">\n"
+      << "    <DataItem Dimensions=\"2\" NumberType=\"Float\" "
+         "Precision=\"8\" Format=\"XML\">"
+      << origin[1] << ' ' << origin[0] << "</DataItem>\n"
+      << "    <DataItem Dimensions=\"2\" NumberType=\"Float\" "
+         "Precision=\"8\" Format=\"XML\">"
+      << spacing << ' ' << spacing << "</DataItem>\n   </Geometry>\n";
+    for (const auto &f : fields)
+      x << "   <Attribute Name=\"" << f.name
+        << "\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+        << "    <DataItem Dimensions=\"" << g.ny << ' ' << g.nx
+        << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
+        << stem << ".h5:/" << f.name << "</DataItem>\n   </Attribute>\n";
+    x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+    continuum::write_file_atomically(dir + "/" + stem + ".xdmf", x.str());
+  }
+
   void write_checkpoint(const Engine &engine,
                         const std::uint64_t parameter_hash,
                         const std::string &driver_state,

@@ -13,7 +13,7 @@ interrupted continues from NAME.checkpoint.
 usage (from the repository root):
   results/dem-refraction/run.py [--systems A,C] [--alphas 0,15,30,45,60]
       [--radius 40] [--length 20] [--inertial-number 0.01]
-      [--transient 10] [--averaging 40] [--blocks 4] [--threads 1]
+      [--transient 10] [--averaging 40] [--blocks 4] [--threads 1] [--jobs 1]
       [--output results/dem-refraction] [--report]
 """
 import argparse
@@ -119,11 +119,22 @@ def report(a, runs):
             "centre_phi1_err": s["centre_line_phi1_deg_err"],
             "centre_phi2_deg": s["centre_line_phi2_deg"],
             "centre_phi2_err": s["centre_line_phi2_deg_err"],
+            "zone_friction1": s["zone_friction1"],
+            "zone_friction1_err": s["zone_friction1_err"],
+            "zone_friction2": s["zone_friction2"],
+            "zone_friction2_err": s["zone_friction2_err"],
+            "steady": s["halves"]["steady"],
+            "phi1_halves_sigmas": s["halves"]["phi1_deg_difference_sigmas"],
+            "phi2_halves_sigmas": s["halves"]["phi2_deg_difference_sigmas"],
+            "wall_seconds": s["wall_seconds"],
             "revision": s["revision"]})
     keys = ["system", "mu1", "mu2", "alpha_deg", "phi1_deg", "phi1_err",
             "phi2_deg", "phi2_err", "R_over_Rmin", "particles", "I_zone",
             "ratio_expected_at_I", "centre_phi1_deg", "centre_phi1_err",
-            "centre_phi2_deg", "centre_phi2_err", "revision"]
+            "centre_phi2_deg", "centre_phi2_err", "zone_friction1",
+            "zone_friction1_err", "zone_friction2", "zone_friction2_err",
+            "steady", "phi1_halves_sigmas", "phi2_halves_sigmas",
+            "wall_seconds", "revision"]
     with open(os.path.join(a.output, "angles.csv.tmp"), "w") as f:
         w = csv.DictWriter(f, keys)
         w.writeheader()
@@ -159,6 +170,15 @@ def report(a, runs):
         ax.plot([r["alpha_deg"] for r in sel],
                 [r["ratio_expected_at_I"] for r in sel], "-", color=colour,
                 label="system %s: mu_eff2/mu_eff1 at I_zone" % system)
+        # the ratio of the local frictions measured in the zone itself
+        zf = [r for r in sel if r["zone_friction1"] and r["zone_friction2"]]
+        q = [r["zone_friction2"] / r["zone_friction1"] for r in zf]
+        e = [qq * math.hypot(r["zone_friction1_err"] / r["zone_friction1"],
+                             r["zone_friction2_err"] / r["zone_friction2"])
+             for qq, r in zip(q, zf)]
+        ax.errorbar([r["alpha_deg"] for r in zf], q, yerr=e, fmt="^",
+                    mfc="none", color=colour, capsize=2,
+                    label="system %s: zone friction ratio" % system)
     ax.set_xlabel("interface angle alpha (deg)")
     ax.set_ylabel("sin phi1 / sin phi2")
     ax.legend(fontsize=7)
@@ -182,6 +202,8 @@ def main():
                    help="wall displacement averaged over, in d")
     p.add_argument("--blocks", type=int, default=4)
     p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--jobs", type=int, default=1,
+                   help="runs at once (each with --threads threads)")
     p.add_argument("--output", default="results/dem-refraction")
     p.add_argument("--shearzone", default="build/bin/shearzone")
     p.add_argument("--report", action="store_true",
@@ -190,10 +212,11 @@ def main():
     runs = []
     for system in a.systems.split(","):
         for alpha in (float(x) for x in a.alphas.split(",")):
-            runs.append((system, alpha, "%s_alpha%g_R%g" % (system, alpha,
-                                                             a.radius)))
+            runs.append((system, alpha, "%s_alpha%g_R%g_I%g" % (
+                system, alpha, a.radius, a.inertial_number)))
     os.makedirs(os.path.join(a.output, "runs"), exist_ok=True)
     if not a.report:
+        todo = []
         for k, (system, alpha, name) in enumerate(runs):
             d = os.path.join(a.output, "runs", name)
             if os.path.exists(os.path.join(d, "summary.json")):
@@ -206,11 +229,37 @@ def main():
             prm = d + ".prm"
             with open(prm, "w") as f:
                 f.write(text)
-            print("run.py: [%d/%d] %s" % (k + 1, len(runs), name), flush=True)
-            rc = subprocess.call([a.shearzone, "dem", prm])
-            if rc != 0:
-                print("run.py: %s failed with exit code %d" % (name, rc))
-                sys.exit(rc)
+            todo.append((k, name, prm))
+        running, failed = [], []
+        while todo or running:
+            while todo and len(running) < a.jobs:
+                k, name, prm = todo.pop(0)
+                print("run.py: [%d/%d] %s" % (k + 1, len(runs), name),
+                      flush=True)
+                log = open(os.path.join(a.output, "runs", name + ".log"), "a")
+                running.append((name, log, subprocess.Popen(
+                    [a.shearzone, "dem", prm], stdout=log,
+                    stderr=subprocess.STDOUT)))
+            name, log, proc = running[0]
+            for r in running:
+                if r[2].poll() is not None:
+                    name, log, proc = r
+                    break
+            else:
+                try:
+                    proc.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    continue
+            running.remove((name, log, proc))
+            log.close()
+            if proc.returncode != 0:
+                print("run.py: %s failed with exit code %d (runs/%s.log)"
+                      % (name, proc.returncode, name), flush=True)
+                failed.append(name)
+            else:
+                print("run.py: %s finished" % name, flush=True)
+        if failed:
+            sys.exit(1)
     report(a, runs)
 
 

@@ -7,6 +7,8 @@
 #include <shearzone/particles/coarse_grain.h>
 
 #include <algorithm>
+#include <array>
+#include <utility>
 #include <cmath>
 
 using namespace shearzone::particles;
@@ -17,13 +19,15 @@ namespace
   /// Spheres on a cubic lattice of spacing a over [-1, 1]^2 x [0, L), with
   /// axial velocity f(x, y).
   template <typename F>
-  CoarseGrainer lattice(const double a, const double w, const F &f)
+  CoarseGrainer lattice(const double a, const double w, const F &f,
+                        const std::array<double, 6> &sphere_stress = {})
   {
     const double L = 0.1;
     CoarseGrainer cg(-1., 1., -1., 1., 0.05, w, L);
     std::vector<Vec3> x, v;
     std::vector<double> m, r;
     std::vector<std::uint32_t> g;
+    std::vector<std::array<double, 6>> s;
     const int n = static_cast<int>(std::lround(2. / a));
     const int nz = static_cast<int>(std::lround(L / a));
     for (int k = 0; k < nz; ++k)
@@ -36,6 +40,7 @@ namespace
             m.push_back(1.);
             r.push_back(0.4 * a);
             g.push_back(0);
+            s.push_back(sphere_stress);
           }
     // a frozen sphere with another velocity must not enter
     x.push_back({0., 0., 0.});
@@ -43,7 +48,9 @@ namespace
     m.push_back(1e3);
     r.push_back(a);
     g.push_back(1);
-    cg.add(x, v, m, r, g);
+    // (its stress, as that of a wall sphere, enters: here none)
+    s.push_back({});
+    cg.add(x, v, m, r, g, &s);
     return cg;
   }
 } // namespace
@@ -105,6 +112,76 @@ TEST(CoarseGrain, ShearRateOfLinearField)
         }
   EXPECT_GT(checked, 900);
   EXPECT_LT(worst, 1e-4 * std::sqrt(13.));
+}
+
+// Stress: spheres of unit mass on a lattice of spacing a (number density
+// n = 1 / a^3) each carrying the contact stress s give the contact part
+// n s; the axial velocity f = 3x + 2y adds the kinetic part
+// n |grad f|^2 <r^2> / 2 to sigma_zz only (the kernel variance of f; the
+// mean flow rho u u is removed). zone_stress() takes n = grad u / |grad u|
+// = (3, 2) / sqrt(13): sigma_nn = (9 s_xx + 4 s_yy + 12 s_xy) n / 13 and
+// sigma_nz = (3 s_xz + 2 s_yz) n / sqrt(13).
+TEST(CoarseGrain, StressAndZoneFriction)
+{
+  const double a = 0.02, w = 0.1, n = 1. / (a * a * a);
+  const std::array<double, 6> s{2e-6, 1e-6, 1.5e-6, 0.1e-6, 0.3e-6, 0.5e-6};
+  const CoarseGrainer cg =
+    lattice(a, w, [](double x, double y) { return 3. * x + 2. * y; }, s);
+  const double tail = std::exp(-4.5);
+  const double r2 = w * w * (2. - 20.25 * tail / (1. - 5.5 * tail));
+  const Grid2 u = cg.velocity();
+  const ZoneStress z = zone_stress(cg, u);
+  const double kinetic_zz = n * 13. * r2 / 2.;
+  const double snn = (9. * s[0] + 4. * s[1] + 12. * s[5]) * n / 13.;
+  const double snz = (3. * s[4] + 2. * s[3]) * n / std::sqrt(13.);
+  double worst[8] = {};
+  int checked = 0;
+  for (unsigned int j = 0; j < u.ny; ++j)
+    for (unsigned int i = 0; i < u.nx; ++i)
+      {
+        if (std::fabs(u.x(i)) > 1. - 4. * w || std::fabs(u.y(j)) > 1. - 4. * w)
+          continue;
+        const std::size_t k = j * u.nx + i;
+        for (unsigned int c = 0; c < 6; ++c)
+          {
+            const Grid2 sc = cg.stress(c);
+            ASSERT_TRUE(sc.valid[k]);
+            const double expected = n * s[c] + (c == 2 ? kinetic_zz : 0.);
+            worst[c] = std::max(worst[c], std::fabs(sc.value[k] / expected - 1.));
+          }
+        ASSERT_TRUE(z.friction.valid[k]);
+        worst[6] = std::max(worst[6], std::fabs(z.normal.value[k] / snn - 1.));
+        worst[7] = std::max(worst[7], std::fabs(z.friction.value[k] / (snz / snn) - 1.));
+        ++checked;
+      }
+  EXPECT_GT(checked, 100);
+  // the lattice sum of the cut kernel, as for the velocity
+  for (int c = 0; c < 8; ++c)
+    EXPECT_LT(worst[c], 1e-3) << "component " << c;
+  EXPECT_THROW(cg.stress(6), std::invalid_argument);
+}
+
+// Two grainers merged are one grainer that saw both sets of snapshots.
+TEST(CoarseGrain, MergeIsTheAverageOverBoth)
+{
+  const auto field1 = [](double x, double y) { return x + y; };
+  const auto field2 = [](double x, double y) { return 2. * x - y; };
+  CoarseGrainer a = lattice(0.05, 0.1, field1, {1., 0., 0., 0., 2., 0.});
+  const CoarseGrainer b = lattice(0.05, 0.1, field2, {3., 0., 0., 0., 1., 0.});
+  a.merge(b);
+  EXPECT_EQ(a.snapshots(), 2u);
+  const Grid2 u = a.velocity(), sxz = a.stress(4);
+  const double n = 1. / (0.05 * 0.05 * 0.05);
+  for (const auto &[x, y] : {std::pair{0., 0.}, std::pair{0.3, -0.2}})
+    {
+      double uu, ss;
+      ASSERT_TRUE(u.at(x, y, uu));
+      ASSERT_TRUE(sxz.at(x, y, ss));
+      EXPECT_NEAR(uu, 0.5 * (field1(x, y) + field2(x, y)), 1e-3);
+      EXPECT_NEAR(ss / n, 1.5, 1e-3);
+    }
+  const CoarseGrainer other(-1., 1., -1., 1., 0.1, 0.1, 0.1);
+  EXPECT_THROW(a.merge(other), std::invalid_argument);
 }
 
 // A synthetic zone of width delta around the exact refracted path:

@@ -36,21 +36,45 @@ TEST(SplitCylinder, TinyCylinderShears)
                         "centre_line_phi2_deg", "I_zone"})
     EXPECT_TRUE(std::isfinite(j.at(k).get<double>())) << k;
   EXPECT_GT(j.at("I_zone").get<double>(), 0.);
+  // the stress in the zone: a normal stress of the order of p at the
+  // refraction point, a local friction in each material between the
+  // frictionless packing's and the largest quasi-static one measured
+  // (results/calibration: 0.1 .. 0.36 at I -> 0, more at larger I)
+  EXPECT_GT(j.at("normal_stress_at_refraction_point_over_p").get<double>(), 0.5);
+  EXPECT_LT(j.at("normal_stress_at_refraction_point_over_p").get<double>(), 2.);
+  for (const char *k : {"zone_friction1", "zone_friction2"})
+    {
+      EXPECT_GT(j.at(k).get<double>(), 0.05) << k;
+      EXPECT_LT(j.at(k).get<double>(), 0.8) << k;
+    }
+  // the halves of the window are reported; with its 2 blocks the tiny run
+  // has no independent error for their test (null)
+  for (const char *k : {"phi1_deg_first_half", "phi1_deg_second_half"})
+    EXPECT_TRUE(std::isfinite(j.at("halves").at(k).get<double>())) << k;
+  EXPECT_TRUE(j.at("halves").at("steady").is_null());
+  // the fields for ParaView
+  for (const char *file : {"fields.h5", "fields.xdmf", "snapshots.xdmf"})
+    EXPECT_TRUE(fs::exists(std::string("dem-cylinder-tiny/") + file)) << file;
   // the coarse-grained axial velocity: the upper part moves with the upper
   // wall half, the lower with the lower one
   std::ifstream f("dem-cylinder-tiny/fields.csv");
   std::string line;
   std::getline(f, line);
-  double up = 0., down = 0.;
-  int n_up = 0, n_down = 0;
+  ASSERT_EQ(line, "x_over_R,y_over_R,u_over_V,shear_rate_ti,volume_fraction,"
+                  "pressure_over_p,normal_stress_over_p,shear_stress_over_p,"
+                  "friction,valid");
+  double up = 0., down = 0., pressure = 0.;
+  int n_up = 0, n_down = 0, n_inside = 0;
   while (std::getline(f, line))
     {
       std::stringstream s(line);
-      double x, y, u, rate, phi, valid;
+      double x, y, u, rate, phi, pr, sn, ss, mu, valid;
       char c;
-      s >> x >> c >> y >> c >> u >> c >> rate >> c >> phi >> c >> valid;
+      s >> x >> c >> y >> c >> u >> c >> rate >> c >> phi >> c >> pr >> c >>
+        sn >> c >> ss >> c >> mu >> c >> valid;
       if (valid == 0. || x * x + y * y > 0.8 * 0.8)
         continue;
+      pressure += pr, ++n_inside;
       if (y > 0.6)
         up += u, ++n_up;
       if (y < -0.6)
@@ -62,6 +86,9 @@ TEST(SplitCylinder, TinyCylinderShears)
   EXPECT_LT(down / n_down, -0.2);
   EXPECT_LE(up / n_up, 0.5 + 1e-9);
   EXPECT_GE(down / n_down, -0.5 - 1e-9);
+  // the wall's radial stress p is carried through the packing
+  EXPECT_GT(pressure / n_inside, 0.7);
+  EXPECT_LT(pressure / n_inside, 1.3);
 
   // a restart from the last checkpoint (inside the averaging window)
   // finishes with bitwise the same fields and angles

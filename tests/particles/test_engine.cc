@@ -377,6 +377,24 @@ TEST(Stress, StaticConfigurationByHand)
   EXPECT_DOUBLE_EQ(m.coordination, 4. / 4.);
   EXPECT_NEAR(m.volume_fraction, 4. * 4. / 3. * M_PI / V, 1e-15);
   EXPECT_NEAR(m.elastic_energy, 0.5 * 1000. * (0.01 + 0.04), 1e-12);
+  // each sphere carries half of each of its contacts (Voigt xx yy zz yz xz
+  // xy): A half of AB and of AC, B half of AB, C half of AC, D nothing
+  const std::array<double, 6> ab{95., 0., 0., 0., 0., 0.},
+    ac{0., 180. * 0.36, 180. * 0.64, 180. * 0.48, 0., 0.};
+  const auto s = eng.sphere_stresses();
+  ASSERT_EQ(s.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i)
+    {
+      const auto id = eng.particles().id[i];
+      for (int c = 0; c < 6; ++c)
+        {
+          const double want_c = (id == 0 ? ab[c] + ac[c] :
+                                 id == 1 ? ab[c] :
+                                 id == 2 ? ac[c] :
+                                           0.);
+          EXPECT_NEAR(s[i][c], want_c, 1e-10) << "sphere " << id << ", " << c;
+        }
+    }
 }
 
 namespace

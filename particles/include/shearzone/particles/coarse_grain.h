@@ -23,12 +23,22 @@
  * (it falls to zero across the wall over about 2 w). Grid nodes where
  * the time-averaged volume fraction is below 10 % of its mean are
  * invalid (outside the packing).
+ *
+ * Stress, compression positive: the contact part sum_i s_i phi(x - x_i) / L
+ * with s_i the sphere's share of its contacts' sym(f (x) l)
+ * (Engine::sphere_stresses(): each contact's half sits at each of its two
+ * centres, the particle-centred form of the contact stress, which
+ * integrates to the Love-Weber stress of the whole packing), wall spheres'
+ * shares included; the kinetic part sum_i m_i v_i (x) v_i phi / L - rho u
+ * (x) u, with u = j / rho, of the free spheres (time sums: it holds the
+ * fluctuations about the time-averaged field).
  */
 
 #include <shearzone/geometry/split_cylinder.h>
 #include <shearzone/geometry/zone_profile.h>
 #include <shearzone/particles/vec3.h>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -69,11 +79,14 @@ namespace shearzone::particles
 
     /**
      * Add one snapshot: positions, velocities, masses and radii of the
-     * spheres, of which those with @p group 0 enter.
+     * spheres, of which those with @p group 0 enter; and, if given, the
+     * spheres' contact stresses @p stress (Engine::sphere_stresses(), N m,
+     * Voigt order), of every sphere.
      */
     void add(const std::vector<Vec3> &x, const std::vector<Vec3> &v,
              const std::vector<double> &mass, const std::vector<double> &radius,
-             const std::vector<std::uint32_t> &group);
+             const std::vector<std::uint32_t> &group,
+             const std::vector<std::array<double, 6>> *stress = nullptr);
 
     /// Snapshots added.
     unsigned int snapshots() const { return n_snapshots; }
@@ -81,9 +94,18 @@ namespace shearzone::particles
     Grid2 velocity() const;
     /// The volume fraction averaged over the snapshots.
     Grid2 volume_fraction() const;
+    /// Stress component @p c (Voigt order xx, yy, zz, yz, xz, xy; Pa,
+    /// compression positive), contact plus kinetic part, averaged over the
+    /// snapshots; valid where the velocity is.
+    Grid2 stress(unsigned int c) const;
 
-    /// The accumulated sums (mass, momentum, volume per node), for
-    /// checkpoints.
+    /// The sums of @p other added to these (the same grid): the average
+    /// over both sets of snapshots. Throws std::invalid_argument if the
+    /// grids differ.
+    void merge(const CoarseGrainer &other);
+
+    /// The accumulated sums (mass, momentum (3 components), volume,
+    /// contact stress (6), kinetic stress (6) per node), for checkpoints.
     std::vector<double> sums() const;
     /// Restore sums() and the snapshot count; throws std::invalid_argument
     /// if the size does not match the grid.
@@ -93,12 +115,38 @@ namespace shearzone::particles
     Grid2 grid;
     double width, length;
     unsigned int axis, n_snapshots = 0;
-    std::vector<double> mass_sum, momentum_sum, volume_sum;
+    /// per node; momentum and stresses component-major (3 n and 6 n)
+    std::vector<double> mass_sum, momentum_sum, volume_sum, contact_sum,
+      kinetic_sum;
   };
+
+  /// The stress seen by the zone, from the coarse-grained fields.
+  struct ZoneStress
+  {
+    /// pressure tr(sigma) / 3 (Pa)
+    Grid2 pressure;
+    /// normal stress on the zone's plane, n . sigma . n with n = grad u /
+    /// |grad u| in the cross-section (Pa)
+    Grid2 normal;
+    /// shear stress on that plane along the flow, |sigma_nz| (Pa)
+    Grid2 shear;
+    /// local friction |sigma_nz| / sigma_nn: in the flowing zone the
+    /// material's mu_eff at the local inertial number (the calibration's
+    /// sigma_xy / sigma_yy in the zone's own frame)
+    Grid2 friction;
+  };
+
+  /// The zone's stresses from @p cg's stress and the velocity @p u (its
+  /// gradient gives n); valid where the stress and grad u are and
+  /// |grad u| > 0 and sigma_nn > 0.
+  ZoneStress zone_stress(const CoarseGrainer &cg, const Grid2 &u);
 
   /// |grad u| by central differences where both neighbours along each
   /// direction are valid (one-sided at the edge of the valid region).
   Grid2 shear_rate(const Grid2 &u);
+
+  /// The gradient (d/dx, d/dy) of @p u, by the differences of shear_rate().
+  std::array<Grid2, 2> gradient(const Grid2 &u);
 
   /**
    * The paper's measurement on coarse-grained fields: @p u (velocity

@@ -43,6 +43,14 @@ namespace shearzone::particles
     bool crosses = false;
     /// largest shear rate on the interface (1/s)
     double max_shear_rate = 0.;
+    /// normal stress on the zone's plane at the refraction point (Pa; NaN
+    /// where the stress is undefined there)
+    double normal_stress = 0.;
+    /// mean local friction |sigma_nz| / sigma_nn over the zone's nodes
+    /// (shear rate at least half the interface's largest, 3 kernel widths
+    /// or more from the wall) in material 1 and in material 2 (NaN if the
+    /// zone has no such node there)
+    double zone_friction1 = 0., zone_friction2 = 0.;
   };
 
   /**

@@ -182,6 +182,16 @@ namespace shearzone::particles
     /// their two spheres inside).
     Measurement measure(const Region &region) const;
 
+    /**
+     * The contact stress carried by each sphere, compression positive: half
+     * of sym(f (x) l) of each of its contacts (f the contact force, l the
+     * branch vector between the centres), so that the sum over the spheres
+     * is the contact part of the Love-Weber stress times the volume (N m).
+     * Components in Voigt order xx, yy, zz, yz, xz, xy. Contacts between
+     * two wall spheres carry nothing.
+     */
+    std::vector<std::array<double, 6>> sphere_stresses() const;
+
     /// The spheres (positions may lie up to half the skin outside the box
     /// between list builds).
     const Particles &particles() const { return p; }

@@ -5,6 +5,7 @@
  * checked checkpoint file, and the export to LAMMPS.
  */
 
+#include <shearzone/particles/coarse_grain.h>
 #include <shearzone/particles/engine.h>
 
 #include <cstdint>
@@ -42,6 +43,27 @@ namespace shearzone::particles
   /// Write the XDMF index of @p snapshots to @p file atomically.
   void write_xdmf(const std::vector<SnapshotRecord> &snapshots,
                   const std::string &file);
+
+  /// A named field on a grid, for write_grid_fields().
+  struct GridField
+  {
+    /// dataset and attribute name
+    std::string name;
+    /// values; invalid nodes are written as NaN
+    Grid2 grid;
+  };
+
+  /**
+   * Write coarse-grained fields on one node grid to the HDF5 file
+   * @p dir/@p stem.h5 (datasets ny x nx, NaN where a field is invalid;
+   * attributes origin and spacing, scaled by 1 / @p unit) and the XDMF
+   * file @p dir/@p stem.xdmf (a 2DCoRectMesh) so that ParaView opens
+   * them; both atomically. Throws OutputError, std::invalid_argument if
+   * the grids differ.
+   */
+  void write_grid_fields(const std::vector<GridField> &fields,
+                         const std::string &dir, const std::string &stem,
+                         double unit);
 
   /**
    * Write a checkpoint: magic "SZDEMCP1", format version, number of
