@@ -100,11 +100,17 @@ def main(directory):
     ys = sorted({float(r["y_over_R"]) for r in fields})
     ix = {x: i for i, x in enumerate(xs)}
     iy = {y: j for j, y in enumerate(ys)}
-    grid = [[float("nan")] * len(xs) for _ in ys]
-    for r in fields:
-        if r["valid"] == "1":
-            grid[iy[float(r["y_over_R"])]][ix[float(r["x_over_R"])]] = \
-                float(r["shear_rate_ti"])
+
+    def on_grid(key, keep):
+        # the column key of the rows that keep(row) accepts, NaN elsewhere
+        g = [[float("nan")] * len(xs) for _ in ys]
+        for r in fields:
+            if r["valid"] == "1" and keep(r):
+                g[iy[float(r["y_over_R"])]][ix[float(r["x_over_R"])]] = \
+                    float(r[key])
+        return g
+
+    grid = on_grid("shear_rate_ti", lambda r: True)
     fig, ax = plt.subplots(figsize=(6, 5))
     m = ax.pcolormesh(xs, ys, grid, shading="nearest", cmap="magma")
     fig.colorbar(m, ax=ax, label="shear rate x t_i")
@@ -134,12 +140,8 @@ def main(directory):
     # is noise)
     rates = [float(r["shear_rate_ti"]) for r in fields if r["valid"] == "1"]
     top = max(rates) if rates else 0.
-    mu = [[float("nan")] * len(xs) for _ in ys]
-    for r in fields:
-        if r["valid"] == "1" and float(r["shear_rate_ti"]) > 0.2 * top \
-                and float(r["friction"]) > 0.:
-            mu[iy[float(r["y_over_R"])]][ix[float(r["x_over_R"])]] = \
-                float(r["friction"])
+    mu = on_grid("friction", lambda r: float(r["shear_rate_ti"]) > 0.2 * top
+                 and float(r["friction"]) > 0.)
     fig, ax = plt.subplots(figsize=(6, 5))
     m = ax.pcolormesh(xs, ys, mu, shading="nearest", cmap="viridis")
     fig.colorbar(m, ax=ax, label="local friction |sigma_nz| / sigma_nn")

@@ -55,7 +55,8 @@ namespace shearzone::particles
     CylinderAngles angles_of(const CoarseGrainer &cg,
                              const geometry::SplitCylinder &geom,
                              const double V, const double ds,
-                             const double wall_margin)
+                             const double wall_margin,
+                             const double inertial_scale)
     {
       const Grid2 u = cg.velocity();
       const Grid2 rate = shear_rate(u);
@@ -77,7 +78,7 @@ namespace shearzone::particles
       if (!st.normal.at(z.refraction_point[0], z.refraction_point[1],
                         a.normal_stress))
         a.normal_stress = nan;
-      double sum[2] = {0., 0.};
+      double sum[2] = {0., 0.}, sum_i[2] = {0., 0.};
       std::size_t count[2] = {0, 0};
       const double r_in = geom.radius() - wall_margin;
       for (unsigned int j = 0; j < u.ny; ++j)
@@ -90,10 +91,14 @@ namespace shearzone::particles
               continue;
             const unsigned int m = geom.material({{u.x(i), u.y(j)}}) - 1;
             sum[m] += st.friction.value[k];
+            sum_i[m] += rate.value[k] * inertial_scale /
+                        std::sqrt(st.normal.value[k]);
             ++count[m];
           }
       a.zone_friction1 = count[0] > 0 ? sum[0] / count[0] : nan;
       a.zone_friction2 = count[1] > 0 ? sum[1] / count[1] : nan;
+      a.zone_inertial1 = count[0] > 0 ? sum_i[0] / count[0] : nan;
+      a.zone_inertial2 = count[1] > 0 ? sum_i[1] / count[1] : nan;
       return a;
     }
 
@@ -232,6 +237,7 @@ namespace shearzone::particles
     // 1. compression at rest to p on the radial servo
     double radius = frame.radius, sigma = 0.;
     const double ke_limit = 1e-6 * n_free * p * d * d * d;
+    auto t_report = Clock::now();
     while (!shearing)
       {
         engine.step();
@@ -239,6 +245,20 @@ namespace shearzone::particles
         if (engine.steps() % 100 == 0)
           {
             const double ke = engine.measure().kinetic_energy;
+            if (std::chrono::duration<double>(Clock::now() - t_report).count() >
+                prm.output.progress_interval)
+              {
+                // no estimate of the time left: the settling time is not
+                // known in advance (at most 'End time')
+                t_report = Clock::now();
+                std::cout << "dem: compression, t = " << std::setprecision(3)
+                          << engine.time() / ti << " t_i, radius "
+                          << radius / pp.min_radius << " r_min, sigma_rr/p "
+                          << sigma / p << ", kinetic energy "
+                          << ke / ke_limit << " of the limit, "
+                          << format_seconds(elapsed()) << " so far"
+                          << std::endl;
+              }
             if (engine.steps() % prm.output.sample_interval == 0)
               series << engine.time() << ",compress,0," << sigma / p << ','
                      << radius / pp.min_radius << ',' << ke << '\n';
@@ -292,7 +312,7 @@ namespace shearzone::particles
                        "'End time' = " + std::to_string(prm.run.end_time) +
                        " s. Fix: a larger 'End time' in subsection 'Run'.");
     std::vector<Vec3> centred;
-    auto t_report = Clock::now();
+    t_report = Clock::now();
     while (engine.time() < t_end)
       {
         engine.step();
@@ -349,7 +369,7 @@ namespace shearzone::particles
     const double r_mean = radius_sum / n_samples;
     const geometry::SplitCylinder geom(r_mean, alpha, cp.interface_offset * r_mean);
     const auto measure = [&](const CoarseGrainer &cg) {
-      return angles_of(cg, geom, V, 0.25 * h, 3. * w);
+      return angles_of(cg, geom, V, 0.25 * h, 3. * w, d * std::sqrt(pp.density));
     };
     const CylinderAngles all = measure(total);
     std::vector<CylinderAngles> per_block;
@@ -367,18 +387,19 @@ namespace shearzone::particles
     std::ostringstream angles;
     angles << "window,phi1_deg,phi2_deg,centre_phi1_deg,centre_phi2_deg,"
               "crosses,max_shear_rate,normal_stress_over_p,zone_friction1,"
-              "zone_friction2\n"
+              "zone_friction2,zone_inertial1,zone_inertial2\n"
            << std::setprecision(8);
     const auto row = [&](const std::string &name, const CylinderAngles &a) {
       angles << name << ',' << a.phi1 << ',' << a.phi2 << ',' << a.centre_phi1
              << ',' << a.centre_phi2 << ',' << (a.crosses ? 1 : 0) << ','
              << a.max_shear_rate << ',' << a.normal_stress / p << ','
-             << a.zone_friction1 << ',' << a.zone_friction2 << '\n';
+             << a.zone_friction1 << ',' << a.zone_friction2 << ','
+             << a.zone_inertial1 << ',' << a.zone_inertial2 << '\n';
     };
     row("all", all);
     row("first half", first_half);
     row("second half", second_half);
-    std::vector<double> b1, b2, c1, c2, f1, f2;
+    std::vector<double> b1, b2, c1, c2, f1, f2, i1, i2;
     for (std::size_t k = 0; k < per_block.size(); ++k)
       {
         row("block " + std::to_string(k), per_block[k]);
@@ -388,6 +409,8 @@ namespace shearzone::particles
         c2.push_back(per_block[k].centre_phi2);
         f1.push_back(per_block[k].zone_friction1);
         f2.push_back(per_block[k].zone_friction2);
+        i1.push_back(per_block[k].zone_inertial1);
+        i2.push_back(per_block[k].zone_inertial2);
       }
     continuum::write_file_atomically(dir + "/angles.csv", angles.str());
     {
@@ -482,6 +505,8 @@ namespace shearzone::particles
     put("centre_line_phi2_deg", all.centre_phi2, c2);
     put("zone_friction1", all.zone_friction1, f1);
     put("zone_friction2", all.zone_friction2, f2);
+    put("zone_inertial1", all.zone_inertial1, i1);
+    put("zone_inertial2", all.zone_inertial2, i2);
     // the halves differ by twice the error of the whole window's mean if
     // the blocks are independent: steady if within 3 of those. With fewer
     // than 4 blocks the halves are the blocks whose scatter gives the

@@ -57,6 +57,23 @@ namespace shearzone::particles
       return h;
     }
 
+    /// Close the HDF5 file @p h written as @p tmp and rename it to @p file;
+    /// on any failure remove @p tmp and throw OutputError naming @p what.
+    void close_and_commit(const hid_t h, const std::string &tmp,
+                          const std::string &file, bool ok,
+                          const std::string &what)
+    {
+      ok = (H5Fclose(h) >= 0) && ok;
+      std::error_code ec;
+      if (ok)
+        fs::rename(tmp, file, ec);
+      if (!ok || ec)
+        {
+          fs::remove(tmp, ec);
+          throw OutputError("Cannot write the " + what + " '" + file + "'");
+        }
+    }
+
     const char magic[8] = {'S', 'Z', 'D', 'E', 'M', 'C', 'P', '1'};
     // 2: the Lees-Edwards shear rate and switch are part of the engine state
     const std::uint32_t format_version = 2;
@@ -95,15 +112,7 @@ namespace shearzone::particles
     const double box[4] = {engine.box().length.x, engine.box().length.y,
                            engine.box().length.z, engine.box().offset};
     attribute(f, "box_and_offset", box, 4, ok);
-    ok = (H5Fclose(f) >= 0) && ok;
-    std::error_code ec;
-    if (ok)
-      fs::rename(tmp, file, ec);
-    if (!ok || ec)
-      {
-        fs::remove(tmp, ec);
-        throw OutputError("Cannot write the snapshot '" + file + "'");
-      }
+    close_and_commit(f, tmp, file, ok, "snapshot");
   }
 
   void write_xdmf(const std::vector<SnapshotRecord> &snapshots,
@@ -176,15 +185,7 @@ namespace shearzone::particles
     const double origin[2] = {g.x0 / unit, g.y0 / unit}, spacing = g.h / unit;
     attribute(h, "origin_xy", origin, 2, ok);
     attribute(h, "spacing", &spacing, 1, ok);
-    ok = (H5Fclose(h) >= 0) && ok;
-    std::error_code ec;
-    if (ok)
-      fs::rename(tmp, file, ec);
-    if (!ok || ec)
-      {
-        fs::remove(tmp, ec);
-        throw OutputError("Cannot write the field file '" + file + "'");
-      }
+    close_and_commit(h, tmp, file, ok, "field file");
     std::ostringstream x;
     x << std::setprecision(17);
     // 2DCoRectMesh: dimensions, origin and spacing slowest index first (y, x)

@@ -95,6 +95,12 @@ end
 """
 
 
+def law_at(law, inertial):
+    """The calibrated law at an inertial number, NaN where either is
+    missing."""
+    return law(inertial) if law and inertial else float("nan")
+
+
 def report(a, runs):
     table_path = "results/calibration/mu_eff.csv"
     table = list(csv.DictReader(open(table_path))) if os.path.exists(
@@ -123,6 +129,10 @@ def report(a, runs):
             "zone_friction1_err": s["zone_friction1_err"],
             "zone_friction2": s["zone_friction2"],
             "zone_friction2_err": s["zone_friction2_err"],
+            "zone_inertial1": s["zone_inertial1"],
+            "zone_inertial2": s["zone_inertial2"],
+            "friction1_expected_at_zone_I": law_at(l1, s["zone_inertial1"]),
+            "friction2_expected_at_zone_I": law_at(l2, s["zone_inertial2"]),
             "steady": s["halves"]["steady"],
             "phi1_halves_sigmas": s["halves"]["phi1_deg_difference_sigmas"],
             "phi2_halves_sigmas": s["halves"]["phi2_deg_difference_sigmas"],
@@ -133,7 +143,8 @@ def report(a, runs):
             "ratio_expected_at_I", "centre_phi1_deg", "centre_phi1_err",
             "centre_phi2_deg", "centre_phi2_err", "zone_friction1",
             "zone_friction1_err", "zone_friction2", "zone_friction2_err",
-            "steady", "phi1_halves_sigmas", "phi2_halves_sigmas",
+            "zone_inertial1", "zone_inertial2", "friction1_expected_at_zone_I",
+            "friction2_expected_at_zone_I", "steady", "phi1_halves_sigmas", "phi2_halves_sigmas",
             "wall_seconds", "revision"]
     with open(os.path.join(a.output, "angles.csv.tmp"), "w") as f:
         w = csv.DictWriter(f, keys)
@@ -147,7 +158,7 @@ def report(a, runs):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.5))
     for k, (system, colour) in enumerate((("A", "C0"), ("C", "C1"))):
         sel = [r for r in rows if r["system"] == system]
         if not sel:
@@ -179,10 +190,29 @@ def report(a, runs):
         ax.errorbar([r["alpha_deg"] for r in zf], q, yerr=e, fmt="^",
                     mfc="none", color=colour, capsize=2,
                     label="system %s: zone friction ratio" % system)
+        # the local frictions in the zone against the calibrated law at the
+        # zone's local inertial number, per material
+        for m, marker in ((1, "v"), (2, "^")):
+            zm = [r for r in sel if r["zone_friction%d" % m]]
+            bx.errorbar([r["alpha_deg"] for r in zm],
+                        [r["zone_friction%d" % m] for r in zm],
+                        yerr=[r["zone_friction%d_err" % m] for r in zm],
+                        fmt=marker, color=colour, capsize=2,
+                        label="system %s, material %d (mu = %g)"
+                        % (system, m, SYSTEMS[system][m - 1]))
+            bx.plot([r["alpha_deg"] for r in zm],
+                    [r["friction%d_expected_at_zone_I" % m] for r in zm],
+                    "--" if m == 1 else "-", color=colour, lw=1)
     ax.set_xlabel("interface angle alpha (deg)")
     ax.set_ylabel("sin phi1 / sin phi2")
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
+    bx.set_xlabel("interface angle alpha (deg)")
+    bx.set_ylabel("local friction in the zone")
+    bx.set_title("points: measured; lines: calibrated mu(I) at the zone's I",
+                 fontsize=9)
+    bx.legend(fontsize=7)
+    bx.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(os.path.join(a.output, "snell.png"), dpi=120)
 

@@ -47,6 +47,13 @@ TEST(SplitCylinder, TinyCylinderShears)
       EXPECT_GT(j.at(k).get<double>(), 0.05) << k;
       EXPECT_LT(j.at(k).get<double>(), 0.8) << k;
     }
+  // the zone's local inertial numbers bracket the one at the refraction point
+  // within a factor of three
+  for (const char *k : {"zone_inertial1", "zone_inertial2"})
+    {
+      EXPECT_GT(j.at(k).get<double>(), j.at("I_zone").get<double>() / 3.) << k;
+      EXPECT_LT(j.at(k).get<double>(), j.at("I_zone").get<double>() * 3.) << k;
+    }
   // the halves of the window are reported; with its 2 blocks the tiny run
   // has no independent error for their test (null)
   for (const char *k : {"phi1_deg_first_half", "phi1_deg_second_half"})

@@ -51,6 +51,9 @@ namespace shearzone::particles
     /// or more from the wall) in material 1 and in material 2 (NaN if the
     /// zone has no such node there)
     double zone_friction1 = 0., zone_friction2 = 0.;
+    /// mean local inertial number gamma_dot d / sqrt(sigma_nn / rho) over
+    /// the same nodes (NaN likewise)
+    double zone_inertial1 = 0., zone_inertial2 = 0.;
   };
 
   /**
