@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -19,23 +20,34 @@ namespace shearzone::particles
 {
   using continuum::InputError;
 
+  double wall_radius(const Engine &engine, const CylinderFrame &frame)
+  {
+    const Particles &p = engine.particles();
+    double r_sum = 0.;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.group[i] != 0)
+        {
+          r_sum += std::hypot(p.x[i].x - frame.cx, p.x[i].y - frame.cy) -
+                   p.radius[i];
+          ++n;
+        }
+    return n > 0 ? r_sum / n : frame.radius;
+  }
+
   double radial_servo(Engine &engine, const CylinderFrame &frame,
                       const double length, const double pressure,
                       const double rate, double &radius)
   {
     Particles &p = engine.particles();
-    double force = 0., r_sum = 0.;
-    std::size_t n = 0;
+    double force = 0.;
     for (std::size_t i = 0; i < p.size(); ++i)
       if (p.group[i] != 0)
         {
           const double dx = p.x[i].x - frame.cx, dy = p.x[i].y - frame.cy;
-          const double r = std::hypot(dx, dy);
-          force += (p.f[i].x * dx + p.f[i].y * dy) / r;
-          r_sum += r - p.radius[i];
-          ++n;
+          force += (p.f[i].x * dx + p.f[i].y * dy) / std::hypot(dx, dy);
         }
-    radius = n > 0 ? r_sum / n : frame.radius;
+    radius = wall_radius(engine, frame);
     const double sigma = force / (2. * M_PI * radius * length);
     const double ratio =
       1. + engine.parameters().time_step * rate * (sigma - pressure) / pressure;
@@ -170,48 +182,62 @@ namespace shearzone::particles
       return CoarseGrainer(-extent, extent, -extent, extent, h, w, cp.length);
     };
     std::vector<CoarseGrainer> grainers; // the whole window, then the blocks
+    // restore the run's state from a checkpoint of @p file_hash
+    const auto restore = [&](const std::string &file, const std::uint64_t file_hash) {
+      std::string state;
+      try
+        {
+          state = read_checkpoint(engine, file_hash, file);
+          const nlohmann::json j = nlohmann::json::parse(state);
+          shearing = j.at("shearing");
+          t_compressed = j.at("t_compressed");
+          t_start = j.at("t_start");
+          extent = j.at("extent");
+          radius_sum = j.at("radius_sum");
+          sigma_sum = j.at("sigma_sum");
+          n_samples = j.at("n_samples");
+          vz_sum = j.at("vz_sum").get<std::vector<double>>();
+          // the whole series so far, its header included
+          series.str("");
+          series << j.at("series").get<std::string>();
+          if (shearing)
+            for (const auto &g : j.at("grainers"))
+              {
+                grainers.push_back(grainer());
+                grainers.back().restore(g.at("sums").get<std::vector<double>>(),
+                                        g.at("snapshots"));
+              }
+        }
+      catch (const CheckpointError &e)
+        {
+          throw InputError(e.what());
+        }
+      catch (const std::exception &e)
+        {
+          throw InputError("The checkpoint '" + file +
+                           "' does not hold a split-cylinder state (" +
+                           e.what() + "). Fix: restart from a checkpoint "
+                           "of this scene.");
+        }
+      std::cout << "dem: restarted from '" << file << "' at t = "
+                << engine.time() << " s ("
+                << (shearing ? "shear" : "compression") << ")" << std::endl;
+    };
+    const std::string &compressed = cp.compressed_state;
+    bool compressed_before = false;
     if (!prm.output.restart_file.empty())
+      restore(prm.output.restart_file, hash);
+    else if (!compressed.empty() && std::filesystem::exists(compressed))
       {
-        std::string state;
-        try
-          {
-            state = read_checkpoint(engine, hash, prm.output.restart_file);
-            const nlohmann::json j = nlohmann::json::parse(state);
-            shearing = j.at("shearing");
-            t_compressed = j.at("t_compressed");
-            t_start = j.at("t_start");
-            extent = j.at("extent");
-            radius_sum = j.at("radius_sum");
-            sigma_sum = j.at("sigma_sum");
-            n_samples = j.at("n_samples");
-            vz_sum = j.at("vz_sum").get<std::vector<double>>();
-            // the whole series so far, its header included
-            series.str("");
-            series << j.at("series").get<std::string>();
-            if (shearing)
-              for (const auto &g : j.at("grainers"))
-                {
-                  grainers.push_back(grainer());
-                  grainers.back().restore(g.at("sums").get<std::vector<double>>(),
-                                          g.at("snapshots"));
-                }
-          }
-        catch (const CheckpointError &e)
-          {
-            throw InputError(e.what());
-          }
-        catch (const std::exception &e)
-          {
-            throw InputError("The checkpoint '" + prm.output.restart_file +
-                             "' does not hold a split-cylinder state (" +
-                             e.what() + "). Fix: restart from a checkpoint "
-                             "of this scene.");
-          }
-        std::cout << "dem: restarted from '" << prm.output.restart_file
-                  << "' at t = " << engine.time() << " s ("
-                  << (shearing ? "shear" : "compression") << ")" << std::endl;
+        restore(compressed, prm.compression_hash());
+        if (!shearing)
+          throw InputError("The compressed state '" + compressed +
+                           "' was not written at the end of a compression. "
+                           "Fix: remove it, or name another file in 'Split "
+                           "cylinder/Compressed state'.");
+        compressed_before = true;
       }
-    const auto save = [&]() {
+    const auto save_to = [&](const std::string &file, const std::uint64_t file_hash) {
       nlohmann::json j;
       j["shearing"] = shearing;
       j["t_compressed"] = t_compressed;
@@ -226,8 +252,9 @@ namespace shearzone::particles
       for (const auto &g : grainers)
         gs.push_back({{"sums", g.sums()}, {"snapshots", g.snapshots()}});
       j["grainers"] = gs;
-      write_checkpoint(engine, hash, j.dump(), checkpoint);
+      write_checkpoint(engine, file_hash, j.dump(), file);
     };
+    const auto save = [&]() { save_to(checkpoint, hash); };
     const auto maybe_save = [&]() {
       if (prm.output.checkpoint_interval > 0 &&
           engine.steps() % prm.output.checkpoint_interval == 0)
@@ -235,7 +262,8 @@ namespace shearzone::particles
     };
 
     // 1. compression at rest to p on the radial servo
-    double radius = frame.radius, sigma = 0.;
+    // the wall's inner radius (also that of a restored state)
+    double radius = wall_radius(engine, frame), sigma = 0.;
     const double ke_limit = 1e-6 * n_free * p * d * d * d;
     auto t_report = Clock::now();
     while (!shearing)
@@ -279,12 +307,22 @@ namespace shearzone::particles
         maybe_save();
       }
     const double alpha = cp.interface_angle * M_PI / 180.;
+    if (grainers.empty() && !compressed.empty() && !compressed_before &&
+        !std::filesystem::exists(compressed))
+      {
+        // the compressed state, for the runs that share it
+        save_to(compressed, prm.compression_hash());
+        std::cout << "dem: compressed state written to '" << compressed
+                  << "'" << std::endl;
+      }
     if (grainers.empty())
       {
         t_compressed = engine.time();
         std::cout << "dem: compressed to p in " << t_compressed / ti
                   << " t_i: radius " << radius / pp.min_radius << " r_min, "
-                  << elapsed() << " s" << std::endl;
+                  << (compressed_before ? "read from the compressed state" :
+                                          format_seconds(elapsed()))
+                  << std::endl;
         // 2. materials by the side of the interface, at the compressed radius
         const geometry::SplitCylinder geom(radius, alpha,
                                            cp.interface_offset * radius);

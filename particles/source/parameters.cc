@@ -401,6 +401,15 @@ namespace shearzone::particles
     prm.declare_entry("Blocks", "4", Integer(2),
                       "Independent time blocks of the averaging window (the "
                       "error bars), >= 2.");
+    prm.declare_entry("Compressed state", "", Anything(),
+                      "File of the state at the end of the compression: "
+                      "read and the compression skipped if it exists "
+                      "(refused unless the particles, contact law, length, "
+                      "pressure and run settings match), else written "
+                      "there when the compression ends. Runs that differ "
+                      "only in the interface, the wall speed, the "
+                      "displacements and the coarse-graining share it. "
+                      "Empty: neither.");
     prm.leave_subsection();
   }
 
@@ -418,6 +427,7 @@ namespace shearzone::particles
     kernel_width = prm.get_double("Kernel width");
     grid_spacing = prm.get_double("Grid spacing");
     blocks = prm.get_integer("Blocks");
+    compressed_state = prm.get("Compressed state");
     prm.leave_subsection();
   }
 
@@ -496,7 +506,11 @@ namespace shearzone::particles
         "in subsection 'Contact' (or Normal damping rate = 0).");
   }
 
-  std::uint64_t DemParameters::physics_hash() const
+  std::uint64_t DemParameters::physics_hash() const { return hash(true); }
+
+  std::uint64_t DemParameters::compression_hash() const { return hash(false); }
+
+  std::uint64_t DemParameters::hash(const bool with_shear) const
   {
     std::ostringstream s;
     s.precision(17);
@@ -517,7 +531,9 @@ namespace shearzone::particles
       << run.skin << ' ' << run.overlap_limit;
     // the split cylinder's entries only where they matter, so that the
     // hashes of other scenes (and their checkpoints) are unchanged
-    if (box.walls == "split cylinder")
+    if (box.walls == "split cylinder" && !with_shear)
+      s << ' ' << cylinder.length << " compression";
+    else if (box.walls == "split cylinder")
       s << ' ' << cylinder.length << ' ' << cylinder.interface_angle << ' '
         << cylinder.interface_offset << ' ' << cylinder.wall_speed << ' '
         << cylinder.target_inertial_number << ' '

@@ -82,6 +82,7 @@ subsection Split cylinder
   set Kernel width = 1
   set Grid spacing = 0.5
   set Blocks = {a.blocks}
+  set Compressed state = {{compressed}}
 end
 subsection Run
   set End time = {end}
@@ -252,7 +253,12 @@ def main():
             if os.path.exists(os.path.join(d, "summary.json")):
                 print("run.py: %s finished before" % name)
                 continue
-            text = parameter_file(system, alpha, a).replace("{directory}", d)
+            # one compression per system and size, shared by its angles and
+            # inertial numbers
+            compressed = os.path.join(a.output, "runs", "%s_R%g_L%g.compressed"
+                                      % (system, a.radius, a.length))
+            text = parameter_file(system, alpha, a).replace(
+                "{directory}", d).replace("{compressed}", compressed)
             if os.path.exists(d + ".checkpoint"):
                 text += ("subsection Output\n  set Restart file = %s\nend\n"
                          % (d + ".checkpoint"))

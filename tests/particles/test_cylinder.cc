@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -21,8 +22,11 @@ namespace fs = std::filesystem;
 TEST(SplitCylinder, TinyCylinderShears)
 {
   fs::remove_all("dem-cylinder-tiny");
+  fs::remove("dem-cylinder-tiny.compressed");
   shearzone::particles::run_dem(SHEARZONE_SOURCE_DIR
                                 "/tests/prm/dem_cylinder_tiny.prm");
+  // the state at the end of the compression, for runs that share it
+  ASSERT_TRUE(fs::exists("dem-cylinder-tiny.compressed"));
   std::ifstream in("dem-cylinder-tiny/summary.json");
   ASSERT_TRUE(in);
   nlohmann::json j;
@@ -118,6 +122,54 @@ TEST(SplitCylinder, TinyCylinderShears)
     EXPECT_EQ(slurp(std::string("dem-cylinder-tiny/") + file),
               slurp(std::string("dem-cylinder-restart/") + file))
       << file;
+
+  // another interface angle starts from the compressed state: its time
+  // series holds the same compression, bitwise, and then shears
+  fs::remove_all("dem-cylinder-alpha45");
+  std::stringstream other;
+  other << slurp(SHEARZONE_SOURCE_DIR "/tests/prm/dem_cylinder_tiny.prm")
+        << "subsection Output\n  set Directory = dem-cylinder-alpha45\n"
+           "  set Checkpoint file = dem-cylinder-alpha45.checkpoint\nend\n"
+           "subsection Split cylinder\n  set Interface angle = 45\nend\n";
+  shearzone::particles::run_dem(other.str(), true);
+  const auto compression = [&](const std::string &dir) {
+    std::stringstream in(slurp(dir + "/timeseries.csv")), out;
+    std::string row;
+    while (std::getline(in, row))
+      if (row.find(",shear,") == std::string::npos)
+        out << row << '\n';
+    return out.str();
+  };
+  const std::string first = compression("dem-cylinder-tiny");
+  EXPECT_GT(std::count(first.begin(), first.end(), '\n'), 10);
+  EXPECT_EQ(first, compression("dem-cylinder-alpha45"));
+  EXPECT_NE(slurp("dem-cylinder-tiny/angles.csv"),
+            slurp("dem-cylinder-alpha45/angles.csv"));
+  // the grid spans the compressed radius (plus the kernel) in both
+  const auto first_x = [&](const std::string &dir) {
+    std::stringstream in(slurp(dir + "/fields.csv"));
+    std::string row;
+    std::getline(in, row);
+    std::getline(in, row);
+    return std::stod(row.substr(0, row.find(',')));
+  };
+  EXPECT_NEAR(first_x("dem-cylinder-alpha45"), first_x("dem-cylinder-tiny"), 0.02);
+  // other physics refuse the compressed state
+  std::stringstream stiffer;
+  stiffer << slurp(SHEARZONE_SOURCE_DIR "/tests/prm/dem_cylinder_tiny.prm")
+          << "subsection Output\n  set Directory = dem-cylinder-stiffer\nend\n"
+             "subsection Contact\n  set Normal stiffness = 200\nend\n";
+  try
+    {
+      shearzone::particles::run_dem(stiffer.str(), true);
+      ADD_FAILURE() << "a compressed state of other physics was accepted";
+    }
+  catch (const shearzone::continuum::InputError &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("dem-cylinder-tiny.compressed"),
+                std::string::npos)
+        << e.what();
+    }
 }
 
 TEST(SplitCylinder, BadInput)

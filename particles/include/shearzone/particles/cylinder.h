@@ -19,6 +19,10 @@
 
 namespace shearzone::particles
 {
+  /// The mean of |x_i - axis| - radius_i over the wall spheres (group != 0):
+  /// the wall's inner radius (m).
+  double wall_radius(const Engine &engine, const CylinderFrame &frame);
+
   /**
    * One step of the radial servo of the wall spheres (group != 0) about the
    * axis of @p frame: sigma_rr = sum_i f_i . e_r / (2 pi R L) with R the

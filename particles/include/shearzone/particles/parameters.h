@@ -154,6 +154,9 @@ namespace shearzone::particles
     double kernel_width = 1., grid_spacing = 0.5;
     /// independent time blocks for the error bars
     unsigned int blocks = 4;
+    /// the state at the end of the compression: read if the file exists,
+    /// else written there (empty: neither)
+    std::string compressed_state;
 
     static void declare(dealii::ParameterHandler &prm);
     void parse(dealii::ParameterHandler &prm);
@@ -191,6 +194,17 @@ namespace shearzone::particles
      * checkpoints so that a restart with other physics is refused.
      */
     std::uint64_t physics_hash() const;
+
+    /**
+     * The same for the split cylinder's compression alone: without the
+     * entries that act only after it (interface, wall speed, transient,
+     * averaging, coarse-graining), so that runs differing only in those
+     * share one compressed state (`Split cylinder/Compressed state`).
+     */
+    std::uint64_t compression_hash() const;
+
+  private:
+    std::uint64_t hash(bool with_shear) const;
   };
 
   /**
