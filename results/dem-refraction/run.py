@@ -102,6 +102,42 @@ def law_at(law, inertial):
     return law(inertial) if law and inertial else float("nan")
 
 
+def continuum_prediction(a, name, alpha, mu1, mu2):
+    """The continuum solver (quasi-static, the project's defaults) and the
+    exact Snell path for the frictions mu1, mu2 at this angle: summary.json
+    of `shearzone run` in runs/NAME.continuum (no fields, no image), run
+    again only if its frictions or angle changed."""
+    d = os.path.join(a.output, "runs", name + ".continuum")
+    prm = d + ".prm"
+    text = f"""# continuum prediction for the DEM run {name} (written by run.py):
+# the calibrated laws at the zone's inertial number
+subsection Geometry
+  set Radius = 1
+  set Interface angle = {alpha}
+  set Interface offset = 0
+end
+subsection Material 1
+  set Static friction = {mu1:.6f}
+end
+subsection Material 2
+  set Static friction = {mu2:.6f}
+end
+subsection Output
+  set Directory = {d}
+  set Write fields = false
+  set Write image = false
+end
+"""
+    summary = os.path.join(d, "summary.json")
+    if not (os.path.exists(summary) and os.path.exists(prm)
+            and open(prm).read() == text):
+        with open(prm, "w") as f:
+            f.write(text)
+        subprocess.check_call([a.shearzone, "run", prm],
+                              stdout=subprocess.DEVNULL)
+    return json.load(open(summary))
+
+
 def report(a, runs):
     table_path = "results/calibration/mu_eff.csv"
     table = list(csv.DictReader(open(table_path))) if os.path.exists(
@@ -116,6 +152,10 @@ def report(a, runs):
         l1, l2 = friction_law(table, mu1), friction_law(table, mu2)
         i_zone = s["I_zone"]
         expected = l2(i_zone) / l1(i_zone) if l1 and l2 else float("nan")
+        continuum = (continuum_prediction(a, name, alpha, l1(i_zone),
+                                          l2(i_zone))
+                     if l1 and l2 and a.continuum else None)
+        nan = float("nan")
         rows.append({
             "system": system, "mu1": mu1, "mu2": mu2, "alpha_deg": alpha,
             "phi1_deg": s["phi1_deg"], "phi1_err": s["phi1_deg_err"],
@@ -138,6 +178,12 @@ def report(a, runs):
             "phi1_halves_sigmas": s["halves"]["phi1_deg_difference_sigmas"],
             "phi2_halves_sigmas": s["halves"]["phi2_deg_difference_sigmas"],
             "wall_seconds": s["wall_seconds"],
+            "continuum_phi1_deg": continuum["phi1_deg"] if continuum else nan,
+            "continuum_phi2_deg": continuum["phi2_deg"] if continuum else nan,
+            "snell_phi1_deg": continuum["exact"]["phi1_deg"] if continuum
+            else nan,
+            "snell_phi2_deg": continuum["exact"]["phi2_deg"] if continuum
+            else nan,
             "revision": s["revision"]})
     keys = ["system", "mu1", "mu2", "alpha_deg", "phi1_deg", "phi1_err",
             "phi2_deg", "phi2_err", "R_over_Rmin", "particles", "I_zone",
@@ -146,7 +192,8 @@ def report(a, runs):
             "zone_friction1_err", "zone_friction2", "zone_friction2_err",
             "zone_inertial1", "zone_inertial2", "friction1_expected_at_zone_I",
             "friction2_expected_at_zone_I", "steady", "phi1_halves_sigmas", "phi2_halves_sigmas",
-            "wall_seconds", "revision"]
+            "wall_seconds", "continuum_phi1_deg", "continuum_phi2_deg",
+            "snell_phi1_deg", "snell_phi2_deg", "revision"]
     with open(os.path.join(a.output, "angles.csv.tmp"), "w") as f:
         w = csv.DictWriter(f, keys)
         w.writeheader()
@@ -180,7 +227,8 @@ def report(a, runs):
                             system, "largest shear rate" if not which
                             else "centre line"))
         ax.plot([r["alpha_deg"] for r in sel],
-                [r["ratio_expected_at_I"] for r in sel], "-", color=colour,
+                [r["ratio_expected_at_I"] for r in sel], "-_", ms=14,
+                color=colour,
                 label="system %s: mu_eff2/mu_eff1 at I_zone" % system)
         # the ratio of the local frictions measured in the zone itself
         zf = [r for r in sel if r["zone_friction1"] and r["zone_friction2"]]
@@ -203,7 +251,7 @@ def report(a, runs):
                         % (system, m, SYSTEMS[system][m - 1]))
             bx.plot([r["alpha_deg"] for r in zm],
                     [r["friction%d_expected_at_zone_I" % m] for r in zm],
-                    "--" if m == 1 else "-", color=colour, lw=1)
+                    "--_" if m == 1 else "-_", color=colour, lw=1, ms=14)
     ax.set_xlabel("interface angle alpha (deg)")
     ax.set_ylabel("sin phi1 / sin phi2")
     ax.legend(fontsize=7)
@@ -216,6 +264,43 @@ def report(a, runs):
     bx.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(os.path.join(a.output, "snell.png"), dpi=120)
+    plt.close(fig)
+
+    # phi1 and phi2 against alpha: DEM (both definitions), the continuum
+    # solver and the exact Snell path with the calibrated frictions at I_zone
+    systems = [x for x in ("A", "C") if any(r["system"] == x for r in rows)]
+    fig, axes = plt.subplots(1, len(systems), figsize=(5.5 * len(systems), 4.5),
+                             squeeze=False)
+    for ax, system in zip(axes[0], systems):
+        sel = sorted((r for r in rows if r["system"] == system),
+                     key=lambda r: r["alpha_deg"])
+        al = [r["alpha_deg"] for r in sel]
+        for k, colour in ((1, "C0"), (2, "C3")):
+            ax.errorbar([x - 0.6 for x in al],
+                        [r["phi%d_deg" % k] for r in sel],
+                        yerr=[r["phi%d_err" % k] for r in sel], fmt="o",
+                        color=colour, capsize=2,
+                        label="DEM phi%d, largest shear rate" % k)
+            ax.errorbar([x + 0.6 for x in al],
+                        [r["centre_phi%d_deg" % k] for r in sel],
+                        yerr=[r["centre_phi%d_err" % k] for r in sel],
+                        fmt="s", mfc="none", color=colour, capsize=2,
+                        label="DEM phi%d, centre line" % k)
+            ax.plot(al, [r["snell_phi%d_deg" % k] for r in sel], "-_",
+                    color=colour, lw=1, ms=14,
+                    label="Snell phi%d (calibrated, I_zone)" % k)
+            ax.plot(al, [r["continuum_phi%d_deg" % k] for r in sel], "x",
+                    color="k", ms=5,
+                    label="continuum solver" if k == 1 else None)
+        ax.set_title("system %s (mu1 = %g, mu2 = %g)" % ((system,) +
+                                                         SYSTEMS[system]))
+        ax.set_xlabel("interface angle alpha (deg)")
+        ax.set_ylabel("angle to the interface normal (deg)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.output, "angles.png"), dpi=120)
+    plt.close(fig)
 
 
 def main():
@@ -239,6 +324,8 @@ def main():
     p.add_argument("--shearzone", default="build/bin/shearzone")
     p.add_argument("--report", action="store_true",
                    help="only collect the finished runs")
+    p.add_argument("--no-continuum", dest="continuum", action="store_false",
+                   help="no continuum prediction in the report")
     a = p.parse_args()
     runs = []
     for system in a.systems.split(","):
