@@ -51,12 +51,16 @@ namespace shearzone::particles
     const double sigma = force / (2. * M_PI * radius * length);
     const double ratio =
       1. + engine.parameters().time_step * rate * (sigma - pressure) / pressure;
+    // every sphere, the packing with its wall: an affine radial strain, to
+    // which the stress responds through all contacts at once (moving the
+    // wall alone strains only its own contacts, and a servo fast enough for
+    // the compression then oscillates from step to step in a large
+    // cylinder)
     for (std::size_t i = 0; i < p.size(); ++i)
-      if (p.group[i] != 0)
-        {
-          p.x[i].x = frame.cx + ratio * (p.x[i].x - frame.cx);
-          p.x[i].y = frame.cy + ratio * (p.x[i].y - frame.cy);
-        }
+      {
+        p.x[i].x = frame.cx + ratio * (p.x[i].x - frame.cx);
+        p.x[i].y = frame.cy + ratio * (p.x[i].y - frame.cy);
+      }
     return sigma;
   }
 
@@ -146,6 +150,29 @@ namespace shearzone::particles
                        10. * cp.target_inertial_number * std::sqrt(p / pp.density);
     const double dt = engine.parameters().time_step;
     const double n_free = static_cast<double>(engine.particles().n_free());
+    {
+      // the servo's loop gain per step, dt g kappa with kappa the contacts'
+      // stiffness at the pressure over p d (linear: k_n / (p d); Hertz: the
+      // tangent stiffness where the force of two mean spheres is p d^2)
+      const auto &law = prm.contact.law;
+      double k = law.normal_stiffness;
+      if (law.normal_law == NormalLaw::hertz)
+        {
+          const double reff = 0.25 * d;
+          const double overlap =
+            std::pow(p * d * d / (law.normal_stiffness * std::sqrt(reff)), 2. / 3.);
+          k = 1.5 * law.normal_stiffness * std::sqrt(reff * overlap);
+        }
+      const double gain = dt * g * k / (p * d);
+      if (gain > 1.)
+        throw InputError(
+          "The radial servo would oscillate: its loop gain per step dt g "
+          "kappa = " + std::to_string(gain) + " exceeds 1 (dt = " +
+          std::to_string(dt) + " s, g = " + std::to_string(g) + " 1/s, "
+          "kappa = " + std::to_string(k / (p * d)) + "). Fix: 'Servo rate' "
+          "in subsection 'Pressure control' at most " +
+          std::to_string(g / gain) + " 1/s, or a smaller 'Time step'.");
+    }
     continuum::StagedDirectory out(prm.output.directory, MPI_COMM_SELF);
     const std::string dir = out.path();
     continuum::write_file_atomically(dir + "/parameters.prm", complete);

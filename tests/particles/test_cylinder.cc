@@ -196,6 +196,10 @@ TEST(SplitCylinder, BadInput)
   refused("subsection Pressure control\n  set Pressure = 100\nend\n"
           "subsection Split cylinder\n  set Grid spacing = 2\nend\n",
           "Grid spacing");
+  // a servo faster than the packing answers would oscillate
+  refused("subsection Pressure control\n  set Pressure = 100\n"
+          "  set Servo rate = 1e7\nend\n",
+          "Servo rate");
 }
 
 int main(int argc, char **argv)

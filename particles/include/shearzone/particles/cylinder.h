@@ -24,12 +24,16 @@ namespace shearzone::particles
   double wall_radius(const Engine &engine, const CylinderFrame &frame);
 
   /**
-   * One step of the radial servo of the wall spheres (group != 0) about the
-   * axis of @p frame: sigma_rr = sum_i f_i . e_r / (2 pi R L) with R the
-   * mean of |x_i - axis| - radius_i (the wall's inner surface), then every
-   * wall sphere's distance from the axis scaled by
-   * 1 + dt rate (sigma_rr - p) / p. Returns sigma_rr (Pa); sets @p radius
-   * to R before the scaling.
+   * One step of the radial servo about the axis of @p frame: sigma_rr =
+   * sum_i f_i . e_r / (2 pi R L) over the wall spheres (group != 0) with R
+   * the mean of their |x_i - axis| - radius_i (the wall's inner surface),
+   * then every sphere's distance from the axis (wall and packing: an affine
+   * radial strain) scaled by 1 + dt rate (sigma_rr - p) / p. The loop gain
+   * per step is about dt rate kappa (kappa = k_n / (p d)), independent of
+   * R; scaling the wall alone would give about dt rate kappa R / d, above
+   * 2 (an oscillation from step to step) in a cylinder of R = 40 r_min at
+   * the calibration's settings. Returns sigma_rr (Pa); sets @p radius to R
+   * before the scaling.
    */
   double radial_servo(Engine &engine, const CylinderFrame &frame,
                       double length, double pressure, double rate,
