@@ -21,7 +21,7 @@ def main(d):
     pts = rows(os.path.join(d, "points.csv"))
     frictions = sorted({float(r["mu"]) for r in pts})
     inertial = sorted({float(r["I_imposed"]) for r in pts})
-    print("mu_eff +- standard error (N = 2000, kappa = 1e4); - not yet run\n")
+    print("mu_eff +- standard error (N = 2000, kappa = 1e4); -: not in the campaign\n")
     print("| mu | " + " | ".join("I = %g" % i for i in inertial) + " |")
     print("|---|" + "---|" * len(inertial))
     for mu in frictions:
