@@ -378,6 +378,8 @@ namespace shearzone::particles
                        " s. Fix: a larger 'End time' in subsection 'Run'.");
     std::vector<Vec3> centred;
     t_report = Clock::now();
+    const double wall_at_shear = elapsed(),
+                 frac_at_shear = (engine.time() - t_start) / (t_end - t_start);
     while (engine.time() < t_end)
       {
         engine.step();
@@ -413,13 +415,18 @@ namespace shearzone::particles
           {
             t_report = Clock::now();
             const double frac = (engine.time() - t_start) / (t_end - t_start);
-            const double sheared = elapsed();
+            // the rate of this session's shearing (not of the compression,
+            // nor of a run before a restart)
+            const double sheared = elapsed() - wall_at_shear;
             std::cout << "dem: wall displacement " << std::setprecision(3)
                       << disp << " d of "
                       << cp.transient_displacement + cp.averaging_displacement
                       << " (" << 100. * frac << "%), sigma_rr/p "
                       << sigma / p << ", ETA "
-                      << format_seconds(frac > 0. ? sheared * (1. - frac) / frac : 0.)
+                      << format_seconds(frac > frac_at_shear ?
+                                          sheared * (1. - frac) /
+                                            (frac - frac_at_shear) :
+                                          0.)
                       << std::endl;
           }
       }

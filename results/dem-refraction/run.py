@@ -213,7 +213,9 @@ def report(a, runs):
             continue
         for which, marker, dx in (("", "o", -0.5), ("centre_", "s", 0.5)):
             al, ratio, err = [], [], []
-            for r in sel:
+            # at alpha = 0 the zone crosses at normal incidence: phi1 = phi2
+            # = 0 and the ratio is 0/0
+            for r in (r for r in sel if r["alpha_deg"] > 0):
                 p1 = math.radians(r[which + "phi1_deg"])
                 p2 = math.radians(r[which + "phi2_deg"])
                 e1 = math.radians(r[which + "phi1_err"])
@@ -226,12 +228,14 @@ def report(a, runs):
                         capsize=2, label="system %s, %s" % (
                             system, "largest shear rate" if not which
                             else "centre line"))
-        ax.plot([r["alpha_deg"] for r in sel],
-                [r["ratio_expected_at_I"] for r in sel], "-_", ms=14,
+        ax.plot([r["alpha_deg"] for r in sel if r["alpha_deg"] > 0],
+                [r["ratio_expected_at_I"] for r in sel if r["alpha_deg"] > 0],
+                "-_", ms=14,
                 color=colour,
                 label="system %s: mu_eff2/mu_eff1 at I_zone" % system)
         # the ratio of the local frictions measured in the zone itself
-        zf = [r for r in sel if r["zone_friction1"] and r["zone_friction2"]]
+        zf = [r for r in sel if r["zone_friction1"] and r["zone_friction2"]
+              and r["alpha_deg"] > 0]
         q = [r["zone_friction2"] / r["zone_friction1"] for r in zf]
         e = [qq * math.hypot(r["zone_friction1_err"] / r["zone_friction1"],
                              r["zone_friction2_err"] / r["zone_friction2"])
