@@ -138,6 +138,37 @@ end
     return json.load(open(summary))
 
 
+def sin_ratio(r, which):
+    """sin phi1 / sin phi2 and its error from the angles' errors."""
+    p1, p2 = math.radians(r[which + "phi1_deg"]), math.radians(r[which + "phi2_deg"])
+    e1, e2 = math.radians(r[which + "phi1_err"]), math.radians(r[which + "phi2_err"])
+    q = math.sin(p1) / math.sin(p2)
+    return q, q * math.hypot(e1 / math.tan(p1), e2 / math.tan(p2))
+
+
+def print_table(rows):
+    """The runs as a markdown table (for the README)."""
+    print("| system | alpha | phi1 | phi2 | ratio | centre phi1 | centre phi2 "
+          "| centre ratio | I_zone | predicted ratio | zone friction 1 "
+          "(calibrated) | zone friction 2 (calibrated) | steady | wall s |")
+    print("|---" * 14 + "|")
+    for r in sorted(rows, key=lambda r: (r["system"], r["alpha_deg"])):
+        cells = [r["system"], "%g" % r["alpha_deg"]]
+        for which in ("", "centre_"):
+            cells += ["%.1f +- %.1f" % (r[which + "phi%d_deg" % k],
+                                        r[which + "phi%d_err" % k])
+                      for k in (1, 2)]
+            cells.append("%.2f +- %.2f" % sin_ratio(r, which)
+                         if r["alpha_deg"] > 0 else "-")
+        cells += ["%.4f" % r["I_zone"], "%.3f" % r["ratio_expected_at_I"]]
+        for k in (1, 2):
+            cells.append("%.3f +- %.3f (%.3f)" % (
+                r["zone_friction%d" % k], r["zone_friction%d_err" % k],
+                r["friction%d_expected_at_zone_I" % k]))
+        cells += [str(r["steady"]), "%.0f" % r["wall_seconds"]]
+        print("| " + " | ".join(cells) + " |")
+
+
 def report(a, runs):
     table_path = "results/calibration/mu_eff.csv"
     table = list(csv.DictReader(open(table_path))) if os.path.exists(
@@ -203,6 +234,7 @@ def report(a, runs):
     print("run.py: %d runs in angles.csv" % len(rows))
     if not rows:
         return
+    print_table(rows)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -216,14 +248,10 @@ def report(a, runs):
             # at alpha = 0 the zone crosses at normal incidence: phi1 = phi2
             # = 0 and the ratio is 0/0
             for r in (r for r in sel if r["alpha_deg"] > 0):
-                p1 = math.radians(r[which + "phi1_deg"])
-                p2 = math.radians(r[which + "phi2_deg"])
-                e1 = math.radians(r[which + "phi1_err"])
-                e2 = math.radians(r[which + "phi2_err"])
-                q = math.sin(p1) / math.sin(p2)
+                q, e = sin_ratio(r, which)
                 al.append(r["alpha_deg"] + dx)
                 ratio.append(q)
-                err.append(q * math.hypot(e1 / math.tan(p1), e2 / math.tan(p2)))
+                err.append(e)
             ax.errorbar(al, ratio, yerr=err, fmt=marker, color=colour,
                         capsize=2, label="system %s, %s" % (
                             system, "largest shear rate" if not which
