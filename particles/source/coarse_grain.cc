@@ -7,6 +7,12 @@
 
 namespace shearzone::particles
 {
+  namespace
+  {
+    /// Voigt order xx, yy, zz, yz, xz, xy: the index pairs (va[c], vb[c])
+    constexpr int va[6] = {0, 1, 2, 1, 0, 0}, vb[6] = {0, 1, 2, 2, 2, 1};
+  } // namespace
+
   bool Grid2::at(const double px, const double py, double &out) const
   {
     const double fx = (px - x0) / h, fy = (py - y0) / h;
@@ -71,8 +77,6 @@ namespace shearzone::particles
     const double inv2w2 = 1. / (2. * width * width);
     const auto &g = grid;
     const std::size_t n = mass_sum.size();
-    // Voigt pairs of the kinetic stress
-    static constexpr int va[6] = {0, 1, 2, 1, 0, 0}, vb[6] = {0, 1, 2, 2, 2, 1};
     for (std::size_t p = 0; p < x.size(); ++p)
       {
         const bool free = group[p] == 0;
@@ -199,7 +203,6 @@ namespace shearzone::particles
     if (c > 5)
       throw std::invalid_argument("CoarseGrainer::stress: component " +
                                   std::to_string(c) + " (0 .. 5)");
-    static constexpr int va[6] = {0, 1, 2, 1, 0, 0}, vb[6] = {0, 1, 2, 2, 2, 1};
     Grid2 s = velocity(); // its validity
     const std::size_t n = mass_sum.size();
     for (std::size_t k = 0; k < n; ++k)
