@@ -138,6 +138,55 @@ end
     return json.load(open(summary))
 
 
+def zone_friction_away_from_interface(run_dir, s, margin=2.0):
+    """The zone's mean local friction per material from the window's mean
+    fields (runs/NAME/fields.csv), leaving out the grid nodes within
+    `margin` kernel widths of the interface.
+
+    The kernel (a Gaussian of width w cut at 3 w) mixes the stresses of both
+    materials at a node near the interface: at a distance s the other side
+    holds the fraction Phi(-s/w) of its weight, 16 % at s = w and 2 % at
+    s = 2 w. The zone and the wall margin are those of `shearzone dem`
+    (shear rate at least half the largest on the interface, 3 w from the
+    wall). Returns (f1, f2, n1, n2); NaN where a material has no node."""
+    params = open(os.path.join(run_dir, "parameters.prm")).read()
+
+    def entry(name):
+        for line in params.splitlines():
+            t = line.strip()
+            if t.startswith("set " + name) and "=" in t:
+                return float(t.split("=", 1)[1].split("#")[0])
+        raise KeyError(name)
+
+    # lengths in units of R, as the columns of fields.csv
+    w = entry("Kernel width") * s["mean_diameter"] / (
+        s["R_over_Rmin"] * entry("Minimum radius"))
+    alpha = math.radians(s["interface_angle_deg"])
+    c = s["interface_offset_over_R"]
+    nodes = []
+    with open(os.path.join(run_dir, "fields.csv")) as f:
+        for r in csv.DictReader(f):
+            if r["valid"] != "1" or float(r["friction"]) <= 0.:
+                continue
+            x, y = float(r["x_over_R"]), float(r["y_over_R"])
+            if math.hypot(x, y) > 1. - 3. * w:
+                continue
+            # signed distance from the interface, < 0 on material 1's side
+            # (the side of A = (-R, 0)), as geometry::SplitCylinder
+            sd = x * math.cos(alpha) - y * math.sin(alpha) - c
+            nodes.append((sd, float(r["shear_rate_ti"]), float(r["friction"])))
+    on_interface = [g for sd, g, _ in nodes if abs(sd) < 0.25 * w]
+    if not on_interface:
+        return (float("nan"),) * 2 + (0, 0)
+    threshold = 0.5 * max(on_interface)
+    out = []
+    for side in (-1, 1):
+        f = [fr for sd, g, fr in nodes
+             if g >= threshold and sd * side > margin * w]
+        out.append((sum(f) / len(f) if f else float("nan"), len(f)))
+    return out[0][0], out[1][0], out[0][1], out[1][1]
+
+
 def sin_ratio(r, which):
     """sin phi1 / sin phi2 and its error from the angles' errors."""
     p1, p2 = math.radians(r[which + "phi1_deg"]), math.radians(r[which + "phi2_deg"])
@@ -149,8 +198,9 @@ def sin_ratio(r, which):
 def print_table(rows):
     """The runs as a markdown table (for the README)."""
     print("| system | alpha | phi1 | phi2 | ratio | centre phi1 | centre phi2 "
-          "| centre ratio | I_zone | predicted ratio | zone friction 1 "
-          "(calibrated) | zone friction 2 (calibrated) | steady | wall s |")
+          "| centre ratio | I_zone | predicted ratio | zone friction 1: all "
+          "/ away (calibrated) | zone friction 2: all / away (calibrated) "
+          "| steady | wall s |")
     print("|---" * 14 + "|")
     for r in sorted(rows, key=lambda r: (r["system"], r["alpha_deg"])):
         cells = [r["system"], "%g" % r["alpha_deg"]]
@@ -162,8 +212,9 @@ def print_table(rows):
                          if r["alpha_deg"] > 0 else "-")
         cells += ["%.4f" % r["I_zone"], "%.3f" % r["ratio_expected_at_I"]]
         for k in (1, 2):
-            cells.append("%.3f +- %.3f (%.3f)" % (
+            cells.append("%.3f +- %.3f / %.3f (%.3f)" % (
                 r["zone_friction%d" % k], r["zone_friction%d_err" % k],
+                r["zone_friction%d_away" % k],
                 r["friction%d_expected_at_zone_I" % k]))
         cells += [str(r["steady"]), "%.0f" % r["wall_seconds"]]
         print("| " + " | ".join(cells) + " |")
@@ -187,6 +238,8 @@ def report(a, runs):
                                           l2(i_zone))
                      if l1 and l2 and a.continuum else None)
         nan = float("nan")
+        away = zone_friction_away_from_interface(
+            os.path.join(a.output, "runs", name), s)
         rows.append({
             "system": system, "mu1": mu1, "mu2": mu2, "alpha_deg": alpha,
             "phi1_deg": s["phi1_deg"], "phi1_err": s["phi1_deg_err"],
@@ -201,6 +254,7 @@ def report(a, runs):
             "zone_friction1_err": s["zone_friction1_err"],
             "zone_friction2": s["zone_friction2"],
             "zone_friction2_err": s["zone_friction2_err"],
+            "zone_friction1_away": away[0], "zone_friction2_away": away[1],
             "zone_inertial1": s["zone_inertial1"],
             "zone_inertial2": s["zone_inertial2"],
             "friction1_expected_at_zone_I": law_at(l1, s["zone_inertial1"]),
@@ -221,7 +275,7 @@ def report(a, runs):
             "ratio_expected_at_I", "centre_phi1_deg", "centre_phi1_err",
             "centre_phi2_deg", "centre_phi2_err", "zone_friction1",
             "zone_friction1_err", "zone_friction2", "zone_friction2_err",
-            "zone_inertial1", "zone_inertial2", "friction1_expected_at_zone_I",
+            "zone_friction1_away", "zone_friction2_away", "zone_inertial1", "zone_inertial2", "friction1_expected_at_zone_I",
             "friction2_expected_at_zone_I", "steady", "phi1_halves_sigmas", "phi2_halves_sigmas",
             "wall_seconds", "continuum_phi1_deg", "continuum_phi2_deg",
             "snell_phi1_deg", "snell_phi2_deg", "revision"]
@@ -281,6 +335,11 @@ def report(a, runs):
                         fmt=marker, color=colour, capsize=2,
                         label="system %s, material %d (mu = %g)"
                         % (system, m, SYSTEMS[system][m - 1]))
+            bx.plot([r["alpha_deg"] + 1. for r in zm],
+                    [r["zone_friction%d_away" % m] for r in zm], marker,
+                    mfc="none", color=colour, ls="none",
+                    label="the same, 2 w or more from the interface"
+                    if m == 1 and k == 0 else None)
             bx.plot([r["alpha_deg"] for r in zm],
                     [r["friction%d_expected_at_zone_I" % m] for r in zm],
                     "--_" if m == 1 else "-_", color=colour, lw=1, ms=14)
