@@ -249,7 +249,7 @@ namespace shearzone::particles
     if (virial)
       virial_yy.assign(n, 0.);
     double *vyy = virial_yy.data();
-#pragma omp parallel for schedule(static, 128) if (n > parallel_threshold)
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
         const Vec3 xi = x[i];
@@ -336,7 +336,7 @@ namespace shearzone::particles
     const bool rot = rotation;
     const Vec3 g = prm.gravity;
     const bool gravity = g.x != 0. || g.y != 0. || g.z != 0.;
-#pragma omp parallel for schedule(static, 256) if (n > parallel_threshold)
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
         Vec3 fi, ti;
@@ -403,7 +403,7 @@ namespace shearzone::particles
 
     double max_d2 = 0.;
     const Vec3 *xr = x_ref.data();
-#pragma omp parallel for schedule(static, 256) reduction(max : max_d2) if (n > parallel_threshold)
+#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
         if (grp[i] == 0)
@@ -470,7 +470,7 @@ namespace shearzone::particles
     im = p.inv_mass.data();
     ii = p.inv_inertia.data();
     grp = p.group.data();
-#pragma omp parallel for schedule(static, 256) if (n > parallel_threshold)
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       if (grp[i] == 0)
         {
