@@ -147,8 +147,9 @@ def zone_friction_away_from_interface(run_dir, s, margin=2.0):
     materials at a node near the interface: at a distance s the other side
     holds the fraction Phi(-s/w) of its weight, 16 % at s = w and 2 % at
     s = 2 w. The zone and the wall margin are those of `shearzone dem`
-    (shear rate at least half the largest on the interface, 3 w from the
-    wall). Returns (f1, f2, n1, n2); NaN where a material has no node."""
+    (shear rate at least half the largest on the interface, here the
+    largest at the nodes within w/4 of it; 3 w from the wall). Returns
+    (f1, f2); NaN where a material has no such node."""
     params = open(os.path.join(run_dir, "parameters.prm")).read()
 
     def entry(name):
@@ -177,14 +178,14 @@ def zone_friction_away_from_interface(run_dir, s, margin=2.0):
             nodes.append((sd, float(r["shear_rate_ti"]), float(r["friction"])))
     on_interface = [g for sd, g, _ in nodes if abs(sd) < 0.25 * w]
     if not on_interface:
-        return (float("nan"),) * 2 + (0, 0)
+        return float("nan"), float("nan")
     threshold = 0.5 * max(on_interface)
     out = []
     for side in (-1, 1):
         f = [fr for sd, g, fr in nodes
              if g >= threshold and sd * side > margin * w]
-        out.append((sum(f) / len(f) if f else float("nan"), len(f)))
-    return out[0][0], out[1][0], out[0][1], out[1][1]
+        out.append(sum(f) / len(f) if f else float("nan"))
+    return tuple(out)
 
 
 def sin_ratio(r, which):
@@ -275,7 +276,8 @@ def report(a, runs):
             "ratio_expected_at_I", "centre_phi1_deg", "centre_phi1_err",
             "centre_phi2_deg", "centre_phi2_err", "zone_friction1",
             "zone_friction1_err", "zone_friction2", "zone_friction2_err",
-            "zone_friction1_away", "zone_friction2_away", "zone_inertial1", "zone_inertial2", "friction1_expected_at_zone_I",
+            "zone_friction1_away", "zone_friction2_away", "zone_inertial1",
+            "zone_inertial2", "friction1_expected_at_zone_I",
             "friction2_expected_at_zone_I", "steady", "phi1_halves_sigmas", "phi2_halves_sigmas",
             "wall_seconds", "continuum_phi1_deg", "continuum_phi2_deg",
             "snell_phi1_deg", "snell_phi2_deg", "revision"]
