@@ -12,7 +12,11 @@ namespace shearzone::particles
   {
     /// Below this many spheres the loops run on one thread: the cost of
     /// starting a parallel region exceeds the work. The result is the same
-    /// bits either way.
+    /// bits either way. The per-sphere loops use schedule(static) without a
+    /// chunk: one contiguous range per thread, the same in the integration,
+    /// the pair loop and the force sums, so that each thread reads the
+    /// spheres it wrote (interleaved chunks made 2 threads slower than one
+    /// at 4000 spheres, results/dem-benchmark).
     constexpr std::size_t parallel_threshold = 1000;
   } // namespace
 
