@@ -12,8 +12,13 @@ target_link_libraries(shearzone_dem_core PUBLIC OpenMP::OpenMP_CXX
   shearzone_geometry)
 # deal.II's cached variables leave CMAKE_CXX_FLAGS_RELEASE empty for targets
 # that do not use deal_ii_setup_target, so the optimisation is set here.
+# -ffp-contract=off: no FMA contraction, so that the pair kernel's AVX2 and
+# AVX-512 variants (engine.cc) give the generic one's bits;
+# -fno-trapping-math: the kernel's branches if-convert (traps are never
+# enabled, non-finite values are caught by the health check).
 target_compile_options(shearzone_dem_core PRIVATE -Wall -Wextra
-  -fno-math-errno $<$<CONFIG:Release>:-O3 -DNDEBUG> $<$<CONFIG:Debug>:-O0 -g>)
+  -fno-math-errno -ffp-contract=off -fno-trapping-math
+  $<$<CONFIG:Release>:-O3 -DNDEBUG> $<$<CONFIG:Debug>:-O0 -g>)
 
 # LAMMPS (Debian package lammps) for the cross-check and the benchmark.
 find_program(SHEARZONE_LAMMPS lmp)

@@ -163,18 +163,51 @@ namespace shearzone::particles
           one_thread = true;
         else if (arg == "--keep" && a + 1 < argc)
           keep = argv[++a];
+        else if (arg == "--pair-kernel" && a + 1 < argc)
+          {
+            const std::string name = argv[++a];
+            PairKernel k = PairKernel::automatic;
+            bool known = false;
+            for (const PairKernel c :
+                 {PairKernel::automatic, PairKernel::generic, PairKernel::avx2,
+                  PairKernel::avx512})
+              if (name == pair_kernel_name(c))
+                {
+                  k = c;
+                  known = true;
+                }
+            if (!known)
+              {
+                std::cerr << "bench dem: --pair-kernel '" << name
+                          << "' is not one of automatic, generic, avx2, "
+                             "avx512\n";
+                return continuum::bad_input;
+              }
+            try
+              {
+                set_pair_kernel(k);
+              }
+            catch (const SetupError &e)
+              {
+                std::cerr << "bench dem: " << e.what() << "\n";
+                return continuum::bad_input;
+              }
+          }
         else if (arg == "dem")
           continue;
         else
           {
             std::cerr << "usage: shearzone bench dem [--sizes N1,N2] "
                          "[--steps S] [--repeat R] [--lammps PATH] [--keep DIR] "
-                         "[--one-thread]\n";
+                         "[--one-thread] [--pair-kernel "
+                         "automatic|generic|avx2|avx512]\n";
             return continuum::bad_input;
           }
       }
     std::cout << "bench dem: revision " << continuum::revision() << ", "
-              << steps << " timed steps per run\n";
+              << steps << " timed steps per run, pair kernel "
+              << pair_kernel_name(pair_kernel()) << " (widest here: "
+              << pair_kernel_name(best_pair_kernel()) << ")\n";
     const fs::path tmp =
       keep.empty() ? fs::temp_directory_path() /
                        ("shearzone-bench-" + std::to_string(getpid())) :

@@ -4,7 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <sstream>
+#include <utility>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace shearzone::particles
 {
@@ -235,72 +241,281 @@ namespace shearzone::particles
     seconds_builds += seconds_since(t0);
   }
 
+  namespace
+  {
+    /**
+     * The entries of the rows [i_begin, i_end) of the calling thread under
+     * schedule(static) without a chunk (one contiguous range per thread,
+     * the first n % T threads one sphere more), so that the flat pair loop
+     * touches the spheres the per-sphere loops give the same thread.
+     */
+    std::pair<std::uint32_t, std::uint32_t>
+    thread_entries(const std::size_t n, const std::uint32_t *start)
+    {
+#ifdef _OPENMP
+      const std::size_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+#else
+      const std::size_t t = 0, nt = 1;
+#endif
+      const std::size_t q = n / nt, r = n % nt;
+      const std::size_t b = t * q + std::min(t, r), e = b + q + (t < r);
+      return {start[b], start[e]};
+    }
+  } // namespace
+
+  namespace
+  {
+    /// The inputs of the flat pair loop (pointers into the engine's arrays
+    /// and the constants of one force evaluation).
+    struct PairArgs
+    {
+      const Vec3 *x, *v, *w;
+      const double *rad, *im;
+      const std::uint32_t *mat, *own, *jl;
+      const double *mu_table;
+      std::uint32_t n_mat;
+      Vec3 *sh, *fp, *tp;
+      double *vyy;
+      /// the contact law's coefficients (the fields pair_force reads)
+      struct Coefficients
+      {
+        double kn, damping_factor, gamma_n, kt_ratio, ct_ratio;
+      } coefficients;
+      double dt, upd, vshift;
+      /// box edges, half edges (infinite if not periodic), offset
+      double lx, ly, lz, hx, hy, hz, off;
+      int lees;
+    };
+
+    /**
+     * The entries [k0, k1) of the half list: one flat loop, because rows
+     * hold 3 to 4 entries, too few for SIMD lanes. Written without
+     * branches on loop-invariant flags, loads or conditional stores, so
+     * that it if-converts and vectorises; every entry's arithmetic is
+     * pair_force's, independent of the lane, the thread and the ISA
+     * (no FMA contraction: -ffp-contract=off).
+     */
+    template <NormalLaw law, DampingMode damping, bool friction, bool le>
+    [[gnu::always_inline]] inline void
+    pair_range_body(const PairArgs &a, const std::uint32_t k0,
+                    const std::uint32_t k1)
+    {
+      const Vec3 *x = a.x, *v = a.v, *w = a.w;
+      const double *rad = a.rad, *im = a.im, *mu_table = a.mu_table;
+      const std::uint32_t *mat = a.mat, *own = a.own, *jl = a.jl;
+      const std::uint32_t n_mat = a.n_mat;
+      Vec3 *sh = a.sh, *fp = a.fp, *tp = a.tp;
+      double *vyy = a.vyy;
+      // a local copy, whose loads the if-converted loop may speculate
+      const PairArgs::Coefficients m = a.coefficients;
+      const double dt = a.dt, upd = a.upd, vshift = a.vshift;
+      const double lx = a.lx, ly = a.ly, lz = a.lz, hx = a.hx, hy = a.hy,
+                   hz = a.hz, off = a.off;
+      const int lees = a.lees;
+#pragma GCC ivdep
+      for (std::uint32_t k = k0; k < k1; ++k)
+        {
+          const std::uint32_t i = own[k], j = jl[k];
+          // scalars and component-wise copies only: aggregate copies of
+          // the lane-private locals stop the vectoriser
+          double dx = x[i].x - x[j].x, dy = x[i].y - x[j].y,
+                 dz = x[i].z - x[j].z;
+          int ny = dy > hy ? 1 : (dy < -hy ? -1 : 0);
+          dy -= ny * ly;
+          ny *= lees;
+          dx -= ny * off;
+          // up to 1.5 L_x after a Lees-Edwards shift: at most two
+          // subtractions, as Box::separation's loops
+          dx = dx > hx ? dx - lx : dx;
+          dx = dx > hx ? dx - lx : dx;
+          dx = dx < -hx ? dx + lx : dx;
+          dx = dx < -hx ? dx + lx : dx;
+          dz = dz > hz ? dz - lz : (dz < -hz ? dz + lz : dz);
+          const double rsq = dx * dx + dy * dy + dz * dz;
+          const double radsum = rad[i] + rad[j];
+          // every load unconditional (masked loads would be needed for a
+          // load under the contact test), the kernel if-converted
+          PairState s;
+          s.del.x = dx;
+          s.del.y = dy;
+          s.del.z = dz;
+          s.vr.x = v[i].x - v[j].x;
+          s.vr.y = v[i].y - v[j].y;
+          s.vr.z = v[i].z - v[j].z;
+          if constexpr (le)
+            s.vr.x -= ny * vshift;
+          s.radi = rad[i];
+          s.radj = rad[j];
+          s.meff = 1. / (im[i] + im[j]);
+          Vec3 fk, tk, hk;
+          if constexpr (friction)
+            {
+              s.wi.x = w[i].x;
+              s.wi.y = w[i].y;
+              s.wi.z = w[i].z;
+              s.wj.x = w[j].x;
+              s.wj.y = w[j].y;
+              s.wj.z = w[j].z;
+              s.mu = mu_table[mat[i] * n_mat + mat[j]];
+              hk.x = sh[k].x;
+              hk.y = sh[k].y;
+              hk.z = sh[k].z;
+            }
+          if (rsq < radsum * radsum)
+            pair_force<law, damping, friction>(m, s, rsq, dt, upd, hk, fk,
+                                               tk);
+          else
+            hk.x = hk.y = hk.z = 0.;
+          // a pair out of contact has no force and loses its history
+          if constexpr (friction)
+            {
+              sh[k].x = hk.x;
+              sh[k].y = hk.y;
+              sh[k].z = hk.z;
+              tp[k].x = tk.x;
+              tp[k].y = tk.y;
+              tp[k].z = tk.z;
+            }
+          fp[k].x = fk.x;
+          fp[k].y = fk.y;
+          fp[k].z = fk.z;
+          vyy[k] = fk.y * dy;
+        }
+    }
+
+    template <NormalLaw law, DampingMode damping, bool friction, bool le>
+    [[gnu::noinline]] void pair_range_generic(const PairArgs &a,
+                                              const std::uint32_t k0,
+                                              const std::uint32_t k1)
+    {
+      pair_range_body<law, damping, friction, le>(a, k0, k1);
+    }
+
+#if defined(__x86_64__) && defined(__GNUC__)
+    template <NormalLaw law, DampingMode damping, bool friction, bool le>
+    [[gnu::noinline, gnu::target("arch=x86-64-v3")]] void
+    pair_range_avx2(const PairArgs &a, const std::uint32_t k0,
+                    const std::uint32_t k1)
+    {
+      pair_range_body<law, damping, friction, le>(a, k0, k1);
+    }
+
+    template <NormalLaw law, DampingMode damping, bool friction, bool le>
+    [[gnu::noinline, gnu::target("arch=x86-64-v4")]] void
+    pair_range_avx512(const PairArgs &a, const std::uint32_t k0,
+                      const std::uint32_t k1)
+    {
+      pair_range_body<law, damping, friction, le>(a, k0, k1);
+    }
+#endif
+
+    PairKernel chosen_kernel = PairKernel::automatic;
+  } // namespace
+
+  PairKernel best_pair_kernel()
+  {
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (__builtin_cpu_supports("x86-64-v4"))
+      return PairKernel::avx512;
+    if (__builtin_cpu_supports("x86-64-v3"))
+      return PairKernel::avx2;
+#endif
+    return PairKernel::generic;
+  }
+
+  void set_pair_kernel(const PairKernel kernel)
+  {
+    if (kernel != PairKernel::automatic && kernel != PairKernel::generic &&
+        static_cast<int>(kernel) > static_cast<int>(best_pair_kernel()))
+      throw SetupError(std::string("the pair kernel '") +
+                       pair_kernel_name(kernel) +
+                       "' needs instructions this processor lacks; use '" +
+                       pair_kernel_name(best_pair_kernel()) + "' or automatic");
+    chosen_kernel = kernel;
+  }
+
+  PairKernel pair_kernel()
+  {
+    return chosen_kernel == PairKernel::automatic ? best_pair_kernel() :
+                                                    chosen_kernel;
+  }
+
+  const char *pair_kernel_name(const PairKernel kernel)
+  {
+    switch (kernel)
+      {
+        case PairKernel::automatic:
+          return "automatic";
+        case PairKernel::generic:
+          return "generic";
+        case PairKernel::avx2:
+          return "avx2";
+        case PairKernel::avx512:
+          return "avx512";
+      }
+    return "?";
+  }
+
   template <NormalLaw law, DampingMode damping, bool friction, bool le>
   void Engine::pair_loop(const bool update)
   {
     const std::size_t n = p.size();
-    const double dt = prm.time_step;
-    const double vshift = bx.shear_velocity();
-    const Vec3 *x = p.x.data(), *v = p.v.data(), *w = p.w.data();
-    const double *rad = p.radius.data(), *im = p.inv_mass.data();
-    const std::uint32_t *mat = p.material.data();
-    const std::uint32_t *start = list.start.data(), *jl = list.j.data();
-    Vec3 *sh = shear.data(), *fp = fpair.data(), *tp = tpair.data();
-    const ContactModel &m = cm;
-    const Box &b = bx;
-    // sum of f_y del_y per sphere for the box servo (summed in index order)
-    const bool virial = servo.active;
-    if (virial)
-      virial_yy.assign(n, 0.);
-    double *vyy = virial_yy.data();
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-    for (std::size_t i = 0; i < n; ++i)
-      {
-        const Vec3 xi = x[i];
-        const double ri = rad[i];
-        double wyy = 0.;
-        for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
-          {
-            const std::uint32_t j = jl[k];
-            int ny;
-            const Vec3 d = b.separation(xi, x[j], ny);
-            const double rsq = dot(d, d);
-            const double radsum = ri + rad[j];
-            if (rsq >= radsum * radsum)
-              {
-                if constexpr (friction)
-                  {
-                    sh[k] = Vec3();
-                    tp[k] = Vec3();
-                  }
-                fp[k] = Vec3();
-                continue;
-              }
-            PairState s;
-            s.del = d;
-            s.vr = v[i] - v[j];
-            if constexpr (le)
-              s.vr.x -= ny * vshift;
-            s.radi = ri;
-            s.radj = rad[j];
-            s.meff = 1. / (im[i] + im[j]);
-            if constexpr (friction)
-              {
-                s.wi = w[i];
-                s.wj = w[j];
-                s.mu = m.friction(mat[i], mat[j]);
-              }
-            Vec3 tor;
-            pair_force<law, damping, friction>(m, s, rsq, dt, update, sh[k],
-                                               fp[k], tor);
-            if constexpr (friction)
-              tp[k] = tor;
-            if (virial)
-              wyy += fp[k].y * d.y;
-          }
-        if (virial)
-          vyy[i] = wyy;
-      }
+    PairArgs a;
+    a.x = p.x.data();
+    a.v = p.v.data();
+    a.w = p.w.data();
+    a.rad = p.radius.data();
+    a.im = p.inv_mass.data();
+    a.mat = p.material.data();
+    a.own = list.owner.data();
+    a.jl = list.j.data();
+    a.mu_table = cm.friction_table();
+    a.n_mat = cm.n_materials();
+    a.sh = shear.data();
+    a.fp = fpair.data();
+    a.tp = tpair.data();
+    // f_y del_y of each entry for the box servo (summed per sphere in row
+    // order by reduce_forces; written always, so the loop has no branch)
+    virial_pair.resize(list.size());
+    a.vyy = virial_pair.data();
+    a.coefficients = {cm.kn, cm.damping_factor, cm.gamma_n, cm.kt_ratio,
+                      cm.ct_ratio};
+    a.dt = prm.time_step;
+    // without the history update (the first force evaluation) the
+    // increments are multiplied by 0
+    a.upd = update ? 1. : 0.;
+    a.vshift = bx.shear_velocity();
+    // the nearest image as Box::separation, written without loops or
+    // branches: a direction that is not periodic gets an infinite half
+    // edge, and a shift by 0 leaves a value's bits as they are
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    a.lx = bx.length.x;
+    a.ly = bx.length.y;
+    a.lz = bx.length.z;
+    a.hx = bx.periodic[0] ? 0.5 * a.lx : inf;
+    a.hy = bx.periodic[1] ? 0.5 * a.ly : inf;
+    a.hz = bx.periodic[2] ? 0.5 * a.lz : inf;
+    a.off = bx.offset;
+    a.lees = bx.lees_edwards ? 1 : 0;
+    const std::uint32_t *start = list.start.data();
+    const PairKernel kernel = pair_kernel();
+#pragma omp parallel if (n > parallel_threshold)
+    {
+      const auto [k0, k1] = thread_entries(n, start);
+      switch (kernel)
+        {
+#if defined(__x86_64__) && defined(__GNUC__)
+          case PairKernel::avx512:
+            pair_range_avx512<law, damping, friction, le>(a, k0, k1);
+            break;
+          case PairKernel::avx2:
+            pair_range_avx2<law, damping, friction, le>(a, k0, k1);
+            break;
+#endif
+          default:
+            pair_range_generic<law, damping, friction, le>(a, k0, k1);
+        }
+    }
   }
 
   void Engine::compute_forces(const bool update)
@@ -340,9 +555,21 @@ namespace shearzone::particles
     const bool rot = rotation;
     const Vec3 g = prm.gravity;
     const bool gravity = g.x != 0. || g.y != 0. || g.z != 0.;
+    const bool virial = servo.active && virial_pair.size() == list.size();
+    if (virial)
+      virial_yy.resize(n);
+    const double *vp = virial_pair.data();
+    double *vyy = virial_yy.data();
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
     for (std::size_t i = 0; i < n; ++i)
       {
+        if (virial)
+          {
+            double wyy = 0.;
+            for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+              wyy += vp[k];
+            vyy[i] = wyy;
+          }
         Vec3 fi, ti;
         if (gravity && grp[i] == 0)
           fi = mass[i] * g;
@@ -705,8 +932,9 @@ namespace shearzone::particles
            bytes(p.radius) + bytes(p.mass) + bytes(p.inv_mass) +
            bytes(p.inv_inertia) + bytes(p.material) + bytes(p.group) +
            bytes(p.id) + bytes(x_ref) + bytes(list.start) + bytes(list.j) +
-           bytes(list.rstart) + bytes(list.rk) + bytes(shear) + bytes(fpair) +
-           bytes(tpair);
+           bytes(list.rstart) + bytes(list.rk) + bytes(list.owner) + bytes(shear) +
+           bytes(fpair) + bytes(tpair) + bytes(virial_yy) +
+           bytes(virial_pair);
   }
 
   namespace

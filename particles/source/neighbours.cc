@@ -193,6 +193,10 @@ namespace shearzone::particles
     rk.resize(j.size());
     for (std::size_t k = 0; k < j.size(); ++k)
       rk[fill[j[k]]++] = k;
+    owner.resize(j.size());
+    for (std::size_t i = 0; i < n; ++i)
+      std::fill(owner.begin() + start[i], owner.begin() + start[i + 1],
+                static_cast<std::uint32_t>(i));
   }
 
   std::vector<std::pair<std::uint32_t, std::uint32_t>>

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iostream>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -465,4 +466,81 @@ TEST(Reproducibility, SameBitsForOneAndTwoThreads)
   EXPECT_TRUE(same_bits(a.particles().v, b.particles().v));
   EXPECT_TRUE(same_bits(a.particles().w, b.particles().w));
   EXPECT_GT(contacts, 300u); // contacts act throughout (about 6 at a time)
+}
+
+TEST(Reproducibility, SameBitsForEveryPairKernel)
+{
+  // The vectorised variants of the pair loop against the generic one:
+  // friction (every new contact of the gas starts sliding: its damping
+  // term exceeds mu F_n while the overlap is small), Lees-Edwards images,
+  // the servo's per-entry virial, both normal laws; above the parallel
+  // threshold.
+  std::vector<PairKernel> kernels{PairKernel::generic};
+  if (static_cast<int>(best_pair_kernel()) >= static_cast<int>(PairKernel::avx2))
+    kernels.push_back(PairKernel::avx2);
+  if (best_pair_kernel() == PairKernel::avx512)
+    kernels.push_back(PairKernel::avx512);
+  std::cout << "pair kernels on this processor:";
+  for (const auto k : kernels)
+    std::cout << ' ' << pair_kernel_name(k);
+  std::cout << '\n';
+  for (const NormalLaw law : {NormalLaw::linear, NormalLaw::hertz})
+    {
+      std::vector<Engine> runs;
+      std::size_t contacts = 0;
+      for (const auto k : kernels)
+        {
+          set_pair_kernel(k);
+          const double r = 1e-3;
+          Box box = periodic_box(std::cbrt(1200 * 6.5 / 0.3) * r);
+          box.lees_edwards = true;
+          box.shear_rate = 20.;
+          ContactParameters cp;
+          cp.normal_law = law;
+          if (law == NormalLaw::hertz)
+            cp.normal_stiffness = 1e9;
+          cp.friction = {0.3};
+          cp.restitution = 0.5;
+          EngineParameters ep;
+          ep.skin = 0.1 * r;
+          ep.time_step = 1e-6;
+          Engine e(box, random_gas(box, 1200, r, 0.5, 5), ContactModel(cp),
+                   ep);
+          e.box_servo().active = true;
+          e.box_servo().target_stress = 50.;
+          e.box_servo().rate = 20.;
+          e.setup();
+          for (int s = 0; s < 40; ++s)
+            {
+              e.run(25);
+              const Measurement m = e.measure();
+              contacts += m.n_contacts;
+            }
+          runs.push_back(std::move(e));
+        }
+      set_pair_kernel(PairKernel::automatic);
+      // contacts act throughout (more than 5 on average over the 40 samples)
+      EXPECT_GT(contacts, 40u * kernels.size() * 5u) << "too few contacts";
+      for (std::size_t q = 1; q < runs.size(); ++q)
+        {
+          const auto name = pair_kernel_name(kernels[q]);
+          EXPECT_TRUE(same_bits(runs[0].particles().x, runs[q].particles().x))
+            << name;
+          EXPECT_TRUE(same_bits(runs[0].particles().v, runs[q].particles().v))
+            << name;
+          EXPECT_TRUE(same_bits(runs[0].particles().w, runs[q].particles().w))
+            << name;
+          EXPECT_TRUE(
+            same_bits(runs[0].shear_history(), runs[q].shear_history()))
+            << name;
+          EXPECT_EQ(runs[0].box().length.y, runs[q].box().length.y) << name;
+        }
+    }
+}
+
+TEST(Reproducibility, UnavailablePairKernelIsRefused)
+{
+  if (best_pair_kernel() == PairKernel::avx512)
+    GTEST_SKIP() << "every variant runs here";
+  EXPECT_THROW(set_pair_kernel(PairKernel::avx512), SetupError);
 }

@@ -131,6 +131,11 @@ namespace shearzone::particles
     /// True if no contact has friction.
     bool frictionless() const { return no_friction; }
 
+    /// The friction table, row-major (friction(a, b) is entry a n + b).
+    const double *friction_table() const { return mu_table.data(); }
+    /// Number of materials n of the friction table.
+    unsigned int n_materials() const { return n_mat; }
+
     /**
      * Undamped-spring contact duration (s) of a pair of effective mass
      * @p m_eff and effective radius @p r_eff: linear pi sqrt(m_eff / k_n); Hertz
@@ -191,12 +196,17 @@ namespace shearzone::particles
    * the torques are -R_i tor on i and -R_j tor on j (as in LAMMPS), for a
    * pair in contact (r < R_i + R_j). @p shear is the tangential
    * displacement history, updated if @p update (it is not in the first
-   * force evaluation of a run, as in LAMMPS).
+   * force evaluation of a run, as in LAMMPS): @p update is 1 or 0, a
+   * factor of the increments, so that the kernel has no branch on it.
+   * @p m is a ContactModel or any object with its coefficients kn,
+   * damping_factor, gamma_n, kt_ratio and ct_ratio (the pair loop passes
+   * a thread-local copy, whose loads the vectoriser may speculate).
    */
-  template <NormalLaw law, DampingMode damping, bool friction>
-  inline void pair_force(const ContactModel &m, const PairState &s,
+  template <NormalLaw law, DampingMode damping, bool friction, typename Model>
+  inline void pair_force(const Model &m, const PairState &s,
                          const double rsq, const double dt,
-                         const bool update, Vec3 &shear, Vec3 &f, Vec3 &tor)
+                         const double update, Vec3 &shear, Vec3 &f,
+                         Vec3 &tor)
   {
     const double r = std::sqrt(rsq);
     const double rinv = 1. / r;
@@ -231,13 +241,17 @@ namespace shearzone::particles
           kt = m.kt_ratio * kn;
       }
     const double ccel = kn * overlap * rinv - cn * vnnr * rsqinv;
-    f = ccel * d;
+    // outputs and history are written component by component (no
+    // aggregate copies), so that the flat pair loop vectorises
+    f.x = ccel * d.x;
+    f.y = ccel * d.y;
+    f.z = ccel * d.z;
     if constexpr (!friction)
       {
         (void)shear;
         (void)dt;
         (void)update;
-        tor = Vec3();
+        tor.x = tor.y = tor.z = 0.;
       }
     else
       {
@@ -247,32 +261,49 @@ namespace shearzone::particles
         const Vec3 vtr{vt.x - (d.z * wr.y - d.y * wr.z),
                        vt.y - (d.x * wr.z - d.z * wr.x),
                        vt.z - (d.y * wr.x - d.x * wr.y)};
-        if (update)
-          shear += dt * vtr;
-        const double shrmag = norm(shear);
-        const double rsht = dot(shear, d) * rsqinv;
-        if (update)
-          shear -= rsht * d;
-        Vec3 fs{-(kt * shear.x + ct * vtr.x), -(kt * shear.y + ct * vtr.y),
-                -(kt * shear.z + ct * vtr.z)};
-        const double fsmag = norm(fs);
+        // the history in a local, so that the kernel has no conditional
+        // stores and the flat pair loop vectorises (if-converted)
+        Vec3 sh{shear.x, shear.y, shear.z};
+        const double du = update * dt;
+        sh.x += du * vtr.x;
+        sh.y += du * vtr.y;
+        sh.z += du * vtr.z;
+        // LAMMPS tests |shear| != 0 before the projection; the squared
+        // magnitude is zero exactly when its square root is
+        const bool sheared = dot(sh, sh) != 0.;
+        const double rsht = update * (dot(sh, d) * rsqinv);
+        sh.x -= rsht * d.x;
+        sh.y -= rsht * d.y;
+        sh.z -= rsht * d.z;
+        Vec3 fs{-(kt * sh.x + ct * vtr.x), -(kt * sh.y + ct * vtr.y),
+                -(kt * sh.z + ct * vtr.z)};
+        // Coulomb test on the squares (both sides are non-negative): the
+        // square root is taken only for a sliding contact
         const double fn = s.mu * std::fabs(ccel * r);
-        if (fsmag > fn)
+        const double fs2 = dot(fs, fs);
+        if (fs2 > fn * fn)
           {
-            if (shrmag != 0. && kt > 0.)
+            if (sheared && kt > 0.)
               {
-                const double ratio = fn / fsmag;
+                const double ratio = fn / std::sqrt(fs2);
                 const double g = ct / kt;
-                shear.x = ratio * (shear.x + g * vtr.x) - g * vtr.x;
-                shear.y = ratio * (shear.y + g * vtr.y) - g * vtr.y;
-                shear.z = ratio * (shear.z + g * vtr.z) - g * vtr.z;
+                sh.x = ratio * (sh.x + g * vtr.x) - g * vtr.x;
+                sh.y = ratio * (sh.y + g * vtr.y) - g * vtr.y;
+                sh.z = ratio * (sh.z + g * vtr.z) - g * vtr.z;
                 fs *= ratio;
               }
             else
-              fs = Vec3();
+              fs.x = fs.y = fs.z = 0.;
           }
-        f += fs;
-        tor = rinv * cross(d, fs);
+        shear.x = sh.x;
+        shear.y = sh.y;
+        shear.z = sh.z;
+        f.x += fs.x;
+        f.y += fs.y;
+        f.z += fs.z;
+        tor.x = rinv * (d.y * fs.z - d.z * fs.y);
+        tor.y = rinv * (d.z * fs.x - d.x * fs.z);
+        tor.z = rinv * (d.x * fs.y - d.y * fs.x);
       }
   }
 

@@ -42,6 +42,30 @@ namespace shearzone::particles
     using std::runtime_error::runtime_error;
   };
 
+  /**
+   * Instruction-set variant of the pair loop. Every variant computes the
+   * same bits (the same IEEE operations in the same order, no FMA); the
+   * wider ones process 4 or 8 list entries at once. automatic, the
+   * default, picks the widest this processor has.
+   */
+  enum class PairKernel
+  {
+    automatic,
+    generic,
+    avx2,
+    avx512
+  };
+
+  /// The widest variant this processor runs.
+  PairKernel best_pair_kernel();
+  /// Choose the variant for every engine of the process (tests, benchmark);
+  /// throws SetupError if the processor lacks its instructions.
+  void set_pair_kernel(PairKernel kernel);
+  /// The variant in use (automatic resolved).
+  PairKernel pair_kernel();
+  /// "automatic", "generic", "avx2" or "avx512".
+  const char *pair_kernel_name(PairKernel kernel);
+
   /// A wall: the frozen spheres of one group.
   struct Wall
   {
@@ -270,6 +294,8 @@ namespace shearzone::particles
     NeighbourList list;
     std::vector<Vec3> shear, fpair, tpair;
     std::vector<double> virial_yy;
+    /// f_y del_y of each list entry (scratch of the pair loop)
+    std::vector<double> virial_pair;
     std::vector<Vec3> x_ref;
     double image_drift = 0.;
     double t_now = 0.;

@@ -43,11 +43,14 @@ namespace shearzone::particles
     std::vector<std::uint32_t> rstart;
     /// reverse entries: indices k into j
     std::vector<std::uint32_t> rk;
+    /// the sphere i of each entry k (start[i] <= k < start[i+1]), so that
+    /// the pair loop can run over the entries as one flat, vectorisable loop
+    std::vector<std::uint32_t> owner;
 
     /// Number of pairs.
     std::size_t size() const { return j.size(); }
 
-    /// Rebuild the reverse rows from start and j.
+    /// Rebuild the reverse rows and the owners from start and j.
     void build_reverse(std::size_t n);
   };
 
