@@ -169,6 +169,26 @@ namespace shearzone::particles
     ready = true;
   }
 
+  void Engine::prepare_entries()
+  {
+    // per entry, so that the vectorised pair loop loads them contiguously
+    // instead of gathering materials, the friction table, masses and
+    // radii
+    const std::size_t m = list.size();
+    entry_mu.resize(m);
+    entry_meff.resize(m);
+    entry_ri.resize(m);
+    entry_rj.resize(m);
+    for (std::size_t k = 0; k < m; ++k)
+      {
+        const std::uint32_t i = list.owner[k], j = list.j[k];
+        entry_mu[k] = cm.friction(p.material[i], p.material[j]);
+        entry_meff[k] = 1. / (p.inv_mass[i] + p.inv_mass[j]);
+        entry_ri[k] = p.radius[i];
+        entry_rj[k] = p.radius[j];
+      }
+  }
+
   void Engine::rebuild()
   {
     const auto t0 = std::chrono::steady_clock::now();
@@ -219,6 +239,7 @@ namespace shearzone::particles
     shear.assign(list.size(), Vec3());
     fpair.assign(list.size(), Vec3());
     tpair.assign(list.size(), Vec3());
+    prepare_entries();
     if (rotation && !old.start.empty())
       {
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
@@ -244,13 +265,13 @@ namespace shearzone::particles
   namespace
   {
     /**
-     * The entries of the rows [i_begin, i_end) of the calling thread under
-     * schedule(static) without a chunk (one contiguous range per thread,
-     * the first n % T threads one sphere more), so that the flat pair loop
-     * touches the spheres the per-sphere loops give the same thread.
+     * The spheres [i_begin, i_end) of the calling thread, as
+     * schedule(static) without a chunk hands them out (one contiguous
+     * range per thread, the first n % T threads one sphere more), so that
+     * the flat pair loop and the force sums touch the spheres the
+     * per-sphere loops give the same thread.
      */
-    std::pair<std::uint32_t, std::uint32_t>
-    thread_entries(const std::size_t n, const std::uint32_t *start)
+    std::pair<std::size_t, std::size_t> thread_spheres(const std::size_t n)
     {
 #ifdef _OPENMP
       const std::size_t t = omp_get_thread_num(), nt = omp_get_num_threads();
@@ -259,6 +280,14 @@ namespace shearzone::particles
 #endif
       const std::size_t q = n / nt, r = n % nt;
       const std::size_t b = t * q + std::min(t, r), e = b + q + (t < r);
+      return {b, e};
+    }
+
+    /// The entries of the rows thread_spheres() gives the calling thread.
+    std::pair<std::uint32_t, std::uint32_t>
+    thread_entries(const std::size_t n, const std::uint32_t *start)
+    {
+      const auto [b, e] = thread_spheres(n);
       return {start[b], start[e]};
     }
   } // namespace
@@ -270,10 +299,9 @@ namespace shearzone::particles
     struct PairArgs
     {
       const Vec3 *x, *v, *w;
-      const double *rad, *im;
-      const std::uint32_t *mat, *own, *jl;
-      const double *mu_table;
-      std::uint32_t n_mat;
+      const std::uint32_t *own, *jl;
+      /// friction, effective mass and the two radii of each entry
+      const double *mu, *meff, *ri, *rj;
       Vec3 *sh, *fp, *tp;
       double *vyy;
       /// the contact law's coefficients (the fields pair_force reads)
@@ -301,9 +329,8 @@ namespace shearzone::particles
                     const std::uint32_t k1)
     {
       const Vec3 *x = a.x, *v = a.v, *w = a.w;
-      const double *rad = a.rad, *im = a.im, *mu_table = a.mu_table;
-      const std::uint32_t *mat = a.mat, *own = a.own, *jl = a.jl;
-      const std::uint32_t n_mat = a.n_mat;
+      const double *mu = a.mu, *meff = a.meff, *ri = a.ri, *rj = a.rj;
+      const std::uint32_t *own = a.own, *jl = a.jl;
       Vec3 *sh = a.sh, *fp = a.fp, *tp = a.tp;
       double *vyy = a.vyy;
       // a local copy, whose loads the if-converted loop may speculate
@@ -332,7 +359,7 @@ namespace shearzone::particles
           dx = dx < -hx ? dx + lx : dx;
           dz = dz > hz ? dz - lz : (dz < -hz ? dz + lz : dz);
           const double rsq = dx * dx + dy * dy + dz * dz;
-          const double radsum = rad[i] + rad[j];
+          const double radsum = ri[k] + rj[k];
           // every load unconditional (masked loads would be needed for a
           // load under the contact test), the kernel if-converted
           PairState s;
@@ -344,9 +371,9 @@ namespace shearzone::particles
           s.vr.z = v[i].z - v[j].z;
           if constexpr (le)
             s.vr.x -= ny * vshift;
-          s.radi = rad[i];
-          s.radj = rad[j];
-          s.meff = 1. / (im[i] + im[j]);
+          s.radi = ri[k];
+          s.radj = rj[k];
+          s.meff = meff[k];
           Vec3 fk, tk, hk;
           if constexpr (friction)
             {
@@ -356,7 +383,7 @@ namespace shearzone::particles
               s.wj.x = w[j].x;
               s.wj.y = w[j].y;
               s.wj.z = w[j].z;
-              s.mu = mu_table[mat[i] * n_mat + mat[j]];
+              s.mu = mu[k];
               hk.x = sh[k].x;
               hk.y = sh[k].y;
               hk.z = sh[k].z;
@@ -464,13 +491,12 @@ namespace shearzone::particles
     a.x = p.x.data();
     a.v = p.v.data();
     a.w = p.w.data();
-    a.rad = p.radius.data();
-    a.im = p.inv_mass.data();
-    a.mat = p.material.data();
     a.own = list.owner.data();
     a.jl = list.j.data();
-    a.mu_table = cm.friction_table();
-    a.n_mat = cm.n_materials();
+    a.mu = entry_mu.data();
+    a.meff = entry_meff.data();
+    a.ri = entry_ri.data();
+    a.rj = entry_rj.data();
     a.sh = shear.data();
     a.fp = fpair.data();
     a.tp = tpair.data();
@@ -934,7 +960,8 @@ namespace shearzone::particles
            bytes(p.id) + bytes(x_ref) + bytes(list.start) + bytes(list.j) +
            bytes(list.rstart) + bytes(list.rk) + bytes(list.owner) + bytes(shear) +
            bytes(fpair) + bytes(tpair) + bytes(virial_yy) +
-           bytes(virial_pair);
+           bytes(virial_pair) + bytes(entry_mu) + bytes(entry_meff) +
+           bytes(entry_ri) + bytes(entry_rj);
   }
 
   namespace
@@ -1052,6 +1079,7 @@ namespace shearzone::particles
       if (jj >= n)
         throw std::runtime_error("a neighbour index is out of range");
     list.build_reverse(n);
+    prepare_entries();
     get(in, pos, shear, list.size());
     get(in, pos, fpair, list.size());
     get(in, pos, tpair, list.size());

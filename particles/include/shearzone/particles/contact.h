@@ -131,11 +131,6 @@ namespace shearzone::particles
     /// True if no contact has friction.
     bool frictionless() const { return no_friction; }
 
-    /// The friction table, row-major (friction(a, b) is entry a n + b).
-    const double *friction_table() const { return mu_table.data(); }
-    /// Number of materials n of the friction table.
-    unsigned int n_materials() const { return n_mat; }
-
     /**
      * Undamped-spring contact duration (s) of a pair of effective mass
      * @p m_eff and effective radius @p r_eff: linear pi sqrt(m_eff / k_n); Hertz

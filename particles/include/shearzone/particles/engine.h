@@ -282,6 +282,8 @@ namespace shearzone::particles
     template <NormalLaw law, DampingMode damping, bool friction, bool le>
     void pair_loop(bool update_history);
     void reduce_forces();
+    /// the entry_ arrays for the current list
+    void prepare_entries();
     void check_health();
     Measurement measure_impl(const Region *region) const;
 
@@ -296,6 +298,9 @@ namespace shearzone::particles
     std::vector<double> virial_yy;
     /// f_y del_y of each list entry (scratch of the pair loop)
     std::vector<double> virial_pair;
+    /// friction, effective mass and radii of each list entry
+    /// (prepare_entries)
+    std::vector<double> entry_mu, entry_meff, entry_ri, entry_rj;
     std::vector<Vec3> x_ref;
     double image_drift = 0.;
     double t_now = 0.;
