@@ -175,10 +175,11 @@ namespace shearzone::particles
     // instead of gathering materials, the friction table, masses and
     // radii
     const std::size_t m = list.size();
-    entry_mu.resize(m);
-    entry_meff.resize(m);
-    entry_ri.resize(m);
-    entry_rj.resize(m);
+    // assign, not resize: a growing resize doubles the capacity
+    entry_mu.assign(m, 0.);
+    entry_meff.assign(m, 0.);
+    entry_ri.assign(m, 0.);
+    entry_rj.assign(m, 0.);
     for (std::size_t k = 0; k < m; ++k)
       {
         const std::uint32_t i = list.owner[k], j = list.j[k];
@@ -502,7 +503,8 @@ namespace shearzone::particles
     a.tp = tpair.data();
     // f_y del_y of each entry for the box servo (summed per sphere in row
     // order by reduce_forces; written always, so the loop has no branch)
-    virial_pair.resize(list.size());
+    if (virial_pair.size() != list.size())
+      virial_pair.assign(list.size(), 0.);
     a.vyy = virial_pair.data();
     a.coefficients = {cm.kn, cm.damping_factor, cm.gamma_n, cm.kt_ratio,
                       cm.ct_ratio};
