@@ -180,6 +180,7 @@ namespace shearzone::particles
     entry_meff.assign(m, 0.);
     entry_ri.assign(m, 0.);
     entry_rj.assign(m, 0.);
+#pragma omp parallel for schedule(static) if (p.size() > parallel_threshold)
     for (std::size_t k = 0; k < m; ++k)
       {
         const std::uint32_t i = list.owner[k], j = list.j[k];
