@@ -284,6 +284,11 @@ subsection Loading
   set Pressure = 2
   set Wall speed = 1
 end
+subsection Nonlinear solver
+  # the rates need the Newton solve converged far below the discretisation
+  # error (Q2 reaches 2e-6 in L2; the default 1e-5 stops near 2e-6)
+  set Tolerance = 1e-12
+end
 subsection Output
   set Verbosity = 0
 end

@@ -273,7 +273,7 @@ namespace shearzone::continuum
                       Double(),
                       "Factor between consecutive eps, in (0, 1).");
     prm.declare_entry("Tolerance",
-                      "1e-7",
+                      "1e-5",
                       Double(),
                       "Newton stops when the decrement lambda^2/2 (the "
                       "predicted decrease of the dissipation) is below this "

@@ -93,7 +93,7 @@ namespace shearzone::continuum
     double regularisation_reduction = 0.1;
     /// Newton stops when the decrement lambda^2/2 falls below this times
     /// the dissipation scale p mu_max V R
-    double tolerance = 1e-7;
+    double tolerance = 1e-5;
     /// the same for the intermediate eps and the coarser meshes, whose
     /// solutions only start the next solve
     double intermediate_tolerance = 1e-3;
