@@ -41,8 +41,11 @@ namespace
   /**
    * A run started without mpirun is a single process: Open MPI's default
    * point-to-point layer would still initialise UCX and its network
-   * transports, measured at about 0.25 s of the start-up. Choose the plain
-   * ob1 layer then, unless the user set one.
+   * transports, measured at about 0.25 s of the start-up, and MPI_Init
+   * would start a supporting daemon (orted) that only MPI_Comm_spawn
+   * needs, measured at about 0.4 s (`shearzone version`: 0.90-0.94 s wall
+   * with it, 0.48-0.53 s without). Choose the plain ob1 layer and an
+   * isolated singleton then, unless the user set them.
    */
   void configure_singleton_mpi()
   {
@@ -50,6 +53,7 @@ namespace
       if (std::getenv(launched))
         return;
     setenv("OMPI_MCA_pml", "ob1", 0);
+    setenv("OMPI_MCA_ess_singleton_isolated", "1", 0);
   }
 } // namespace
 
