@@ -292,10 +292,7 @@ namespace shearzone::particles
       const auto [b, e] = thread_spheres(n);
       return {start[b], start[e]};
     }
-  } // namespace
 
-  namespace
-  {
     /// The inputs of the flat pair loop (pointers into the engine's arrays
     /// and the constants of one force evaluation).
     struct PairArgs
