@@ -581,7 +581,7 @@ namespace shearzone::particles
     const bool rot = rotation;
     const Vec3 g = prm.gravity;
     const bool gravity = g.x != 0. || g.y != 0. || g.z != 0.;
-    const bool virial = servo.active && virial_pair.size() == list.size();
+    const bool virial = servo.active; // virial_pair from this pair loop
     if (virial)
       virial_yy.resize(n);
     const double *vp = virial_pair.data();
