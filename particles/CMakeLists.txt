@@ -6,6 +6,7 @@ add_library(shearzone_dem_core STATIC
   source/particles.cc
   source/neighbours.cc
   source/engine.cc
+  source/balance.cc
   source/coarse_grain.cc)
 target_include_directories(shearzone_dem_core PUBLIC include)
 target_link_libraries(shearzone_dem_core PUBLIC OpenMP::OpenMP_CXX

@@ -18,11 +18,11 @@ namespace shearzone::particles
   {
     /// Below this many spheres the loops run on one thread: the cost of
     /// starting a parallel region exceeds the work. The result is the same
-    /// bits either way. The per-sphere loops use schedule(static) without a
-    /// chunk: one contiguous range per thread, the same in the integration,
-    /// the pair loop and the force sums, so that each thread reads the
-    /// spheres it wrote (interleaved chunks made 2 threads slower than one
-    /// at 4000 spheres, results/dem-benchmark).
+    /// bits either way. The loops of a step give each thread one contiguous
+    /// range of spheres (ThreadBalance), the same in the integration, the
+    /// pair loop and the force sums, so that each thread reads the spheres
+    /// it wrote (interleaved chunks made 2 threads slower than one at 4000
+    /// spheres, results/dem-benchmark).
     constexpr std::size_t parallel_threshold = 1000;
   } // namespace
 
@@ -34,7 +34,72 @@ namespace shearzone::particles
                                            t0)
         .count();
     }
+
+    int thread_id()
+    {
+#ifdef _OPENMP
+      return omp_get_thread_num();
+#else
+      return 0;
+#endif
+    }
+
+    /**
+     * The calling thread's range of the per-thread boundaries @p b, made
+     * for a team of b.size() - 1 threads; equal ranges if the team that
+     * runs is of another size (schedule(static)'s, as ThreadBalance's
+     * start).
+     */
+    std::pair<std::size_t, std::size_t>
+    own_range(const std::vector<std::size_t> &b)
+    {
+#ifdef _OPENMP
+      const std::size_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+#else
+      const std::size_t t = 0, nt = 1;
+#endif
+      if (nt + 1 == b.size())
+        return {b[t], b[t + 1]};
+      const std::size_t n = b.back(), q = n / nt, r = n % nt;
+      const std::size_t lo = t * q + std::min(t, r), hi = lo + q + (t < r);
+      return {lo, hi};
+    }
+
+    /// Times one thread's work for ThreadBalance (only with several
+    /// threads: one thread has nothing to balance).
+    class BusyTimer
+    {
+    public:
+      BusyTimer(ThreadBalance &balance, const bool on)
+        : balance(balance), on(on)
+      {
+        if (on)
+          t0 = std::chrono::steady_clock::now();
+      }
+      ~BusyTimer()
+      {
+        if (on)
+          balance.add(thread_id(), seconds_since(t0));
+      }
+      BusyTimer(const BusyTimer &) = delete;
+      BusyTimer &operator=(const BusyTimer &) = delete;
+
+    private:
+      ThreadBalance &balance;
+      const bool on;
+      std::chrono::steady_clock::time_point t0;
+    };
   } // namespace
+
+  int Engine::team() const
+  {
+#ifdef _OPENMP
+    return p.size() > parallel_threshold ? omp_get_max_threads() : 1;
+#else
+    return 1;
+#endif
+  }
+
 
   Engine::Engine(const Box &box, const Particles &particles,
                  const ContactModel &model, const EngineParameters &parameters,
@@ -266,33 +331,6 @@ namespace shearzone::particles
 
   namespace
   {
-    /**
-     * The spheres [i_begin, i_end) of the calling thread, as
-     * schedule(static) without a chunk hands them out (one contiguous
-     * range per thread, the first n % T threads one sphere more), so that
-     * the flat pair loop and the force sums touch the spheres the
-     * per-sphere loops give the same thread.
-     */
-    std::pair<std::size_t, std::size_t> thread_spheres(const std::size_t n)
-    {
-#ifdef _OPENMP
-      const std::size_t t = omp_get_thread_num(), nt = omp_get_num_threads();
-#else
-      const std::size_t t = 0, nt = 1;
-#endif
-      const std::size_t q = n / nt, r = n % nt;
-      const std::size_t b = t * q + std::min(t, r), e = b + q + (t < r);
-      return {b, e};
-    }
-
-    /// The entries of the rows thread_spheres() gives the calling thread.
-    std::pair<std::uint32_t, std::uint32_t>
-    thread_entries(const std::size_t n, const std::uint32_t *start)
-    {
-      const auto [b, e] = thread_spheres(n);
-      return {start[b], start[e]};
-    }
-
     /// The inputs of the flat pair loop (pointers into the engine's arrays
     /// and the constants of one force evaluation).
     struct PairArgs
@@ -525,9 +563,15 @@ namespace shearzone::particles
     a.lees = bx.lees_edwards ? 1 : 0;
     const std::uint32_t *start = list.start.data();
     const PairKernel kernel = pair_kernel();
-#pragma omp parallel if (n > parallel_threshold)
+    const int nt = team();
+    ThreadBalance &bal = balance[pairs];
+    const std::vector<std::size_t> &bounds = bal.bounds(n, nt);
+#pragma omp parallel num_threads(nt) if (nt > 1)
     {
-      const auto [k0, k1] = thread_entries(n, start);
+      // the entries of the rows of the thread's spheres
+      const BusyTimer timer(bal, nt > 1);
+      const auto [i0, i1] = own_range(bounds);
+      const std::uint32_t k0 = start[i0], k1 = start[i1];
       switch (kernel)
         {
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -544,7 +588,7 @@ namespace shearzone::particles
     }
   }
 
-  void Engine::compute_forces(const bool update)
+  void Engine::compute_forces(const bool update, const bool kick)
   {
     const auto t0 = std::chrono::steady_clock::now();
     const bool le = bx.lees_edwards && bx.shear_rate != 0.;
@@ -565,13 +609,16 @@ namespace shearzone::particles
     SZ_LOOP(hertz, restitution)
     SZ_LOOP(hertz, constant_rate)
 #undef SZ_LOOP
-    reduce_forces();
+    reduce_forces(kick);
     seconds_forces += seconds_since(t0);
   }
 
-  void Engine::reduce_forces()
+  void Engine::reduce_forces(const bool kick)
   {
     const std::size_t n = p.size();
+    const double dtf = 0.5 * prm.time_step;
+    Vec3 *v = p.v.data(), *w = p.w.data();
+    const double *im = p.inv_mass.data(), *ii = p.inv_inertia.data();
     const std::uint32_t *start = list.start.data(), *rs = list.rstart.data(),
                         *rk = list.rk.data();
     const Vec3 *fp = fpair.data(), *tp = tpair.data();
@@ -586,8 +633,14 @@ namespace shearzone::particles
       virial_yy.resize(n);
     const double *vp = virial_pair.data();
     double *vyy = virial_yy.data();
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-    for (std::size_t i = 0; i < n; ++i)
+    const int nt = team();
+    ThreadBalance &bal = balance[sums];
+    const std::vector<std::size_t> &bounds = bal.bounds(n, nt);
+#pragma omp parallel num_threads(nt) if (nt > 1)
+    {
+      const BusyTimer timer(bal, nt > 1);
+      const auto [i0, i1] = own_range(bounds);
+      for (std::size_t i = i0; i < i1; ++i)
       {
         if (virial)
           {
@@ -623,7 +676,15 @@ namespace shearzone::particles
               fi -= fp[rk[q]];
           }
         f[i] = fi;
+        // the second half kick, while the sums are at hand
+        if (kick && grp[i] == 0)
+          {
+            v[i] += (dtf * im[i]) * fi;
+            if (rot)
+              w[i] += (dtf * ii[i]) * t[i];
+          }
       }
+    }
     if (has_walls)
       {
         for (auto &wl : wall)
@@ -660,8 +721,13 @@ namespace shearzone::particles
 
     double max_d2 = 0.;
     const Vec3 *xr = x_ref.data();
-#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n > parallel_threshold)
-    for (std::size_t i = 0; i < n; ++i)
+    const int nt = team();
+    const std::vector<std::size_t> &bounds = balance[drift].bounds(n, nt);
+#pragma omp parallel num_threads(nt) reduction(max : max_d2) if (nt > 1)
+    {
+      const BusyTimer timer(balance[drift], nt > 1);
+      const auto [i0, i1] = own_range(bounds);
+      for (std::size_t i = i0; i < i1; ++i)
       {
         if (grp[i] == 0)
           {
@@ -678,6 +744,7 @@ namespace shearzone::particles
         const Vec3 d = x[i] - xr[i];
         max_d2 = std::max(max_d2, dot(d, d));
       }
+    }
 
     const bool shearing = bx.lees_edwards && bx.shear_rate != 0.;
     if (shearing)
@@ -715,26 +782,12 @@ namespace shearzone::particles
 
     if (2. * std::sqrt(max_d2) + image_drift > prm.skin)
       rebuild();
-    compute_forces(true);
+    // forces, then the second half kick in the same pass
+    compute_forces(true, true);
     if (shearing && prm.lammps_offset_lag)
       bx.advance_offset(dt);
-
-    f = p.f.data();
-    t = p.t.data();
-    x = p.x.data();
-    v = p.v.data();
-    w = p.w.data();
-    im = p.inv_mass.data();
-    ii = p.inv_inertia.data();
-    grp = p.group.data();
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-    for (std::size_t i = 0; i < n; ++i)
-      if (grp[i] == 0)
-        {
-          v[i] += (dtf * im[i]) * f[i];
-          if (rot)
-            w[i] += (dtf * ii[i]) * t[i];
-        }
+    for (auto &b : balance)
+      b.end_step();
     t_now += dt;
     ++n_steps;
     if (prm.check_interval > 0 && n_steps % prm.check_interval == 0)

@@ -468,6 +468,87 @@ TEST(Reproducibility, SameBitsForOneAndTwoThreads)
   EXPECT_GT(contacts, 300u); // contacts act throughout (about 6 at a time)
 }
 
+TEST(Reproducibility, SameBitsForAnyThreadRanges)
+{
+  // the ranges of the threads move between steps (ThreadBalance); fixed
+  // uneven ones, 1:4 and 4:1, must give one thread's bits
+  Engine a = sheared_box(1200);
+  omp_set_num_threads(1);
+  a.setup();
+  a.run(600);
+  omp_set_num_threads(2);
+  for (const std::vector<double> &shares :
+       {std::vector<double>{1., 4.}, std::vector<double>{4., 1.}})
+    {
+      Engine b = sheared_box(1200);
+      b.set_thread_shares(shares);
+      b.setup();
+      b.run(600);
+      EXPECT_GT(b.n_builds(), 2u);
+      EXPECT_TRUE(same_bits(a.particles().x, b.particles().x));
+      EXPECT_TRUE(same_bits(a.particles().v, b.particles().v));
+      EXPECT_TRUE(same_bits(a.particles().w, b.particles().w));
+      EXPECT_TRUE(same_bits(a.shear_history(), b.shear_history()));
+    }
+}
+
+TEST(ThreadBalance, MovesHalfwayTowardsTheFasterThread)
+{
+  // thread 0 takes twice as long per sphere: its share moves from 1/2
+  // halfway to 1/3, i.e. to 5/12
+  const std::vector<std::size_t> b =
+    ThreadBalance::moved({0, 600, 1200}, {2., 1.});
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_EQ(b[0], 0u);
+  EXPECT_EQ(b[1], 500u);
+  EXPECT_EQ(b[2], 1200u);
+  // equal busy times: no move, whatever the ranges
+  EXPECT_EQ(ThreadBalance::moved({0, 300, 1200}, {1., 1.}),
+            (std::vector<std::size_t>{0, 300, 1200}));
+  // equal speeds per sphere: halfway to equal ranges
+  EXPECT_EQ(ThreadBalance::moved({0, 300, 1200}, {1., 3.}),
+            (std::vector<std::size_t>{0, 450, 1200}));
+  // a very slow thread: halfway to nothing, from 400 of 1200 to 200
+  const auto c = ThreadBalance::moved({0, 400, 800, 1200}, {1e6, 1., 1.});
+  EXPECT_EQ(c, (std::vector<std::size_t>{0, 200, 700, 1200}));
+  // from 120 it would go to 60: held at min_share() of an equal share
+  // (100), the others halfway from 540 to 600, all scaled to 1200
+  ASSERT_DOUBLE_EQ(ThreadBalance::min_share(), 0.25);
+  const auto d = ThreadBalance::moved({0, 120, 660, 1200}, {1e6, 1., 1.});
+  EXPECT_EQ(d[1], static_cast<std::size_t>(
+                    std::llround(1200. * 100. / (100. + 2. * 570.))));
+  EXPECT_EQ(d[3], 1200u);
+  // every boundary in order
+  for (std::size_t t = 0; t + 1 < d.size(); ++t)
+    EXPECT_LE(d[t], d[t + 1]);
+}
+
+TEST(ThreadBalance, EqualRangesAtFirstAndAfterAChange)
+{
+  ThreadBalance tb;
+  EXPECT_EQ(tb.bounds(10, 3), (std::vector<std::size_t>{0, 4, 7, 10}));
+  // another size or thread count starts over with equal ranges
+  EXPECT_EQ(tb.bounds(8, 2), (std::vector<std::size_t>{0, 4, 8}));
+  tb.fix_shares({1., 3.});
+  EXPECT_EQ(tb.bounds(8, 2), (std::vector<std::size_t>{0, 2, 8}));
+  // fixed shares do not adapt
+  tb.add(0, 5.);
+  tb.add(1, 1.);
+  for (unsigned int s = 0; s < 2 * ThreadBalance::interval(); ++s)
+    tb.end_step();
+  EXPECT_EQ(tb.bounds(8, 2), (std::vector<std::size_t>{0, 2, 8}));
+  // adaptive again: equal, then moved after interval() steps
+  tb.fix_shares({});
+  EXPECT_EQ(tb.bounds(1200, 2), (std::vector<std::size_t>{0, 600, 1200}));
+  tb.add(0, 2.);
+  tb.add(1, 1.);
+  for (unsigned int s = 0; s + 1 < ThreadBalance::interval(); ++s)
+    tb.end_step();
+  EXPECT_EQ(tb.bounds(1200, 2)[1], 600u);
+  tb.end_step();
+  EXPECT_EQ(tb.bounds(1200, 2)[1], 500u);
+}
+
 TEST(Reproducibility, SameBitsForEveryPairKernel)
 {
   // The vectorised variants of the pair loop against the generic one:

@@ -13,6 +13,7 @@
  * threads.
  */
 
+#include <shearzone/particles/balance.h>
 #include <shearzone/particles/box.h>
 #include <shearzone/particles/contact.h>
 #include <shearzone/particles/neighbours.h>
@@ -276,12 +277,27 @@ namespace shearzone::particles
     /// Accumulated wall seconds of the force computation and list builds.
     double seconds_forces = 0., seconds_builds = 0.;
 
+    /**
+     * Fixed shares of the spheres per thread (for tests: the results are the
+     * same bits for any shares); empty restores the ranges that adapt to
+     * the threads' speeds (ThreadBalance).
+     */
+    void set_thread_shares(const std::vector<double> &shares)
+    {
+      for (auto &b : balance)
+        b.fix_shares(shares);
+    }
+
   private:
     void rebuild();
-    void compute_forces(bool update_history);
+    /// pair forces and their sums; with @p kick also the second half kick
+    /// of velocity Verlet, in the same pass over the spheres
+    void compute_forces(bool update_history, bool kick = false);
     template <NormalLaw law, DampingMode damping, bool friction, bool le>
     void pair_loop(bool update_history);
-    void reduce_forces();
+    void reduce_forces(bool kick);
+    /// threads of the per-sphere loops for the current size
+    int team() const;
     /// the entry_ arrays for the current list
     void prepare_entries();
     void check_health();
@@ -309,5 +325,16 @@ namespace shearzone::particles
     double ke_max = 0.;
     bool has_walls = false, rotation = false, ready = false;
     double max_radius = 0.;
+    /// each thread's range of spheres in the three parallel phases of a
+    /// step, balanced apart because the threads' relative speeds differ
+    /// between them (a speed setting, not state: not checkpointed, no
+    /// effect on the results)
+    enum Phase
+    {
+      drift = 0, ///< first half kick and drift
+      pairs = 1, ///< pair loop (the rows of the range)
+      sums = 2   ///< force sums and second half kick
+    };
+    std::array<ThreadBalance, 3> balance;
   };
 } // namespace shearzone::particles
