@@ -109,7 +109,7 @@ namespace shearzone::particles
       memory = e.memory_bytes();
       const double t = std::chrono::duration<double>(Clock::now() - t0).count();
       std::cout << "  " << threads << " thread(s): " << t << " s, of which "
-                << e.seconds_forces << " s forces, " << e.seconds_builds
+                << e.seconds_forces << " s forces (with the drift), " << e.seconds_builds
                 << " s in " << e.n_builds() - builds << " list builds\n";
       return t;
     }

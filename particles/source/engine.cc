@@ -329,29 +329,29 @@ namespace shearzone::particles
     seconds_builds += seconds_since(t0);
   }
 
+  /// The inputs of the flat pair loop (pointers into the engine's arrays
+  /// and the constants of one force evaluation).
+  struct PairArgs
+  {
+    const Vec3 *x, *v, *w;
+    const std::uint32_t *own, *jl;
+    /// friction, effective mass and the two radii of each entry
+    const double *mu, *meff, *ri, *rj;
+    Vec3 *sh, *fp, *tp;
+    double *vyy;
+    /// the contact law's coefficients (the fields pair_force reads)
+    struct Coefficients
+    {
+      double kn, damping_factor, gamma_n, kt_ratio, ct_ratio;
+    } coefficients;
+    double dt, upd, vshift;
+    /// box edges, half edges (infinite if not periodic), offset
+    double lx, ly, lz, hx, hy, hz, off;
+    int lees;
+  };
+
   namespace
   {
-    /// The inputs of the flat pair loop (pointers into the engine's arrays
-    /// and the constants of one force evaluation).
-    struct PairArgs
-    {
-      const Vec3 *x, *v, *w;
-      const std::uint32_t *own, *jl;
-      /// friction, effective mass and the two radii of each entry
-      const double *mu, *meff, *ri, *rj;
-      Vec3 *sh, *fp, *tp;
-      double *vyy;
-      /// the contact law's coefficients (the fields pair_force reads)
-      struct Coefficients
-      {
-        double kn, damping_factor, gamma_n, kt_ratio, ct_ratio;
-      } coefficients;
-      double dt, upd, vshift;
-      /// box edges, half edges (infinite if not periodic), offset
-      double lx, ly, lz, hx, hy, hz, off;
-      int lees;
-    };
-
     /**
      * The entries [k0, k1) of the half list: one flat loop, because rows
      * hold 3 to 4 entries, too few for SIMD lanes. Written without
@@ -520,11 +520,8 @@ namespace shearzone::particles
     return "?";
   }
 
-  template <NormalLaw law, DampingMode damping, bool friction, bool le>
-  void Engine::pair_loop(const bool update)
+  void Engine::fill_pair_args(PairArgs &a, const bool update)
   {
-    const std::size_t n = p.size();
-    PairArgs a;
     a.x = p.x.data();
     a.v = p.v.data();
     a.w = p.w.data();
@@ -538,7 +535,7 @@ namespace shearzone::particles
     a.fp = fpair.data();
     a.tp = tpair.data();
     // f_y del_y of each entry for the box servo (summed per sphere in row
-    // order by reduce_forces; written always, so the loop has no branch)
+    // order by sum_spheres; written always, so the loop has no branch)
     if (virial_pair.size() != list.size())
       virial_pair.assign(list.size(), 0.);
     a.vyy = virial_pair.data();
@@ -561,61 +558,112 @@ namespace shearzone::particles
     a.hz = bx.periodic[2] ? 0.5 * a.lz : inf;
     a.off = bx.offset;
     a.lees = bx.lees_edwards ? 1 : 0;
+  }
+
+  template <NormalLaw law, DampingMode damping, bool friction, bool le>
+  bool Engine::force_pass(const bool update, const bool kick,
+                          const bool with_drift)
+  {
+    const std::size_t n = p.size();
+    PairArgs a;
+    fill_pair_args(a, update);
+    if (servo.active)
+      virial_yy.resize(n);
     const std::uint32_t *start = list.start.data();
     const PairKernel kernel = pair_kernel();
     const int nt = team();
-    ThreadBalance &bal = balance[pairs];
-    const std::vector<std::size_t> &bounds = bal.bounds(n, nt);
+    const bool timed = nt > 1;
+    const std::vector<std::size_t> &bd = balance[drift].bounds(n, nt),
+                                   &bp = balance[pairs].bounds(n, nt),
+                                   &bs = balance[sums].bounds(n, nt);
+    std::vector<double> thread_d2(nt, 0.);
+    bool rebuild_needed = false;
 #pragma omp parallel num_threads(nt) if (nt > 1)
     {
-      // the entries of the rows of the thread's spheres
-      const BusyTimer timer(bal, nt > 1);
-      const auto [i0, i1] = own_range(bounds);
-      const std::uint32_t k0 = start[i0], k1 = start[i1];
-      switch (kernel)
+      bool stop = false;
+      if (with_drift)
         {
+          {
+            const BusyTimer timer(balance[drift], timed);
+            const auto [i0, i1] = own_range(bd);
+            thread_d2[thread_id()] = drift_spheres(i0, i1);
+          }
+#pragma omp barrier
+          // every thread takes the same decision from the same numbers
+          double d2 = 0.;
+          for (const double x : thread_d2)
+            d2 = std::max(d2, x);
+          stop = 2. * std::sqrt(d2) + image_drift > prm.skin;
+          if (stop && thread_id() == 0)
+            rebuild_needed = true;
+        }
+      if (!stop)
+        {
+          {
+            // the entries of the rows of the thread's spheres
+            const BusyTimer timer(balance[pairs], timed);
+            const auto [i0, i1] = own_range(bp);
+            const std::uint32_t k0 = start[i0], k1 = start[i1];
+            switch (kernel)
+              {
 #if defined(__x86_64__) && defined(__GNUC__)
-          case PairKernel::avx512:
-            pair_range_avx512<law, damping, friction, le>(a, k0, k1);
-            break;
-          case PairKernel::avx2:
-            pair_range_avx2<law, damping, friction, le>(a, k0, k1);
-            break;
+                case PairKernel::avx512:
+                  pair_range_avx512<law, damping, friction, le>(a, k0, k1);
+                  break;
+                case PairKernel::avx2:
+                  pair_range_avx2<law, damping, friction, le>(a, k0, k1);
+                  break;
 #endif
-          default:
-            pair_range_generic<law, damping, friction, le>(a, k0, k1);
+                default:
+                  pair_range_generic<law, damping, friction, le>(a, k0, k1);
+              }
+          }
+#pragma omp barrier
+          const BusyTimer timer(balance[sums], timed);
+          const auto [i0, i1] = own_range(bs);
+          sum_spheres(i0, i1, kick);
         }
     }
+    if (!rebuild_needed && has_walls)
+      sum_wall_forces();
+    return rebuild_needed;
+  }
+
+  bool Engine::force_evaluation(const bool update, const bool kick,
+                                const bool with_drift)
+  {
+    const bool le = bx.lees_edwards && bx.shear_rate != 0.;
+    const auto law = cm.parameters().normal_law;
+    const auto damping = cm.parameters().damping;
+    const bool u = update, k = kick, d = with_drift;
+#define SZ_PASS(L, D, F, E)                                                   \
+  if (law == NormalLaw::L && damping == DampingMode::D && rotation == F &&     \
+      le == E)                                                                \
+    return force_pass<NormalLaw::L, DampingMode::D, F, E>(u, k, d);
+#define SZ_PASSES(L, D)                                                       \
+  SZ_PASS(L, D, true, true)                                                   \
+  SZ_PASS(L, D, true, false)                                                  \
+  SZ_PASS(L, D, false, true)                                                  \
+  SZ_PASS(L, D, false, false)
+    SZ_PASSES(linear, restitution)
+    SZ_PASSES(linear, constant_rate)
+    SZ_PASSES(hertz, restitution)
+    SZ_PASSES(hertz, constant_rate)
+#undef SZ_PASSES
+#undef SZ_PASS
+    throw std::logic_error("Engine: no force pass for this contact law");
   }
 
   void Engine::compute_forces(const bool update, const bool kick)
   {
     const auto t0 = std::chrono::steady_clock::now();
-    const bool le = bx.lees_edwards && bx.shear_rate != 0.;
-    const auto law = cm.parameters().normal_law;
-    const auto damping = cm.parameters().damping;
-#define SZ_LOOP(L, D)                                                         \
-  if (law == NormalLaw::L && damping == DampingMode::D)                       \
-    {                                                                         \
-      if (rotation)                                                           \
-        le ? pair_loop<NormalLaw::L, DampingMode::D, true, true>(update) :    \
-             pair_loop<NormalLaw::L, DampingMode::D, true, false>(update);    \
-      else                                                                    \
-        le ? pair_loop<NormalLaw::L, DampingMode::D, false, true>(update) :   \
-             pair_loop<NormalLaw::L, DampingMode::D, false, false>(update);   \
-    }
-    SZ_LOOP(linear, restitution)
-    SZ_LOOP(linear, constant_rate)
-    SZ_LOOP(hertz, restitution)
-    SZ_LOOP(hertz, constant_rate)
-#undef SZ_LOOP
-    reduce_forces(kick);
+    force_evaluation(update, kick, false);
     seconds_forces += seconds_since(t0);
   }
 
-  void Engine::reduce_forces(const bool kick)
+  void Engine::sum_spheres(const std::size_t i0, const std::size_t i1,
+                           const bool kick)
   {
-    const std::size_t n = p.size();
     const double dtf = 0.5 * prm.time_step;
     Vec3 *v = p.v.data(), *w = p.w.data();
     const double *im = p.inv_mass.data(), *ii = p.inv_inertia.data();
@@ -629,18 +677,9 @@ namespace shearzone::particles
     const Vec3 g = prm.gravity;
     const bool gravity = g.x != 0. || g.y != 0. || g.z != 0.;
     const bool virial = servo.active; // virial_pair from this pair loop
-    if (virial)
-      virial_yy.resize(n);
     const double *vp = virial_pair.data();
     double *vyy = virial_yy.data();
-    const int nt = team();
-    ThreadBalance &bal = balance[sums];
-    const std::vector<std::size_t> &bounds = bal.bounds(n, nt);
-#pragma omp parallel num_threads(nt) if (nt > 1)
-    {
-      const BusyTimer timer(bal, nt > 1);
-      const auto [i0, i1] = own_range(bounds);
-      for (std::size_t i = i0; i < i1; ++i)
+    for (std::size_t i = i0; i < i1; ++i)
       {
         if (virial)
           {
@@ -681,53 +720,31 @@ namespace shearzone::particles
           {
             v[i] += (dtf * im[i]) * fi;
             if (rot)
-              w[i] += (dtf * ii[i]) * t[i];
+              w[i] += (dtf * ii[i]) * ti;
           }
-      }
-    }
-    if (has_walls)
-      {
-        for (auto &wl : wall)
-          wl.force = Vec3();
-        for (std::size_t i = 0; i < n; ++i)
-          if (p.group[i] != 0)
-            wall[p.group[i] - 1].force += f[i];
       }
   }
 
-  void Engine::step()
+  void Engine::sum_wall_forces()
   {
-    if (!ready)
-      throw SetupError("Engine::step() before Engine::setup()");
-    const std::size_t n = p.size();
+    for (auto &wl : wall)
+      wl.force = Vec3();
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.group[i] != 0)
+        wall[p.group[i] - 1].force += p.f[i];
+  }
+
+  double Engine::drift_spheres(const std::size_t i0, const std::size_t i1)
+  {
     const double dt = prm.time_step, dtf = 0.5 * dt;
     Vec3 *x = p.x.data(), *v = p.v.data(), *w = p.w.data();
-    const Vec3 *f = p.f.data(), *t = p.t.data();
+    const Vec3 *f = p.f.data(), *t = p.t.data(), *xr = x_ref.data();
     const double *im = p.inv_mass.data(), *ii = p.inv_inertia.data();
     const std::uint32_t *grp = p.group.data();
     const Wall *wl = wall.data();
     const bool rot = rotation;
-
-    // servo velocities of the walls from the forces of the last step
-    for (auto &wa : wall)
-      if (wa.servo)
-        {
-          const double sigma = dot(wa.force, wa.normal) / wa.area;
-          const double vn = wa.servo_velocity * (sigma - wa.target_stress) /
-                            wa.target_stress;
-          wa.velocity = wa.velocity - dot(wa.velocity, wa.normal) * wa.normal +
-                        vn * wa.normal;
-        }
-
     double max_d2 = 0.;
-    const Vec3 *xr = x_ref.data();
-    const int nt = team();
-    const std::vector<std::size_t> &bounds = balance[drift].bounds(n, nt);
-#pragma omp parallel num_threads(nt) reduction(max : max_d2) if (nt > 1)
-    {
-      const BusyTimer timer(balance[drift], nt > 1);
-      const auto [i0, i1] = own_range(bounds);
-      for (std::size_t i = i0; i < i1; ++i)
+    for (std::size_t i = i0; i < i1; ++i)
       {
         if (grp[i] == 0)
           {
@@ -744,8 +761,29 @@ namespace shearzone::particles
         const Vec3 d = x[i] - xr[i];
         max_d2 = std::max(max_d2, dot(d, d));
       }
-    }
+    return max_d2;
+  }
 
+  void Engine::step()
+  {
+    if (!ready)
+      throw SetupError("Engine::step() before Engine::setup()");
+    const std::size_t n = p.size();
+    const double dt = prm.time_step;
+
+    // servo velocities of the walls from the forces of the last step
+    for (auto &wa : wall)
+      if (wa.servo)
+        {
+          const double sigma = dot(wa.force, wa.normal) / wa.area;
+          const double vn = wa.servo_velocity * (sigma - wa.target_stress) /
+                            wa.target_stress;
+          wa.velocity = wa.velocity - dot(wa.velocity, wa.normal) * wa.normal +
+                        vn * wa.normal;
+        }
+
+    // the Lees-Edwards offset of this step's forces (it does not enter
+    // the drift)
     const bool shearing = bx.lees_edwards && bx.shear_rate != 0.;
     if (shearing)
       {
@@ -754,8 +792,29 @@ namespace shearzone::particles
         image_drift += std::fabs(bx.shear_velocity()) * dt;
         strain_now += bx.shear_rate * dt;
       }
-    if (servo.active)
+
+    bool rebuild_needed;
+    if (!servo.active)
       {
+        // first half kick, drift, pair loop, sums and second half kick in
+        // one parallel region, left after the drift if the list must be
+        // rebuilt
+        const auto t0 = std::chrono::steady_clock::now();
+        rebuild_needed = force_evaluation(true, true, true);
+        if (!rebuild_needed)
+          seconds_forces += seconds_since(t0);
+      }
+    else
+      {
+        double max_d2 = 0.;
+        const int nt = team();
+        const std::vector<std::size_t> &bounds = balance[drift].bounds(n, nt);
+#pragma omp parallel num_threads(nt) reduction(max : max_d2) if (nt > 1)
+        {
+          const BusyTimer timer(balance[drift], nt > 1);
+          const auto [i0, i1] = own_range(bounds);
+          max_d2 = drift_spheres(i0, i1);
+        }
         // sigma_yy of the last force evaluation: contact part from the
         // per-sphere virial of the force loop, kinetic part from v_y
         double syy = 0.;
@@ -774,16 +833,19 @@ namespace shearzone::particles
         bx.length.y *= ratio;
         for (std::size_t i = 0; i < n; ++i)
           {
-            x[i].y *= ratio;
+            p.x[i].y *= ratio;
             x_ref[i].y *= ratio;
           }
         image_drift += std::fabs(dl);
+        rebuild_needed = 2. * std::sqrt(max_d2) + image_drift > prm.skin;
+        if (!rebuild_needed)
+          compute_forces(true, true);
       }
-
-    if (2. * std::sqrt(max_d2) + image_drift > prm.skin)
-      rebuild();
-    // forces, then the second half kick in the same pass
-    compute_forces(true, true);
+    if (rebuild_needed)
+      {
+        rebuild();
+        compute_forces(true, true);
+      }
     if (shearing && prm.lammps_offset_lag)
       bx.advance_offset(dt);
     for (auto &b : balance)

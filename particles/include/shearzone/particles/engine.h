@@ -161,6 +161,9 @@ namespace shearzone::particles
     Vec3 hi;
   };
 
+  /// The inputs of the engine's pair loop (engine.cc).
+  struct PairArgs;
+
   /**
    * The DEM system and its integrator.
    */
@@ -274,7 +277,9 @@ namespace shearzone::particles
     /// throws std::runtime_error if the sizes do not match.
     void deserialize(const std::string &in, std::size_t &pos);
 
-    /// Accumulated wall seconds of the force computation and list builds.
+    /// Accumulated wall seconds of the force computation (with the first
+    /// half kick and the drift of the steps without a list build, which
+    /// share its parallel region) and of the list builds.
     double seconds_forces = 0., seconds_builds = 0.;
 
     /**
@@ -293,9 +298,23 @@ namespace shearzone::particles
     /// pair forces and their sums; with @p kick also the second half kick
     /// of velocity Verlet, in the same pass over the spheres
     void compute_forces(bool update_history, bool kick = false);
+    /**
+     * One parallel region: with @p with_drift first the first half kick
+     * and the drift, then (unless the list must be rebuilt, which is
+     * returned) the pair loop and the sums.
+     */
     template <NormalLaw law, DampingMode damping, bool friction, bool le>
-    void pair_loop(bool update_history);
-    void reduce_forces(bool kick);
+    bool force_pass(bool update_history, bool kick, bool with_drift);
+    /// force_pass for the contact law, rotation and shear of the run
+    bool force_evaluation(bool update_history, bool kick, bool with_drift);
+    void fill_pair_args(PairArgs &a, bool update_history);
+    /// force sums of the spheres [i0, i1) in row order, then the kick
+    void sum_spheres(std::size_t i0, std::size_t i1, bool kick);
+    /// first half kick and drift of [i0, i1); the largest squared
+    /// displacement since the list build
+    double drift_spheres(std::size_t i0, std::size_t i1);
+    /// the force on each wall (sum over its spheres)
+    void sum_wall_forces();
     /// threads of the per-sphere loops for the current size
     int team() const;
     /// the entry_ arrays for the current list
