@@ -90,8 +90,11 @@ namespace shearzone::particles
       Particles q = prep.particles();
       for (std::size_t i = 0; i < q.size(); ++i)
         q.v[i].x += sheared.shear_rate * (q.x[i].y - 0.5 * sheared.length.y);
-      // the compressed packing carries overlaps of a few per cent
-      ep.overlap_limit = 0.2;
+      // the compressed packing carries overlaps of a few per cent, and a
+      // pair in a collision at the end of the compression up to about 0.21
+      // (one pair at N = 16000); the limit guards input files, this state
+      // comes from the engine's own dynamics
+      ep.overlap_limit = 0.3;
       Engine e(sheared, q, ContactModel(bench_law(0.5, m_ref, kn)), ep);
       e.setup();
       e.run(warm_steps);
