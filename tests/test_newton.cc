@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 #include <shearzone/continuum/solver.h>
 
+#include <array>
 #include <cmath>
 #include <iomanip>
+#include <iostream>
 #include <random>
 
 using namespace dealii;
@@ -209,6 +211,49 @@ subsection Nonlinear solver
     }
   EXPECT_NEAR(phi1[0], phi1[1], 1e-6);
   EXPECT_NEAR(dissipation[0], dissipation[1], 1e-8 * dissipation[0]);
+}
+
+TEST(Newton, DualVariableCarriedThroughRefinement)
+{
+  // The primal-dual Newton keeps its dual variable (the stress direction)
+  // through each refinement (adapt_mesh). Against a restart from
+  // grad u / s_eps of the interpolated u (initialise_dual, what the solver
+  // did before), on the default scene's first two refinements.
+  const RunParameters p = parameters_from(R"(
+subsection Material 1
+  set Static friction = 0.1
+end
+subsection Material 2
+  set Static friction = 0.37
+end
+subsection Output
+  set Verbosity = 0
+end
+)");
+  const double eps = p.solver.final_regularisation * p.loading.wall_speed /
+                     p.geometry.radius;
+  const unsigned int level = p.refinement.initial_refinements;
+  std::array<unsigned int, 2> iterations{};
+  for (int restart = 0; restart < 2; ++restart)
+    {
+      AntiplaneSolver s(p, MPI_COMM_WORLD);
+      s.make_mesh();
+      s.refine_globally(level);
+      s.setup_system();
+      s.solve_continuation(p.solver.initial_regularisation,
+                           p.solver.final_regularisation, p.solver.tolerance);
+      for (unsigned int c = 1; c <= 2; ++c)
+        {
+          s.adapt_mesh(level + c, level);
+          if (restart)
+            s.initialise_dual(eps);
+          iterations[restart] += s.solve_newton(eps).iterations;
+        }
+    }
+  std::cout << "Newton iterations on two refined meshes: " << iterations[0]
+            << " with the dual carried, " << iterations[1]
+            << " restarted\n";
+  EXPECT_LT(iterations[0], iterations[1]);
 }
 
 namespace

@@ -2,6 +2,10 @@
 // refraction point on the interface.
 #include <deal.II/distributed/solution_transfer.h>
 
+#include <deal.II/dofs/dof_tools.h>
+
+#include <deal.II/fe/fe_dgq.h>
+#include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/fe_values.h>
 
 #include <deal.II/grid/grid_tools.h>
@@ -78,9 +82,63 @@ namespace shearzone::continuum
             cell->set_coarsen_flag();
         }
 
-    parallel::distributed::SolutionTransfer<2, LA::MPI::Vector> transfer(dofs);
+    // The dual variable of the primal-dual Newton goes through the
+    // refinement too, as a discontinuous field whose nodes are the
+    // quadrature points: the converged stress direction. Restarting it
+    // from grad u / s_eps(grad u) of the interpolated u points it at
+    // random in the rigid blocks, where grad u is noise below eps.
+    const bool carry_dual = !dual.empty();
+    const QGauss<2> quad(fe.degree + 1);
+    const unsigned int nq = quad.size();
+    const FESystem<2> dual_fe(FE_DGQArbitraryNodes<2>(QGauss<1>(fe.degree + 1)),
+                              2);
+    DoFHandler<2> dual_dofs(tria);
+    // the quadrature point and the component of each node of a cell
+    std::vector<unsigned int> node_q(dual_fe.n_dofs_per_cell()),
+      node_c(dual_fe.n_dofs_per_cell());
+    for (unsigned int i = 0; i < dual_fe.n_dofs_per_cell(); ++i)
+      {
+        const auto [c, b] = dual_fe.system_to_component_index(i);
+        const Point<2> &x = dual_fe.base_element(0).unit_support_point(b);
+        node_c[i] = c;
+        node_q[i] = nq;
+        for (unsigned int q = 0; q < nq; ++q)
+          if (x.distance(quad.point(q)) < 1e-12)
+            node_q[i] = q;
+        Assert(node_q[i] < nq, ExcInternalError());
+      }
+    std::vector<types::global_dof_index> dual_indices(dual_fe.n_dofs_per_cell());
+    const auto dual_cell = [&](const auto &cell) {
+      return typename DoFHandler<2>::active_cell_iterator(
+        &tria, cell->level(), cell->index(), &dual_dofs);
+    };
+    LA::MPI::Vector dual_ghosted;
+    if (carry_dual)
+      {
+        dual_dofs.distribute_dofs(dual_fe);
+        const IndexSet d_owned = dual_dofs.locally_owned_dofs();
+        IndexSet d_relevant;
+        DoFTools::extract_locally_relevant_dofs(dual_dofs, d_relevant);
+        LA::MPI::Vector w(d_owned, comm);
+        for (const auto &cell : tria.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              dual_cell(cell)->get_dof_indices(dual_indices);
+              const std::size_t base = cell->active_cell_index() * nq;
+              for (unsigned int i = 0; i < dual_indices.size(); ++i)
+                w[dual_indices[i]] = dual[base + node_q[i]][node_c[i]];
+            }
+        w.compress(VectorOperation::insert);
+        dual_ghosted.reinit(d_owned, d_relevant, comm);
+        dual_ghosted = w;
+      }
+
+    parallel::distributed::SolutionTransfer<2, LA::MPI::Vector> transfer(dofs),
+      dual_transfer(dual_dofs);
     tria.prepare_coarsening_and_refinement();
     transfer.prepare_for_coarsening_and_refinement(u_ghosted);
+    if (carry_dual)
+      dual_transfer.prepare_for_coarsening_and_refinement(dual_ghosted);
     tria.execute_coarsening_and_refinement();
 
     setup_system(true);
@@ -91,6 +149,30 @@ namespace shearzone::continuum
     value_constraints.distribute(u);
     u_ghosted.reinit(owned, relevant, comm);
     u_ghosted = u;
+
+    if (carry_dual)
+      {
+        dual_dofs.distribute_dofs(dual_fe);
+        LA::MPI::Vector w(dual_dofs.locally_owned_dofs(), comm);
+        dual_transfer.interpolate(w);
+        dual.assign(tria.n_active_cells() * nq, Tensor<1, 2>());
+        for (const auto &cell : tria.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              dual_cell(cell)->get_dof_indices(dual_indices);
+              const std::size_t base = cell->active_cell_index() * nq;
+              for (unsigned int i = 0; i < dual_indices.size(); ++i)
+                dual[base + node_q[i]][node_c[i]] = w[dual_indices[i]];
+              // the interpolant of a child may leave the unit disk, which
+              // the dual update keeps |w| inside
+              for (unsigned int q = 0; q < nq; ++q)
+                {
+                  const double norm = dual[base + q].norm();
+                  if (norm >= 1.)
+                    dual[base + q] *= 0.99 / norm;
+                }
+            }
+      }
   }
 
   ZoneMeasurement AntiplaneSolver::measure_zone() const
