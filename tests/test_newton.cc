@@ -25,6 +25,16 @@ namespace
     return p;
   }
 
+  /// The default scene's two materials (mu_s 0.1 and 0.37).
+  const std::string default_materials = R"(
+subsection Material 1
+  set Static friction = 0.1
+end
+subsection Material 2
+  set Static friction = 0.37
+end
+)";
+
   const std::string rate_dependent = R"(
 subsection Geometry
   set Interface angle = 40
@@ -160,14 +170,8 @@ end
 
 TEST(Newton, JacobianMatchesFiniteDifferencesQuasiStatic)
 {
-  check_derivatives(R"(
-subsection Material 1
-  set Static friction = 0.1
-end
-subsection Material 2
-  set Static friction = 0.37
-end
-)", 0.3e-2 /* eps = 0.3 V/R with V = 0.01, R = 1 */);
+  check_derivatives(default_materials,
+                    0.3e-2 /* eps = 0.3 V/R with V = 0.01, R = 1 */);
 }
 
 TEST(Newton, JacobianMatchesFiniteDifferencesRateDependent)
@@ -185,13 +189,7 @@ TEST(Newton, PrimalAndPrimalDualReachTheSameMinimiser)
   std::vector<double> phi1, dissipation;
   for (const char *variant : {"primal", "primal-dual"})
     {
-      const RunParameters p = parameters_from(std::string(R"(
-subsection Material 1
-  set Static friction = 0.1
-end
-subsection Material 2
-  set Static friction = 0.37
-end
+      const RunParameters p = parameters_from(default_materials + R"(
 subsection Mesh refinement
   set Adaptive cycles = 1
   set Target angle accuracy = 0
@@ -203,7 +201,7 @@ subsection Nonlinear solver
   set Final regularisation = 0.01
   set Tolerance = 1e-10
   set Intermediate tolerance = 1e-7
-  set Newton variant = )") + variant + "\nend\n");
+  set Newton variant = )" + variant + "\nend\n");
       AntiplaneSolver s(p, MPI_COMM_WORLD);
       const auto records = s.run();
       phi1.push_back(records.back().zone.phi1);
@@ -219,13 +217,7 @@ TEST(Newton, DualVariableCarriedThroughRefinement)
   // through each refinement (adapt_mesh). Against a restart from
   // grad u / s_eps of the interpolated u (initialise_dual, what the solver
   // did before), on the default scene's first two refinements.
-  const RunParameters p = parameters_from(R"(
-subsection Material 1
-  set Static friction = 0.1
-end
-subsection Material 2
-  set Static friction = 0.37
-end
+  const RunParameters p = parameters_from(default_materials + R"(
 subsection Output
   set Verbosity = 0
 end
