@@ -281,9 +281,10 @@ namespace shearzone::continuum
     prm.declare_entry("Intermediate tolerance",
                       "1e-3",
                       Double(),
-                      "Tolerance of the intermediate eps of the continuation "
-                      "and of the meshes before the last, whose solutions "
-                      "only start the next solve; >= Tolerance.");
+                      "Tolerance of the intermediate eps of the continuation, "
+                      "whose solutions only start the next eps (every mesh's "
+                      "solve at the final eps goes to Tolerance); "
+                      ">= Tolerance.");
     prm.declare_entry("Maximum Newton iterations",
                       "60",
                       Integer(1),

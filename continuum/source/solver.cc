@@ -660,12 +660,14 @@ namespace shearzone::continuum
               << " dofs" << std::endl;
         CycleRecord rec;
         rec.cycle = cycle;
-        // The estimate compares a cycle with the one before: from the cycle
-        // before the last fixed one on, every solve is to the final
-        // tolerance.
-        const double tol = cycle + 1 >= rp.adaptive_cycles ?
-                             params.solver.tolerance :
-                             params.solver.intermediate_tolerance;
+        // Every mesh's solve at the final eps goes to the final tolerance:
+        // its zone decides which cells the next refinement takes, and a
+        // solve stopped early leaves the zone where it was on the coarser
+        // mesh. (With the dual variable carried through the refinement the
+        // decrement is small from the first iteration on, so the
+        // intermediate tolerance stopped after 1 to 3 iterations, and the
+        // refinement study's angle errors stalled at 0.06 to 0.13 deg.)
+        const double tol = params.solver.tolerance;
         rec.newton_iterations =
           cycle == 0 ?
             solve_continuation(params.solver.initial_regularisation,
