@@ -53,7 +53,8 @@ namespace shearzone::particles
 
     /**
      * Fixed shares (normalised here), for tests: the ranges no longer adapt.
-     * An empty vector restores the adaptive ranges.
+     * They are used when their number is the thread count; otherwise the
+     * ranges stay equal. An empty vector restores the adaptive ranges.
      */
     void fix_shares(const std::vector<double> &shares);
 
