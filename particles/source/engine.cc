@@ -561,9 +561,13 @@ namespace shearzone::particles
   }
 
   template <NormalLaw law, DampingMode damping, bool friction, bool le>
-  bool Engine::force_pass(const bool update, const bool kick,
-                          const bool with_drift)
+  Engine::Pass Engine::force_pass(const bool update, const bool kick,
+                                  const bool with_drift,
+                                  const std::uint64_t max_steps)
   {
+    if (max_steps > 1 && !(update && kick && with_drift && !servo.active))
+      throw std::logic_error("Engine: several steps in one force pass "
+                             "need the drift, the kick and no servo");
     const std::size_t n = p.size();
     PairArgs a;
     fill_pair_args(a, update);
@@ -577,28 +581,45 @@ namespace shearzone::particles
                                    &bp = balance[pairs].bounds(n, nt),
                                    &bs = balance[sums].bounds(n, nt);
     std::vector<double> thread_d2(nt, 0.);
-    bool rebuild_needed = false;
+    Pass out;
 #pragma omp parallel num_threads(nt) if (nt > 1)
     {
-      bool stop = false;
+      // the per-step scalars of the later steps, the same on every thread
+      PairArgs al = a;
+      Box bl = bx;
+      double img = image_drift, strain = 0.;
+      const bool lead = thread_id() == 0;
       if (with_drift)
         {
-          {
-            const BusyTimer timer(balance[drift], timed);
-            const auto [i0, i1] = own_range(bd);
-            thread_d2[thread_id()] = drift_spheres(i0, i1);
-          }
-#pragma omp barrier
-          // every thread takes the same decision from the same numbers
-          double d2 = 0.;
-          for (const double x : thread_d2)
-            d2 = std::max(d2, x);
-          stop = 2. * std::sqrt(d2) + image_drift > prm.skin;
-          if (stop && thread_id() == 0)
-            rebuild_needed = true;
+          const BusyTimer timer(balance[drift], timed);
+          const auto [i0, i1] = own_range(bd);
+          thread_d2[thread_id()] = sweep<false, true>(i0, i1, false);
         }
-      if (!stop)
+      for (std::uint64_t s = 0;;)
         {
+          if (with_drift)
+            {
+#pragma omp barrier
+              // every thread takes the same decision from the same numbers
+              double d2 = 0.;
+              for (const double x : thread_d2)
+                d2 = std::max(d2, x);
+              const bool stop = 2. * std::sqrt(d2) + img > prm.skin;
+              // the ranges move between the phases that read them (the
+              // sums of step s - 1 ended at the barrier above)
+              if (lead)
+                {
+                  balance[s == 0 ? drift : sums].end_step();
+                  if (stop)
+                    {
+                      out.steps = s;
+                      out.rebuild = true;
+                    }
+                }
+              if (stop)
+                break;
+            }
+          al.off = bl.offset;
           {
             // the entries of the rows of the thread's spheres
             const BusyTimer timer(balance[pairs], timed);
@@ -608,38 +629,60 @@ namespace shearzone::particles
               {
 #if defined(__x86_64__) && defined(__GNUC__)
                 case PairKernel::avx512:
-                  pair_range_avx512<law, damping, friction, le>(a, k0, k1);
+                  pair_range_avx512<law, damping, friction, le>(al, k0, k1);
                   break;
                 case PairKernel::avx2:
-                  pair_range_avx2<law, damping, friction, le>(a, k0, k1);
+                  pair_range_avx2<law, damping, friction, le>(al, k0, k1);
                   break;
 #endif
                 default:
-                  pair_range_generic<law, damping, friction, le>(a, k0, k1);
+                  pair_range_generic<law, damping, friction, le>(al, k0, k1);
               }
           }
 #pragma omp barrier
+          if (lead)
+            balance[pairs].end_step();
+          const bool more = ++s < max_steps;
+          if (more)
+            {
+              end_step_offset(bl);
+              begin_step(bl, img, strain);
+            }
           const BusyTimer timer(balance[sums], timed);
           const auto [i0, i1] = own_range(bs);
-          sum_spheres(i0, i1, kick);
+          if (!more)
+            {
+              sweep<true, false>(i0, i1, kick);
+              if (lead)
+                out.steps = s;
+              break;
+            }
+          sweep<true, false>(i0, i1, kick);
+          thread_d2[thread_id()] = sweep<false, true>(i0, i1, false);
         }
     }
-    if (!rebuild_needed && has_walls)
-      sum_wall_forces();
-    return rebuild_needed;
+    if (!out.rebuild)
+      {
+        balance[sums].end_step();
+        if (has_walls)
+          sum_wall_forces();
+      }
+    return out;
   }
 
-  bool Engine::force_evaluation(const bool update, const bool kick,
-                                const bool with_drift)
+  Engine::Pass Engine::force_evaluation(const bool update, const bool kick,
+                                        const bool with_drift,
+                                        const std::uint64_t max_steps)
   {
     const bool le = bx.lees_edwards && bx.shear_rate != 0.;
     const auto law = cm.parameters().normal_law;
     const auto damping = cm.parameters().damping;
     const bool u = update, k = kick, d = with_drift;
+    const std::uint64_t m = max_steps;
 #define SZ_PASS(L, D, F, E)                                                   \
   if (law == NormalLaw::L && damping == DampingMode::D && rotation == F &&     \
       le == E)                                                                \
-    return force_pass<NormalLaw::L, DampingMode::D, F, E>(u, k, d);
+    return force_pass<NormalLaw::L, DampingMode::D, F, E>(u, k, d, m);
 #define SZ_PASSES(L, D)                                                       \
   SZ_PASS(L, D, true, true)                                                   \
   SZ_PASS(L, D, true, false)                                                  \
@@ -661,68 +704,93 @@ namespace shearzone::particles
     seconds_forces += seconds_since(t0);
   }
 
-  void Engine::sum_spheres(const std::size_t i0, const std::size_t i1,
-                           const bool kick)
+  template <bool sum, bool drift>
+  double Engine::sweep(const std::size_t i0, const std::size_t i1,
+                       const bool kick)
   {
-    const double dtf = 0.5 * prm.time_step;
-    Vec3 *v = p.v.data(), *w = p.w.data();
+    const double dt = prm.time_step, dtf = 0.5 * dt;
+    Vec3 *x = p.x.data(), *v = p.v.data(), *w = p.w.data();
     const double *im = p.inv_mass.data(), *ii = p.inv_inertia.data();
     const std::uint32_t *start = list.start.data(), *rs = list.rstart.data(),
                         *rk = list.rk.data();
-    const Vec3 *fp = fpair.data(), *tp = tpair.data();
+    const Vec3 *fp = fpair.data(), *tp = tpair.data(), *xr = x_ref.data();
     Vec3 *f = p.f.data(), *t = p.t.data();
     const double *rad = p.radius.data(), *mass = p.mass.data();
     const std::uint32_t *grp = p.group.data();
+    const Wall *wl = wall.data();
     const bool rot = rotation;
     const Vec3 g = prm.gravity;
     const bool gravity = g.x != 0. || g.y != 0. || g.z != 0.;
     const bool virial = servo.active; // virial_pair from this pair loop
     const double *vp = virial_pair.data();
     double *vyy = virial_yy.data();
+    double max_d2 = 0.;
     for (std::size_t i = i0; i < i1; ++i)
       {
-        if (virial)
+        if constexpr (sum)
           {
-            double wyy = 0.;
-            for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
-              wyy += vp[k];
-            vyy[i] = wyy;
-          }
-        Vec3 fi, ti;
-        if (gravity && grp[i] == 0)
-          fi = mass[i] * g;
-        const double ri = rad[i];
-        if (rot)
-          {
-            for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+            if (virial)
               {
-                fi += fp[k];
-                ti -= ri * tp[k];
+                double wyy = 0.;
+                for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+                  wyy += vp[k];
+                vyy[i] = wyy;
               }
-            for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
-              {
-                const std::uint32_t k = rk[q];
-                fi -= fp[k];
-                ti -= ri * tp[k];
-              }
-            t[i] = ti;
-          }
-        else
-          {
-            for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
-              fi += fp[k];
-            for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
-              fi -= fp[rk[q]];
-          }
-        f[i] = fi;
-        // the second half kick, while the sums are at hand
-        if (kick && grp[i] == 0)
-          {
-            v[i] += (dtf * im[i]) * fi;
+            Vec3 fi, ti;
+            if (gravity && grp[i] == 0)
+              fi = mass[i] * g;
+            const double ri = rad[i];
             if (rot)
-              w[i] += (dtf * ii[i]) * ti;
+              {
+                for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+                  {
+                    fi += fp[k];
+                    ti -= ri * tp[k];
+                  }
+                for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
+                  {
+                    const std::uint32_t k = rk[q];
+                    fi -= fp[k];
+                    ti -= ri * tp[k];
+                  }
+                t[i] = ti;
+              }
+            else
+              {
+                for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+                  fi += fp[k];
+                for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
+                  fi -= fp[rk[q]];
+              }
+            f[i] = fi;
+            // the second half kick, while the sums are at hand
+            if (kick && grp[i] == 0)
+              {
+                v[i] += (dtf * im[i]) * fi;
+                if (rot)
+                  w[i] += (dtf * ii[i]) * ti;
+              }
+          }
+        if constexpr (drift)
+          {
+            // the first half kick and the drift
+            if (grp[i] == 0)
+              {
+                v[i] += (dtf * im[i]) * f[i];
+                x[i] += dt * v[i];
+                if (rot)
+                  w[i] += (dtf * ii[i]) * t[i];
+              }
+            else
+              {
+                v[i] = wl[grp[i] - 1].velocity;
+                x[i] += dt * v[i];
+              }
+            const Vec3 d = x[i] - xr[i];
+            max_d2 = std::max(max_d2, dot(d, d));
           }
       }
+    return max_d2;
   }
 
   void Engine::sum_wall_forces()
@@ -734,34 +802,41 @@ namespace shearzone::particles
         wall[p.group[i] - 1].force += p.f[i];
   }
 
-  double Engine::drift_spheres(const std::size_t i0, const std::size_t i1)
+  void Engine::begin_step(Box &b, double &drift, double &strain) const
   {
-    const double dt = prm.time_step, dtf = 0.5 * dt;
-    Vec3 *x = p.x.data(), *v = p.v.data(), *w = p.w.data();
-    const Vec3 *f = p.f.data(), *t = p.t.data(), *xr = x_ref.data();
-    const double *im = p.inv_mass.data(), *ii = p.inv_inertia.data();
-    const std::uint32_t *grp = p.group.data();
-    const Wall *wl = wall.data();
-    const bool rot = rotation;
-    double max_d2 = 0.;
-    for (std::size_t i = i0; i < i1; ++i)
+    if (!(b.lees_edwards && b.shear_rate != 0.))
+      return;
+    const double dt = prm.time_step;
+    // the offset of this step's forces (it does not enter the drift)
+    if (!prm.lammps_offset_lag)
+      b.advance_offset(dt);
+    drift += std::fabs(b.shear_velocity()) * dt;
+    strain += b.shear_rate * dt;
+  }
+
+  void Engine::end_step_offset(Box &b) const
+  {
+    if (b.lees_edwards && b.shear_rate != 0. && prm.lammps_offset_lag)
+      b.advance_offset(prm.time_step);
+  }
+
+  std::uint64_t Engine::finish_pass(const Pass &r)
+  {
+    // step 0's begin_step was applied before the pass
+    for (std::uint64_t s = 0; s < r.steps + (r.rebuild ? 1 : 0); ++s)
       {
-        if (grp[i] == 0)
+        if (s > 0)
+          begin_step(bx, image_drift, strain_now);
+        if (s == r.steps)
           {
-            v[i] += (dtf * im[i]) * f[i];
-            x[i] += dt * v[i];
-            if (rot)
-              w[i] += (dtf * ii[i]) * t[i];
+            rebuild();
+            compute_forces(true, true);
           }
-        else
-          {
-            v[i] = wl[grp[i] - 1].velocity;
-            x[i] += dt * v[i];
-          }
-        const Vec3 d = x[i] - xr[i];
-        max_d2 = std::max(max_d2, dot(d, d));
+        end_step_offset(bx);
+        t_now += prm.time_step;
+        ++n_steps;
       }
-    return max_d2;
+    return r.steps + (r.rebuild ? 1 : 0);
   }
 
   void Engine::step()
@@ -781,28 +856,17 @@ namespace shearzone::particles
           wa.velocity = wa.velocity - dot(wa.velocity, wa.normal) * wa.normal +
                         vn * wa.normal;
         }
+    begin_step(bx, image_drift, strain_now);
 
-    // the Lees-Edwards offset of this step's forces (it does not enter
-    // the drift)
-    const bool shearing = bx.lees_edwards && bx.shear_rate != 0.;
-    if (shearing)
-      {
-        if (!prm.lammps_offset_lag)
-          bx.advance_offset(dt);
-        image_drift += std::fabs(bx.shear_velocity()) * dt;
-        strain_now += bx.shear_rate * dt;
-      }
-
-    bool rebuild_needed;
     if (!servo.active)
       {
         // first half kick, drift, pair loop, sums and second half kick in
         // one parallel region, left after the drift if the list must be
         // rebuilt
         const auto t0 = std::chrono::steady_clock::now();
-        rebuild_needed = force_evaluation(true, true, true);
-        if (!rebuild_needed)
-          seconds_forces += seconds_since(t0);
+        const Pass r = force_evaluation(true, true, true);
+        seconds_forces += seconds_since(t0);
+        finish_pass(r);
       }
     else
       {
@@ -813,8 +877,9 @@ namespace shearzone::particles
         {
           const BusyTimer timer(balance[drift], nt > 1);
           const auto [i0, i1] = own_range(bounds);
-          max_d2 = drift_spheres(i0, i1);
+          max_d2 = sweep<false, true>(i0, i1, false);
         }
+        balance[drift].end_step();
         // sigma_yy of the last force evaluation: contact part from the
         // per-sphere virial of the force loop, kinetic part from v_y
         double syy = 0.;
@@ -837,23 +902,46 @@ namespace shearzone::particles
             x_ref[i].y *= ratio;
           }
         image_drift += std::fabs(dl);
-        rebuild_needed = 2. * std::sqrt(max_d2) + image_drift > prm.skin;
-        if (!rebuild_needed)
-          compute_forces(true, true);
-      }
-    if (rebuild_needed)
-      {
-        rebuild();
+        const bool rebuild_needed =
+          2. * std::sqrt(max_d2) + image_drift > prm.skin;
+        if (rebuild_needed)
+          rebuild();
         compute_forces(true, true);
+        end_step_offset(bx);
+        t_now += dt;
+        ++n_steps;
       }
-    if (shearing && prm.lammps_offset_lag)
-      bx.advance_offset(dt);
-    for (auto &b : balance)
-      b.end_step();
-    t_now += dt;
-    ++n_steps;
     if (prm.check_interval > 0 && n_steps % prm.check_interval == 0)
       check_health();
+  }
+
+  void Engine::run(const std::uint64_t n)
+  {
+    bool fused = ready && !servo.active;
+    for (const auto &wa : wall)
+      fused = fused && !wa.servo;
+    std::uint64_t left = n;
+    while (left > 0)
+      {
+        // the steps up to the next health check
+        std::uint64_t chunk = left;
+        if (prm.check_interval > 0)
+          chunk = std::min<std::uint64_t>(
+            chunk, prm.check_interval - n_steps % prm.check_interval);
+        if (!fused || chunk == 1)
+          {
+            step();
+            --left;
+            continue;
+          }
+        begin_step(bx, image_drift, strain_now);
+        const auto t0 = std::chrono::steady_clock::now();
+        const Pass r = force_evaluation(true, true, true, chunk);
+        seconds_forces += seconds_since(t0);
+        left -= finish_pass(r);
+        if (prm.check_interval > 0 && n_steps % prm.check_interval == 0)
+          check_health();
+      }
   }
 
   void Engine::check_health()

@@ -141,9 +141,21 @@ namespace shearzone::particles
     const auto t0 = Clock::now();
     auto t_report = t0;
     const std::uint64_t first_step = engine.steps();
+    // the steps up to the next output in one Engine::run (its steps share
+    // their parallel regions), and at most 1000 between progress checks
+    const auto next_stop = [&](const std::uint64_t s) {
+      std::uint64_t next = std::min<std::uint64_t>(last_step, s + 1000);
+      for (const std::uint64_t every :
+           {static_cast<std::uint64_t>(prm.output.sample_interval),
+            static_cast<std::uint64_t>(prm.output.snapshot_interval),
+            static_cast<std::uint64_t>(prm.output.checkpoint_interval)})
+        if (every > 0)
+          next = std::min(next, (s / every + 1) * every);
+      return next;
+    };
     while (engine.steps() < last_step)
       {
-        engine.step();
+        engine.run(next_stop(engine.steps()) - engine.steps());
         const std::uint64_t s = engine.steps();
         if (s % prm.output.sample_interval == 0)
           series += series_row(engine);

@@ -402,7 +402,7 @@ namespace
 {
   /// A sheared frictional box of @p n spheres at volume fraction 0.3 for
   /// the reproducibility tests.
-  Engine sheared_box(const std::size_t n = 300)
+  Engine sheared_box(const std::size_t n = 300, const bool lag = false)
   {
     const double r = 1e-3;
     Box box = periodic_box(std::cbrt(n * 6.5 / 0.3) * r);
@@ -415,6 +415,7 @@ namespace
     EngineParameters ep;
     ep.skin = 0.1 * r;
     ep.time_step = 1e-6;
+    ep.lammps_offset_lag = lag;
     return Engine(box, p, ContactModel(cp), ep);
   }
 
@@ -490,6 +491,41 @@ TEST(Reproducibility, SameBitsForAnyThreadRanges)
       EXPECT_TRUE(same_bits(a.particles().w, b.particles().w));
       EXPECT_TRUE(same_bits(a.shear_history(), b.shear_history()));
     }
+}
+
+TEST(Reproducibility, RunGivesTheBitsOfSingleSteps)
+{
+  // run(n) keeps the steps between two list builds in one parallel region
+  // and fuses the force sums of each step with the drift of the next;
+  // n calls of step() do neither. 650 steps: several list builds, and a
+  // health check (every 100 steps) that splits the runs
+  for (const int threads : {1, 2})
+    for (const bool lag : {false, true})
+      {
+        omp_set_num_threads(threads);
+        Engine a = sheared_box(1200, lag), b = sheared_box(1200, lag);
+        a.setup();
+        b.setup();
+        a.run(650);
+        for (int s = 0; s < 650; ++s)
+          b.step();
+        EXPECT_GT(a.n_builds(), 2u);
+        EXPECT_EQ(a.n_builds(), b.n_builds());
+        EXPECT_EQ(a.steps(), 650u);
+        EXPECT_EQ(a.steps(), b.steps());
+        EXPECT_EQ(a.time(), b.time());
+        EXPECT_EQ(a.strain(), b.strain());
+        EXPECT_EQ(a.box().offset, b.box().offset);
+        EXPECT_TRUE(same_bits(a.particles().x, b.particles().x));
+        EXPECT_TRUE(same_bits(a.particles().v, b.particles().v));
+        EXPECT_TRUE(same_bits(a.particles().w, b.particles().w));
+        EXPECT_TRUE(same_bits(a.particles().f, b.particles().f));
+        EXPECT_TRUE(same_bits(a.shear_history(), b.shear_history()));
+        // and then the same next step
+        a.step();
+        b.run(1);
+        EXPECT_TRUE(same_bits(a.particles().x, b.particles().x));
+      }
 }
 
 TEST(ThreadBalance, MovesHalfwayTowardsTheFasterThread)

@@ -189,12 +189,17 @@ namespace shearzone::particles
     /// One velocity-Verlet step. Throws NumericalBlowUp.
     void step();
 
-    /// @p n steps.
-    void run(std::uint64_t n)
-    {
-      for (std::uint64_t s = 0; s < n; ++s)
-        step();
-    }
+    /**
+     * @p n steps: the same bits as @p n calls of step(), faster. Without
+     * a servo (of the box or a wall) the steps between two list builds and
+     * health checks run in one parallel region, and each thread follows the
+     * force sums and second half kick of its spheres with their first half
+     * kick and drift of the next step, without waiting for the other
+     * threads: two barriers a step instead of a fork, a join and two
+     * barriers. The state between two of the steps is never formed in
+     * memory, only at the end of the @p n steps.
+     */
+    void run(std::uint64_t n);
 
     /**
      * Largest time step accepted (s): t_c / 10 with t_c the contact
@@ -298,21 +303,52 @@ namespace shearzone::particles
     /// pair forces and their sums; with @p kick also the second half kick
     /// of velocity Verlet, in the same pass over the spheres
     void compute_forces(bool update_history, bool kick = false);
+    /// What a force_pass did.
+    struct Pass
+    {
+      /// steps completed (forces, sums and kick of each)
+      std::uint64_t steps = 0;
+      /// the step after them drifted and needs a list build before its
+      /// forces
+      bool rebuild = false;
+    };
     /**
      * One parallel region: with @p with_drift first the first half kick
-     * and the drift, then (unless the list must be rebuilt, which is
-     * returned) the pair loop and the sums.
+     * and the drift, then (unless the list must be rebuilt) the pair loop
+     * and the sums. With @p max_steps > 1 (with drift, kick and history
+     * update; no servo) up to that many steps: each thread drifts its
+     * spheres for the next step right after their sums, and the region
+     * ends at a list build. The
+     * caller has applied begin_step() of the first step; the region
+     * applies begin_step() and end_step_offset() of the later ones to its
+     * own copies, and the caller replays them on the engine's (the same
+     * arithmetic, the same bits).
      */
     template <NormalLaw law, DampingMode damping, bool friction, bool le>
-    bool force_pass(bool update_history, bool kick, bool with_drift);
+    Pass force_pass(bool update_history, bool kick, bool with_drift,
+                    std::uint64_t max_steps);
     /// force_pass for the contact law, rotation and shear of the run
-    bool force_evaluation(bool update_history, bool kick, bool with_drift);
+    Pass force_evaluation(bool update_history, bool kick, bool with_drift,
+                          std::uint64_t max_steps = 1);
     void fill_pair_args(PairArgs &a, bool update_history);
-    /// force sums of the spheres [i0, i1) in row order, then the kick
-    void sum_spheres(std::size_t i0, std::size_t i1, bool kick);
-    /// first half kick and drift of [i0, i1); the largest squared
-    /// displacement since the list build
-    double drift_spheres(std::size_t i0, std::size_t i1);
+    /// the Lees-Edwards offset (unless it lags), image drift and strain of
+    /// the step about to start, on @p b, @p drift and @p strain
+    void begin_step(Box &b, double &drift, double &strain) const;
+    /// the lagging Lees-Edwards offset of the step just ended
+    void end_step_offset(Box &b) const;
+    /**
+     * One pass over the spheres [i0, i1) in row order: with @p sum the
+     * force sums (and with @p kick the second half kick), then with
+     * @p drift the first half kick of the next step and the drift. Returns
+     * the largest squared displacement since the list build (0 without
+     * drift).
+     */
+    template <bool sum, bool drift>
+    double sweep(std::size_t i0, std::size_t i1, bool kick);
+    /// the steps of the Pass @p r: the engine's clock, offset, drift and
+    /// strain as the steps would have left them; then the list build and
+    /// forces of a step left to rebuild. Returns the steps completed.
+    std::uint64_t finish_pass(const Pass &r);
     /// the force on each wall (sum over its spheres)
     void sum_wall_forces();
     /// threads of the per-sphere loops for the current size
