@@ -73,10 +73,10 @@ namespace shearzone::continuum
         std::vector<unsigned int> cycles;
       };
       const std::vector<Family> families =
-        quick ? std::vector<Family>{{1, {3, 4}}, {2, {2, 3}}} :
-                std::vector<Family>{{1, {3, 4, 5, 6}},
-                                    {2, {2, 3, 4, 5}},
-                                    {3, {1, 2, 3, 4}}};
+        quick ? std::vector<Family>{{1, {4, 5}}, {2, {3, 4}}} :
+                std::vector<Family>{{1, {4, 5, 6, 7}},
+                                    {2, {3, 4, 5, 6}},
+                                    {3, {2, 3, 4, 5}}};
       // the defaults (cycles chosen by the accuracy target), then fixed
       // numbers of cycles per degree
       std::vector<BenchCase> cases = {

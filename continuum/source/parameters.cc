@@ -361,18 +361,18 @@ namespace shearzone::continuum
                       "Target cell size of the generated coarse mesh (units "
                       "of R), in (0, 1].");
     prm.declare_entry("Initial refinements",
-                      "2",
+                      "1",
                       Integer(0, 12),
                       "Global refinements of the coarse mesh before the "
                       "first solve.");
     prm.declare_entry("Adaptive cycles",
-                      "4",
+                      "5",
                       Integer(0, 20),
                       "Refinement cycles after the continuation on the "
                       "initial mesh; each refines the shear zone by one "
                       "level (every cell with Strategy = uniform).");
     prm.declare_entry("Maximum cycles",
-                      "7",
+                      "8",
                       Integer(0, 20),
                       "After Adaptive cycles, refine further, up to this "
                       "many cycles in all, while the estimated uncertainty "

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Refinement studies of the default scene: adaptive with the default eps,
 # adaptive with eps = 1e-4 V/R, and uniform. Regenerates the folders
-# default-eps/, eps-1e-4/ and uniform/ next to this script.
+# default-eps/, eps-1e-4/ and uniform/ next to this script
+# (Initial refinements = 2: the resolutions of its README, from before the
+# default became 1).
 #   usage: results/continuum-refinement-study/run.sh [SHEARZONE]
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -15,8 +17,8 @@ study() {
   rm -rf "$here/$name.previous" "$here/$name/cells.csv"
   echo "$name: $(grep -c '^[0-9]' "$here/$name/refinement.csv") cycles"
 }
-study default-eps 'subsection Mesh refinement' ' set Adaptive cycles = 6' 'end'
-study eps-1e-4 'subsection Mesh refinement' ' set Adaptive cycles = 6' 'end' \
+study default-eps 'subsection Mesh refinement' ' set Initial refinements = 2' ' set Adaptive cycles = 6' 'end'
+study eps-1e-4 'subsection Mesh refinement' ' set Initial refinements = 2' ' set Adaptive cycles = 6' 'end' \
   'subsection Nonlinear solver' ' set Final regularisation = 1e-4' 'end'
-study uniform 'subsection Mesh refinement' ' set Strategy = uniform' \
+study uniform 'subsection Mesh refinement' ' set Initial refinements = 2' ' set Strategy = uniform' \
   ' set Adaptive cycles = 3' 'end'

@@ -119,12 +119,12 @@ namespace shearzone::continuum
     /// target cell size of the generated coarse mesh, in units of R
     double coarse_cell_size = 0.25;
     /// global refinements of the coarse mesh before the first solve
-    unsigned int initial_refinements = 2;
+    unsigned int initial_refinements = 1;
     /// refinement cycles after the first solve (at least)
-    unsigned int adaptive_cycles = 4;
+    unsigned int adaptive_cycles = 5;
     /// more cycles, up to this total, while the estimated angle
     /// uncertainty exceeds target_angle_accuracy
-    unsigned int maximum_cycles = 7;
+    unsigned int maximum_cycles = 8;
     /// target of the estimated angle uncertainty (degrees); 0: exactly
     /// adaptive_cycles cycles
     double target_angle_accuracy = 0.05;
