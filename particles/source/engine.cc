@@ -593,7 +593,7 @@ namespace shearzone::particles
         {
           const BusyTimer timer(balance[drift], timed);
           const auto [i0, i1] = own_range(bd);
-          thread_d2[thread_id()] = sweep<false, true>(i0, i1, false);
+          thread_d2[thread_id()] = drift_spheres(i0, i1);
         }
       for (std::uint64_t s = 0;;)
         {
@@ -650,15 +650,14 @@ namespace shearzone::particles
             }
           const BusyTimer timer(balance[sums], timed);
           const auto [i0, i1] = own_range(bs);
+          sum_spheres(i0, i1, kick);
           if (!more)
             {
-              sweep<true, false>(i0, i1, kick);
               if (lead)
                 out.steps = s;
               break;
             }
-          sweep<true, false>(i0, i1, kick);
-          thread_d2[thread_id()] = sweep<false, true>(i0, i1, false);
+          thread_d2[thread_id()] = drift_spheres(i0, i1);
         }
     }
     if (!out.rebuild)
@@ -704,91 +703,96 @@ namespace shearzone::particles
     seconds_forces += seconds_since(t0);
   }
 
-  template <bool sum, bool drift>
-  double Engine::sweep(const std::size_t i0, const std::size_t i1,
-                       const bool kick)
+  void Engine::sum_spheres(const std::size_t i0, const std::size_t i1,
+                           const bool kick)
   {
-    const double dt = prm.time_step, dtf = 0.5 * dt;
-    Vec3 *x = p.x.data(), *v = p.v.data(), *w = p.w.data();
+    const double dtf = 0.5 * prm.time_step;
+    Vec3 *v = p.v.data(), *w = p.w.data();
     const double *im = p.inv_mass.data(), *ii = p.inv_inertia.data();
     const std::uint32_t *start = list.start.data(), *rs = list.rstart.data(),
                         *rk = list.rk.data();
-    const Vec3 *fp = fpair.data(), *tp = tpair.data(), *xr = x_ref.data();
+    const Vec3 *fp = fpair.data(), *tp = tpair.data();
     Vec3 *f = p.f.data(), *t = p.t.data();
     const double *rad = p.radius.data(), *mass = p.mass.data();
     const std::uint32_t *grp = p.group.data();
-    const Wall *wl = wall.data();
     const bool rot = rotation;
     const Vec3 g = prm.gravity;
     const bool gravity = g.x != 0. || g.y != 0. || g.z != 0.;
     const bool virial = servo.active; // virial_pair from this pair loop
     const double *vp = virial_pair.data();
     double *vyy = virial_yy.data();
+    for (std::size_t i = i0; i < i1; ++i)
+      {
+        if (virial)
+          {
+            double wyy = 0.;
+            for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+              wyy += vp[k];
+            vyy[i] = wyy;
+          }
+        Vec3 fi, ti;
+        if (gravity && grp[i] == 0)
+          fi = mass[i] * g;
+        const double ri = rad[i];
+        if (rot)
+          {
+            for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+              {
+                fi += fp[k];
+                ti -= ri * tp[k];
+              }
+            for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
+              {
+                const std::uint32_t k = rk[q];
+                fi -= fp[k];
+                ti -= ri * tp[k];
+              }
+            t[i] = ti;
+          }
+        else
+          {
+            for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+              fi += fp[k];
+            for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
+              fi -= fp[rk[q]];
+          }
+        f[i] = fi;
+        // the second half kick, while the sums are at hand
+        if (kick && grp[i] == 0)
+          {
+            v[i] += (dtf * im[i]) * fi;
+            if (rot)
+              w[i] += (dtf * ii[i]) * ti;
+          }
+      }
+  }
+
+  double Engine::drift_spheres(const std::size_t i0, const std::size_t i1)
+  {
+    const double dt = prm.time_step, dtf = 0.5 * dt;
+    Vec3 *x = p.x.data(), *v = p.v.data(), *w = p.w.data();
+    const Vec3 *f = p.f.data(), *t = p.t.data(), *xr = x_ref.data();
+    const double *im = p.inv_mass.data(), *ii = p.inv_inertia.data();
+    const std::uint32_t *grp = p.group.data();
+    const Wall *wl = wall.data();
+    const bool rot = rotation;
     double max_d2 = 0.;
     for (std::size_t i = i0; i < i1; ++i)
       {
-        if constexpr (sum)
+        if (grp[i] == 0)
           {
-            if (virial)
-              {
-                double wyy = 0.;
-                for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
-                  wyy += vp[k];
-                vyy[i] = wyy;
-              }
-            Vec3 fi, ti;
-            if (gravity && grp[i] == 0)
-              fi = mass[i] * g;
-            const double ri = rad[i];
+            v[i] += (dtf * im[i]) * f[i];
+            x[i] += dt * v[i];
             if (rot)
-              {
-                for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
-                  {
-                    fi += fp[k];
-                    ti -= ri * tp[k];
-                  }
-                for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
-                  {
-                    const std::uint32_t k = rk[q];
-                    fi -= fp[k];
-                    ti -= ri * tp[k];
-                  }
-                t[i] = ti;
-              }
-            else
-              {
-                for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
-                  fi += fp[k];
-                for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
-                  fi -= fp[rk[q]];
-              }
-            f[i] = fi;
-            // the second half kick, while the sums are at hand
-            if (kick && grp[i] == 0)
-              {
-                v[i] += (dtf * im[i]) * fi;
-                if (rot)
-                  w[i] += (dtf * ii[i]) * ti;
-              }
+              w[i] += (dtf * ii[i]) * t[i];
           }
-        if constexpr (drift)
+        else
           {
-            // the first half kick and the drift
-            if (grp[i] == 0)
-              {
-                v[i] += (dtf * im[i]) * f[i];
-                x[i] += dt * v[i];
-                if (rot)
-                  w[i] += (dtf * ii[i]) * t[i];
-              }
-            else
-              {
-                v[i] = wl[grp[i] - 1].velocity;
-                x[i] += dt * v[i];
-              }
-            const Vec3 d = x[i] - xr[i];
-            max_d2 = std::max(max_d2, dot(d, d));
+            v[i] = wl[grp[i] - 1].velocity;
+            x[i] += dt * v[i];
           }
+        const Vec3 d = x[i] - xr[i];
+        max_d2 = std::max(max_d2, dot(d, d));
       }
     return max_d2;
   }
@@ -877,7 +881,7 @@ namespace shearzone::particles
         {
           const BusyTimer timer(balance[drift], nt > 1);
           const auto [i0, i1] = own_range(bounds);
-          max_d2 = sweep<false, true>(i0, i1, false);
+          max_d2 = drift_spheres(i0, i1);
         }
         balance[drift].end_step();
         // sigma_yy of the last force evaluation: contact part from the

@@ -336,15 +336,11 @@ namespace shearzone::particles
     void begin_step(Box &b, double &drift, double &strain) const;
     /// the lagging Lees-Edwards offset of the step just ended
     void end_step_offset(Box &b) const;
-    /**
-     * One pass over the spheres [i0, i1) in row order: with @p sum the
-     * force sums (and with @p kick the second half kick), then with
-     * @p drift the first half kick of the next step and the drift. Returns
-     * the largest squared displacement since the list build (0 without
-     * drift).
-     */
-    template <bool sum, bool drift>
-    double sweep(std::size_t i0, std::size_t i1, bool kick);
+    /// force sums of the spheres [i0, i1) in row order, then the kick
+    void sum_spheres(std::size_t i0, std::size_t i1, bool kick);
+    /// first half kick and drift of [i0, i1); the largest squared
+    /// displacement since the list build
+    double drift_spheres(std::size_t i0, std::size_t i1);
     /// the steps of the Pass @p r: the engine's clock, offset, drift and
     /// strain as the steps would have left them; then the list build and
     /// forces of a step left to rebuild. Returns the steps completed.
