@@ -366,7 +366,7 @@ namespace shearzone::continuum
                       "Global refinements of the coarse mesh before the "
                       "first solve.");
     prm.declare_entry("Adaptive cycles",
-                      "5",
+                      "4",
                       Integer(0, 20),
                       "Refinement cycles after the continuation on the "
                       "initial mesh; each refines the shear zone by one "
@@ -394,7 +394,7 @@ namespace shearzone::continuum
                       "and coarsens the rest; uniform: each cycle refines "
                       "every cell (for refinement studies).");
     prm.declare_entry("Zone threshold",
-                      "0.25",
+                      "0.15",
                       Double(),
                       "A cell belongs to the zone when u varies over it by "
                       "more than this fraction of V; in (0, 1).");

@@ -121,7 +121,7 @@ namespace shearzone::continuum
     /// global refinements of the coarse mesh before the first solve
     unsigned int initial_refinements = 1;
     /// refinement cycles after the first solve (at least)
-    unsigned int adaptive_cycles = 5;
+    unsigned int adaptive_cycles = 4;
     /// more cycles, up to this total, while the estimated angle
     /// uncertainty exceeds target_angle_accuracy
     unsigned int maximum_cycles = 8;
@@ -132,7 +132,7 @@ namespace shearzone::continuum
     bool uniform = false;
     /// a cell belongs to the zone if u varies over it by more than this
     /// fraction of V
-    double zone_threshold = 0.25;
+    double zone_threshold = 0.15;
     /// layers of cells around the zone refined with it (room to move)
     unsigned int buffer_layers = 1;
     /// degree p of the Lagrange elements Q_p for u

@@ -1,0 +1,94 @@
+#!/usr/bin/env python3
+"""Two settings side by side on the scenes of run.py: for each scene the two
+runs start together, one pinned to each core (the cores swapped from one
+scene to the next), so that both see the same moment of the machine. Prints
+per scene the errors, cycles and CPU time of each, then the bar's count
+(phi1, phi2 within 0.05 deg and the point within 1e-3 R, over the 45 scenes
+with one crossing away from a cut point) and the CPU time ratio.
+
+usage: results/continuum-accuracy/compare_settings.py [SHEARZONE]
+The two settings are OLD and NEW below (both written out, so the comparison
+does not depend on the defaults of the binary).
+"""
+import json
+import os
+import statistics as st
+import subprocess
+import sys
+import tempfile
+
+OLD = ("old: Zone threshold 0.25, Adaptive cycles 5",
+       "subsection Mesh refinement\n set Zone threshold = 0.25\n set Adaptive cycles = 5\nend\n")
+NEW = ("new: Zone threshold 0.15, Adaptive cycles 4",
+       "subsection Mesh refinement\n set Zone threshold = 0.15\n set Adaptive cycles = 4\nend\n")
+
+here = os.path.dirname(os.path.abspath(__file__))
+exe = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "../../build/bin/shearzone")
+
+
+def scene(mu1, mu2, offset, alpha, out):
+    return (f"subsection Geometry\n set Interface angle = {alpha}\n set Interface offset = {offset}\nend\n"
+            f"subsection Material 1\n set Static friction = {mu1}\nend\n"
+            f"subsection Material 2\n set Static friction = {mu2}\nend\n"
+            f"subsection Output\n set Directory = {out}\n set Verbosity = 0\n"
+            " set Write fields = false\n set Write image = false\nend\n")
+
+
+def start(tmp, arm, core, text):
+    out = os.path.join(tmp, arm)
+    prm = os.path.join(tmp, arm + ".prm")
+    with open(prm, "w") as f:
+        f.write(text.replace("@OUT@", out))
+    # GNU time's user + system seconds of the run alone
+    proc = subprocess.Popen(["taskset", "-c", str(core), "/usr/bin/time", "-f", "%U %S",
+                             exe, "run", prm], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+    return proc, out
+
+
+def finish(proc, out):
+    _, err = proc.communicate()
+    if proc.returncode != 0:
+        raise SystemExit(f"run failed ({out}):\n{err}")
+    user, system = map(float, err.strip().splitlines()[-1].split())
+    s = json.load(open(os.path.join(out, "summary.json")))
+    e = s["errors"]
+    return dict(cpu=user + system, cycles=len(s["cycles"]) - 1, path=s["exact"]["path"],
+                phi1=e.get("phi1_deg"), phi2=e.get("phi2_deg"),
+                point=e.get("refraction_point_over_R"), revision=s["revision"])
+
+
+def within(r):
+    return (r["phi1"] is not None and abs(r["phi1"]) <= 0.05 and abs(r["phi2"]) <= 0.05
+            and abs(r["point"]) <= 1e-3)
+
+
+rows = []
+with tempfile.TemporaryDirectory() as tmp:
+    n = 0
+    for mu1, mu2 in [(0.3, 0.36), (0.1, 0.37), (0.037, 0.37)]:
+        for offset in (-0.5, 0.0, 0.5):
+            for alpha in (0, 15, 30, 45, 60, 75):
+                body = scene(mu1, mu2, offset, alpha, "@OUT@")
+                cores = (0, 1) if n % 2 == 0 else (1, 0)
+                n += 1
+                a = start(tmp, "old", cores[0], body + OLD[1])
+                b = start(tmp, "new", cores[1], body + NEW[1])
+                old, new = finish(*a), finish(*b)
+                rows.append((mu2 / mu1, offset, alpha, old, new))
+                fmt = lambda r: (f"{r['cpu']:.2f} s, {r['cycles']} cycles, errors "
+                                 + ("-" if r["phi1"] is None else
+                                    f"{r['phi1']:+.3f} / {r['phi2']:+.3f} deg, point {r['point']:.1e}"))
+                print(f"ratio {mu2 / mu1:.1f} offset {offset:+.1f} alpha {alpha:2d} ({old['path']}):"
+                      f" old {fmt(old)} | new {fmt(new)}", flush=True)
+
+bar = [(o, w) for ratio, off, alpha, o, w in rows
+       if o["path"] == "crossing" and not (alpha == 60 and off == 0.5)]
+print(f"\nrevision {rows[0][3]['revision']}; {OLD[0]}; {NEW[0]}")
+for name, k in (("old", 0), ("new", 1)):
+    print(f"{name}: {sum(within(p[k]) for p in bar)} of {len(bar)} within the bar; CPU median "
+          f"{st.median(p[k]['cpu'] for p in bar):.2f} s, total {sum(p[k]['cpu'] for p in bar):.1f} s"
+          f" (all {len(rows)}: {sum(r[3 + k]['cpu'] for r in rows):.1f} s); under 2 s: "
+          f"{sum(p[k]['cpu'] < 2. for p in bar)}")
+ratios = [w["cpu"] / o["cpu"] for o, w in bar]
+print(f"new/old CPU per scene: median {st.median(ratios):.2f}, range {min(ratios):.2f}-{max(ratios):.2f}")
