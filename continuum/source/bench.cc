@@ -74,11 +74,12 @@ namespace shearzone::continuum
       };
       const std::vector<Family> families =
         quick ? std::vector<Family>{{1, {4, 5}}, {2, {3, 4}}} :
-                std::vector<Family>{{1, {4, 5, 6, 7}},
-                                    {2, {3, 4, 5, 6}},
-                                    {3, {2, 3, 4, 5}}};
+                std::vector<Family>{{1, {3, 4, 5, 6, 7}},
+                                    {2, {2, 3, 4, 5, 6}},
+                                    {3, {1, 2, 3, 4, 5}}};
       // the defaults (cycles chosen by the accuracy target), then fixed
-      // numbers of cycles per degree
+      // numbers of cycles per degree, from one below the peers' coarsest
+      // accuracy (about 0.8 deg) to below their finest
       std::vector<BenchCase> cases = {
         {"shearzone default", "defaults", "", {}}};
       for (const Family &f : families)
