@@ -78,8 +78,8 @@ namespace shearzone::continuum
                                     {2, {2, 3, 4, 5, 6}},
                                     {3, {1, 2, 3, 4, 5}}};
       // the defaults (cycles chosen by the accuracy target), then fixed
-      // numbers of cycles per degree, from one below the peers' coarsest
-      // accuracy (about 0.8 deg) to below their finest
+      // numbers of cycles per degree, from about the cost of the peers'
+      // cheapest runs to about the accuracy of their finest
       std::vector<BenchCase> cases = {
         {"shearzone default", "defaults", "", {}}};
       for (const Family &f : families)
