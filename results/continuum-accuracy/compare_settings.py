@@ -23,7 +23,7 @@ NEW = ("new: Zone threshold 0.15, Adaptive cycles 4",
        "subsection Mesh refinement\n set Zone threshold = 0.15\n set Adaptive cycles = 4\nend\n")
 
 here = os.path.dirname(os.path.abspath(__file__))
-exe = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "../../build/bin/shearzone")
+exe = os.path.join(here, "../../build/bin/shearzone")  # or the first argument
 
 
 def scene(mu1, mu2, offset, alpha, out):
@@ -63,32 +63,48 @@ def within(r):
             and abs(r["point"]) <= 1e-3)
 
 
-rows = []
-with tempfile.TemporaryDirectory() as tmp:
-    n = 0
-    for mu1, mu2 in [(0.3, 0.36), (0.1, 0.37), (0.037, 0.37)]:
-        for offset in (-0.5, 0.0, 0.5):
-            for alpha in (0, 15, 30, 45, 60, 75):
-                body = scene(mu1, mu2, offset, alpha, "@OUT@")
-                cores = (0, 1) if n % 2 == 0 else (1, 0)
-                n += 1
-                a = start(tmp, "old", cores[0], body + OLD[1])
-                b = start(tmp, "new", cores[1], body + NEW[1])
-                old, new = finish(*a), finish(*b)
-                rows.append((mu2 / mu1, offset, alpha, old, new))
-                fmt = lambda r: (f"{r['cpu']:.2f} s, {r['cycles']} cycles, errors "
-                                 + ("-" if r["phi1"] is None else
-                                    f"{r['phi1']:+.3f} / {r['phi2']:+.3f} deg, point {r['point']:.1e}"))
-                print(f"ratio {mu2 / mu1:.1f} offset {offset:+.1f} alpha {alpha:2d} ({old['path']}):"
-                      f" old {fmt(old)} | new {fmt(new)}", flush=True)
+# the 54 scenes of run.py: friction pairs x offsets x alpha
+SCENES = [(mu1, mu2, offset, alpha) for mu1, mu2 in [(0.3, 0.36), (0.1, 0.37), (0.037, 0.37)]
+          for offset in (-0.5, 0.0, 0.5) for alpha in (0, 15, 30, 45, 60, 75)]
 
-bar = [(o, w) for ratio, off, alpha, o, w in rows
-       if o["path"] == "crossing" and not (alpha == 60 and off == 0.5)]
-print(f"\nrevision {rows[0][3]['revision']}; {OLD[0]}; {NEW[0]}")
-for name, k in (("old", 0), ("new", 1)):
-    print(f"{name}: {sum(within(p[k]) for p in bar)} of {len(bar)} within the bar; CPU median "
-          f"{st.median(p[k]['cpu'] for p in bar):.2f} s, total {sum(p[k]['cpu'] for p in bar):.1f} s"
-          f" (all {len(rows)}: {sum(r[3 + k]['cpu'] for r in rows):.1f} s); under 2 s: "
-          f"{sum(p[k]['cpu'] < 2. for p in bar)}")
-ratios = [w["cpu"] / o["cpu"] for o, w in bar]
-print(f"new/old CPU per scene: median {st.median(ratios):.2f}, range {min(ratios):.2f}-{max(ratios):.2f}")
+
+def in_bar(offset, alpha, path):
+    """One of the 45 scenes of the bar: one crossing, not at a cut point."""
+    return path == "crossing" and not (alpha == 60 and offset == 0.5)
+
+
+def describe(r):
+    return (f"{r['cpu']:.2f} s, {r['cycles']} cycles, errors "
+            + ("-" if r["phi1"] is None else
+               f"{r['phi1']:+.3f} / {r['phi2']:+.3f} deg, point {r['point']:.1e}"))
+
+
+def main():
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for n, (mu1, mu2, offset, alpha) in enumerate(SCENES):
+            body = scene(mu1, mu2, offset, alpha, "@OUT@")
+            cores = (0, 1) if n % 2 == 0 else (1, 0)
+            a = start(tmp, "old", cores[0], body + OLD[1])
+            b = start(tmp, "new", cores[1], body + NEW[1])
+            old, new = finish(*a), finish(*b)
+            rows.append((mu2 / mu1, offset, alpha, old, new))
+            print(f"ratio {mu2 / mu1:.1f} offset {offset:+.1f} alpha {alpha:2d} ({old['path']}):"
+                  f" old {describe(old)} | new {describe(new)}", flush=True)
+
+    bar = [(o, w) for ratio, off, alpha, o, w in rows if in_bar(off, alpha, o["path"])]
+    print(f"\nrevision {rows[0][3]['revision']}; {OLD[0]}; {NEW[0]}")
+    for name, k in (("old", 0), ("new", 1)):
+        print(f"{name}: {sum(within(p[k]) for p in bar)} of {len(bar)} within the bar; CPU median "
+              f"{st.median(p[k]['cpu'] for p in bar):.2f} s, total {sum(p[k]['cpu'] for p in bar):.1f} s"
+              f" (all {len(rows)}: {sum(r[3 + k]['cpu'] for r in rows):.1f} s); under 2 s: "
+              f"{sum(p[k]['cpu'] < 2. for p in bar)}")
+    ratios = [w["cpu"] / o["cpu"] for o, w in bar]
+    print(f"new/old CPU per scene: median {st.median(ratios):.2f}, "
+          f"range {min(ratios):.2f}-{max(ratios):.2f}")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 1:
+        exe = sys.argv[1]
+    main()
