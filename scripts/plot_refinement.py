@@ -14,7 +14,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-COLUMNS = [("refraction_point_error", "refraction point (largest shear rate) / R"),
+COLUMNS = [("refraction_point_error", "reported refraction point / R"),
+           ("largest_shear_rate_point_error", "largest shear rate on the interface / R"),
            ("zero_crossing_error", "zone centre line on the interface / R"),
            ("u_l1_error", "|u - u_exact|_L1 / (V R)"),
            ("dissipation_error", "relative dissipation error")]
@@ -27,7 +28,7 @@ def main(directory):
     t = [float(r["cumulative_seconds"]) for r in rows]
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4.2), dpi=130)
     for key, label in COLUMNS:
-        e = [float(r[key]) for r in rows]
+        e = [float(r.get(key) or "nan") for r in rows]
         pts = [(x, y, s) for x, y, s in zip(h, e, t) if y == y and y > 0]
         if not pts:
             continue

@@ -63,8 +63,9 @@ def main(directory):
         ax.plot([A[0], P[0], B[0]], [A[1], P[1], B[1]], ":", color="white",
                 lw=0.8)
         ax.plot(P[0], P[1], "o", ms=4, mfc="none", color="white",
-                label="refraction point: phi1 = %.3f, phi2 = %.3f deg"
-                % (summary["phi1_deg"], summary["phi2_deg"]))
+                label="refraction point (%s): phi1 = %.3f, phi2 = %.3f deg"
+                % (summary.get("refraction_point_estimate", "largest shear rate"),
+                   summary["phi1_deg"], summary["phi2_deg"]))
     else:
         # no refraction point: zoom where the exact path is closest to the
         # interface

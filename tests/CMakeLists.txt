@@ -20,6 +20,7 @@ add_test(NAME verification.manufactured_solution
   COMMAND shearzone_tests --gtest_filter=Degrees/ManufacturedRates.*)
 add_test(NAME regression.default_scene COMMAND shearzone_tests --gtest_filter=Regression.*)
 add_test(NAME regression.refinement_study COMMAND shearzone_tests --gtest_filter=Study.*)
+add_test(NAME unit.refraction_estimate COMMAND shearzone_tests --gtest_filter=RefractionEstimate.*)
 # The command line end to end: a study writes one row per cycle.
 add_test(NAME regression.study_command
   COMMAND sh -c "rm -rf study-short study-short.previous && \"$0\" study refinement \"$1\" > study-short.log && test $(grep -c '^[0-9]' study-short/refinement.csv) -eq 3 && test -s study-short/refinement.png"

@@ -358,3 +358,81 @@ end
   EXPECT_GT(error, 0.05);
   EXPECT_GT(s["angle_uncertainty_deg"].get<double>(), 0.05);
 }
+
+TEST(RefractionEstimate, RichardsonExtrapolationIsExactForFirstOrder)
+{
+  // x(h) = 3 + 2 h: the limit from any two cell sizes
+  EXPECT_NEAR(extrapolate_to_zero_cell_size(3. + 2. * 0.2, 0.2, 3. + 2. * 0.1,
+                                            0.1),
+              3.,
+              1e-14);
+  EXPECT_NEAR(extrapolate_to_zero_cell_size(3. + 2. * 0.3, 0.3, 3. + 2. * 0.1,
+                                            0.1),
+              3.,
+              1e-14);
+  // order 1/2: the result lies between the finer value and the limit
+  const double fine = 3. + std::sqrt(0.1), coarse = 3. + std::sqrt(0.2);
+  const double x = extrapolate_to_zero_cell_size(coarse, 0.2, fine, 0.1);
+  EXPECT_GT(x, 3.);
+  EXPECT_LT(x, fine);
+}
+
+TEST(RefractionEstimate, SummaryHasTheThreeEstimatesPerCycle)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "serial test";
+  const std::string cycles = R"(
+subsection Mesh refinement
+  set Adaptive cycles = 2
+  set Target angle accuracy = 0
+end
+subsection Output
+  set Verbosity = 0
+end
+)";
+  const auto s =
+    run_scene(default_scene() + cycles, MPI_COMM_WORLD, true, false);
+  ASSERT_EQ(s["refraction_point_estimate"], "extrapolated centre line");
+  const auto &c = s["cycles"];
+  ASSERT_EQ(c.size(), 3u);
+  // no second mesh yet: the first cycle reports its centre line
+  EXPECT_TRUE(c[0]["extrapolated_point"].is_null());
+  EXPECT_EQ(c[0]["refraction_point"], c[0]["zero_crossing"]);
+  for (unsigned int k = 1; k < 3; ++k)
+    {
+      // the reported point is the centre line's crossing extrapolated from
+      // this cycle and the one before, on the interface chord
+      const double h0 = c[k - 1]["min_cell_size"], h1 = c[k]["min_cell_size"];
+      for (unsigned int d = 0; d < 2; ++d)
+        {
+          const double x = extrapolate_to_zero_cell_size(
+            c[k - 1]["zero_crossing"][d].get<double>(), h0,
+            c[k]["zero_crossing"][d].get<double>(), h1);
+          EXPECT_NEAR(c[k]["extrapolated_point"][d].get<double>(), x, 1e-12);
+          EXPECT_NEAR(c[k]["refraction_point"][d].get<double>(), x, 1e-12);
+        }
+      EXPECT_EQ(c[k]["phi1_deg"], c[k]["extrapolated_phi1_deg"]);
+      EXPECT_TRUE(c[k]["largest_shear_rate_phi1_deg"].is_number());
+    }
+  // the uncertainty: the change of the extrapolated angles since cycle 1
+  const double change = std::max(
+    std::abs(c[2]["phi1_deg"].get<double>() - c[1]["phi1_deg"].get<double>()),
+    std::abs(c[2]["phi2_deg"].get<double>() - c[1]["phi2_deg"].get<double>()));
+  EXPECT_NEAR(s["angle_uncertainty_deg"].get<double>(), change, 1e-9);
+  EXPECT_TRUE(c[1]["angle_uncertainty_deg"].is_null());
+  // every estimate's error against the exact reference
+  for (const char *k :
+       {"phi1_deg", "largest_shear_rate_phi1_deg", "centre_line_phi2_deg",
+        "extrapolated_phi2_deg", "largest_shear_rate_point_over_R",
+        "zero_crossing_over_R", "extrapolated_point_over_R"})
+    EXPECT_TRUE(s["errors"][k].is_number()) << k;
+
+  // the same mesh sequence reported by the paper's definition
+  const auto m = run_scene(default_scene() + cycles +
+                             "subsection Mesh refinement\n set Refraction "
+                             "point estimate = largest shear rate\nend\n",
+                           MPI_COMM_WORLD, true, false);
+  EXPECT_EQ(m["phi1_deg"], m["largest_shear_rate_phi1_deg"]);
+  EXPECT_EQ(m["refraction_point"], m["largest_shear_rate_point"]);
+  EXPECT_EQ(m["largest_shear_rate_phi2_deg"], s["largest_shear_rate_phi2_deg"]);
+}

@@ -382,11 +382,25 @@ namespace shearzone::continuum
                       "0.05",
                       Double(),
                       "Target of the estimated uncertainty of phi1 and phi2 "
-                      "(degrees), >= 0: the larger of the difference between "
-                      "the angles from the largest-shear-rate point and "
-                      "from the centre-line point, and their change since "
-                      "the previous cycle. 0: exactly Adaptive cycles. A "
-                      "run that ends above the target says so.");
+                      "(degrees), >= 0: the change of the reported angles "
+                      "(see Refraction point estimate) since the previous "
+                      "cycle; for the largest shear rate also their "
+                      "difference from the centre line's. 0: exactly "
+                      "Adaptive cycles. A run that ends above the target "
+                      "says so.");
+    prm.declare_entry("Refraction point estimate",
+                      "extrapolated centre line",
+                      Selection("extrapolated centre line|centre line|"
+                                "largest shear rate"),
+                      "What phi1, phi2 and the refraction point are "
+                      "reported from. extrapolated centre line: the point "
+                      "where u changes sign on the interface, extrapolated "
+                      "to zero cell size from the last two cycles "
+                      "(Richardson, first order in the finest cell size); "
+                      "centre line: that point on the last mesh; largest "
+                      "shear rate: the paper's definition on the last mesh. "
+                      "summary.json has all three (see continuum/README.md, "
+                      "'Which refraction point').");
     prm.declare_entry("Strategy",
                       "adaptive",
                       Selection("adaptive|uniform"),
@@ -420,6 +434,7 @@ namespace shearzone::continuum
     adaptive_cycles = prm.get_integer("Adaptive cycles");
     maximum_cycles = prm.get_integer("Maximum cycles");
     target_angle_accuracy = prm.get_double("Target angle accuracy");
+    refraction_point_estimate = prm.get("Refraction point estimate");
     uniform = prm.get("Strategy") == "uniform";
     zone_threshold = prm.get_double("Zone threshold");
     buffer_layers = prm.get_integer("Buffer layers");

@@ -30,28 +30,53 @@ namespace shearzone::continuum
       return json::array({p[0], p[1]});
     }
 
-    /// The measured zone; where u does not change sign along the interface
-    /// the zone does not cross it, and no refraction point or angles are
-    /// reported (null).
-    json zone_json(const ZoneMeasurement &z)
+    json point_or_null(const std::optional<RefractionEstimate> &e)
+    {
+      return e ? point(e->point) : json(nullptr);
+    }
+
+    json angle_or_null(const std::optional<RefractionEstimate> &e,
+                       double RefractionEstimate::*angle)
+    {
+      return e ? json(deg((*e).*angle)) : json(nullptr);
+    }
+
+    /// The measured zone of a cycle. phi1_deg, phi2_deg, refraction_point
+    /// and sin_ratio are the reported estimate (Refraction point
+    /// estimate); the largest_shear_rate_, centre_line_ (with
+    /// zero_crossing) and extrapolated_ keys are the three estimates
+    /// themselves. Where u does not change sign along the interface the
+    /// zone does not cross it, and they are null.
+    json zone_json(const CycleRecord &c)
     {
       json j;
-      const bool crosses = z.zero_crossing.has_value();
+      const ZoneMeasurement &z = c.zone;
+      const bool crosses = c.reported.has_value();
       j["zone_crosses_interface"] = crosses;
-      j["phi1_deg"] = crosses ? json(deg(z.phi1)) : json(nullptr);
-      j["phi2_deg"] = crosses ? json(deg(z.phi2)) : json(nullptr);
-      j["refraction_point"] =
+      j["phi1_deg"] = angle_or_null(c.reported, &RefractionEstimate::phi1);
+      j["phi2_deg"] = angle_or_null(c.reported, &RefractionEstimate::phi2);
+      j["refraction_point"] = point_or_null(c.reported);
+      j["sin_ratio"] = crosses ? json(std::sin(c.reported->phi1) /
+                                      std::sin(c.reported->phi2)) :
+                                 json(nullptr);
+      j["largest_shear_rate_phi1_deg"] =
+        crosses ? json(deg(z.phi1)) : json(nullptr);
+      j["largest_shear_rate_phi2_deg"] =
+        crosses ? json(deg(z.phi2)) : json(nullptr);
+      j["largest_shear_rate_point"] =
         crosses ? point(z.refraction_point) : json(nullptr);
-      j["sin_ratio"] =
-        crosses ? json(std::sin(z.phi1) / std::sin(z.phi2)) : json(nullptr);
       j["max_shear_rate"] = z.max_shear_rate;
       j["zero_crossing"] =
         z.zero_crossing ? point(*z.zero_crossing) : json(nullptr);
-      // the same angles seen from the zone's centre line (u = 0)
       j["centre_line_phi1_deg"] =
         crosses ? json(deg(z.centre_phi1)) : json(nullptr);
       j["centre_line_phi2_deg"] =
         crosses ? json(deg(z.centre_phi2)) : json(nullptr);
+      j["extrapolated_phi1_deg"] =
+        angle_or_null(c.extrapolated, &RefractionEstimate::phi1);
+      j["extrapolated_phi2_deg"] =
+        angle_or_null(c.extrapolated, &RefractionEstimate::phi2);
+      j["extrapolated_point"] = point_or_null(c.extrapolated);
       return j;
     }
 
@@ -63,28 +88,38 @@ namespace shearzone::continuum
                json(nullptr);
     }
 
-    /// Errors of a cycle's measurement against the exact reference.
+    /// Errors of a cycle's measurement against the exact reference: the
+    /// reported estimate (phi1_deg, phi2_deg, refraction_point_over_R) and
+    /// each of the three estimates.
     json errors_json(const CycleRecord &c,
                      const geometry::ExactPath &exact,
                      const double exact_dissipation,
                      const double R)
     {
       json err;
-      if (exact.kind == geometry::ExactPath::Kind::crossing &&
-          c.zone.zero_crossing)
+      if (exact.kind == geometry::ExactPath::Kind::crossing && c.reported)
         {
-          err["phi1_deg"] = deg(c.zone.phi1 - *exact.phi1);
-          err["phi2_deg"] = deg(c.zone.phi2 - *exact.phi2);
-          err["refraction_point_over_R"] =
-            geometry::distance(c.zone.refraction_point,
-                               *exact.refraction_point) /
-            R;
-          err["zero_crossing_over_R"] =
-            geometry::distance(*c.zone.zero_crossing,
-                               *exact.refraction_point) /
-            R;
-          err["centre_line_phi1_deg"] = deg(c.zone.centre_phi1 - *exact.phi1);
-          err["centre_line_phi2_deg"] = deg(c.zone.centre_phi2 - *exact.phi2);
+          const auto add = [&](const std::string &prefix,
+                               const std::string &point_key,
+                               const geometry::Point2 &p,
+                               const double phi1,
+                               const double phi2) {
+            err[prefix + "phi1_deg"] = deg(phi1 - *exact.phi1);
+            err[prefix + "phi2_deg"] = deg(phi2 - *exact.phi2);
+            err[point_key] =
+              geometry::distance(p, *exact.refraction_point) / R;
+          };
+          const ZoneMeasurement &z = c.zone;
+          add("", "refraction_point_over_R", c.reported->point,
+              c.reported->phi1, c.reported->phi2);
+          add("largest_shear_rate_", "largest_shear_rate_point_over_R",
+              z.refraction_point, z.phi1, z.phi2);
+          add("centre_line_", "zero_crossing_over_R", *z.zero_crossing,
+              z.centre_phi1, z.centre_phi2);
+          if (c.extrapolated)
+            add("extrapolated_", "extrapolated_point_over_R",
+                c.extrapolated->point, c.extrapolated->phi1,
+                c.extrapolated->phi2);
         }
       err["dissipation_relative"] =
         (c.dissipation - exact_dissipation) / exact_dissipation;
@@ -109,7 +144,8 @@ namespace shearzone::continuum
     const CycleRecord &last = cycles.back();
     const double R = g.radius();
 
-    json j = zone_json(last.zone);
+    json j = zone_json(last);
+    j["refraction_point_estimate"] = p.refinement.refraction_point_estimate;
     j["angle_uncertainty_deg"] = uncertainty_json(last);
     j["dissipation"] = last.dissipation;
     j["cells"] = last.cells;
@@ -157,7 +193,7 @@ namespace shearzone::continuum
     json cyc = json::array();
     for (const auto &c : cycles)
       {
-        json r = zone_json(c.zone);
+        json r = zone_json(c);
         r["cycle"] = c.cycle;
         r["cells"] = c.cells;
         r["dofs"] = c.dofs;
@@ -260,8 +296,12 @@ namespace shearzone::continuum
                    << " deg, phi2 = " << summary["phi2_deg"].get<double>()
                    << " deg, sin(phi1)/sin(phi2) = "
                    << summary["sin_ratio"].get<double>()
-                   << " (from the largest shear rate on the interface)"
-                   << std::endl;
+                   << " (" << summary["refraction_point_estimate"].get<std::string>()
+                   << "; largest shear rate on the last mesh: "
+                   << summary["largest_shear_rate_phi1_deg"].get<double>()
+                   << " / "
+                   << summary["largest_shear_rate_phi2_deg"].get<double>()
+                   << " deg)" << std::endl;
     else
       solver.pcout << "the zone does not cross the interface" << std::endl;
     if (summary["exact"]["phi1_deg"].is_number())

@@ -633,16 +633,7 @@ namespace shearzone::continuum
         TimerOutput::Scope scope(timer, "measurement");
         rec.zone = measure_zone();
       }
-      if (rec.zone.zero_crossing && !records.empty() &&
-          records.back().zone.zero_crossing)
-        {
-          const ZoneMeasurement &z = rec.zone, &before = records.back().zone;
-          rec.angle_uncertainty =
-            std::max({std::abs(z.phi1 - z.centre_phi1),
-                      std::abs(z.phi2 - z.centre_phi2),
-                      std::abs(z.phi1 - before.phi1),
-                      std::abs(z.phi2 - before.phi2)});
-        }
+      estimate_refraction(rec, records.empty() ? nullptr : &records.back());
     };
     for (unsigned int cycle = 0; cycle <= max_cycles; ++cycle)
       {
@@ -678,8 +669,10 @@ namespace shearzone::continuum
         measure(rec);
         bool last = cycle == max_cycles;
         if (!last && cycle >= rp.adaptive_cycles)
-          // stop when the target is met, or where it cannot be estimated
-          last = !(rec.angle_uncertainty > target);
+          // stop when the target is met, or where the zone does not cross
+          // the interface (no angles to estimate); go on where it crosses
+          // but the estimate needs another cycle
+          last = !rec.reported || rec.angle_uncertainty <= target;
         rec.wall_seconds = clock.wall_time() - t0;
         records.push_back(rec);
         const double elapsed = clock.wall_time();
@@ -688,13 +681,17 @@ namespace shearzone::continuum
         const unsigned int to_go =
           last ? 0 : std::max(rp.adaptive_cycles, cycle + 1) - cycle;
         const double eta = rec.wall_seconds * ((1u << to_go) - 1) * 2;
-        pcout << "  cycle " << cycle << " done: phi1 = " << std::fixed
-              << std::setprecision(3) << rec.zone.phi1 * 180 / M_PI
-              << " deg, phi2 = " << rec.zone.phi2 * 180 / M_PI;
-        if (std::isfinite(rec.angle_uncertainty))
-          pcout << " deg (+- " << rec.angle_uncertainty * 180 / M_PI << ")";
+        pcout << "  cycle " << cycle << " done: ";
+        if (rec.reported)
+          pcout << "phi1 = " << std::fixed << std::setprecision(3)
+                << rec.reported->phi1 * 180 / M_PI
+                << " deg, phi2 = " << rec.reported->phi2 * 180 / M_PI
+                << " deg";
         else
-          pcout << " deg";
+          pcout << "zone does not cross the interface";
+        if (std::isfinite(rec.angle_uncertainty))
+          pcout << " (+- " << std::fixed << std::setprecision(3)
+                << rec.angle_uncertainty * 180 / M_PI << ")";
         pcout << ", h_min = " << std::scientific << std::setprecision(2)
               << rec.min_cell_size << ", elapsed " << std::fixed
               << std::setprecision(1) << elapsed << " s, about " << eta
@@ -702,13 +699,15 @@ namespace shearzone::continuum
         if (last)
           break;
       }
-    if (target > 0. && records.back().angle_uncertainty > target)
+    const CycleRecord &final_cycle = records.back();
+    if (target > 0. && final_cycle.reported &&
+        !(final_cycle.angle_uncertainty <= target))
       pcout << "warning: the estimated uncertainty of phi1, phi2 ("
-            << records.back().angle_uncertainty * 180 / M_PI
+            << final_cycle.angle_uncertainty * 180 / M_PI
             << " deg) is above Target angle accuracy ("
             << rp.target_angle_accuracy << " deg) after "
-            << records.size() - 1 << " cycles. Fix: raise Mesh refinement/Maximum cycles, or use "
-               "the centre-line angles (summary.json) for this scene."
+            << records.size() - 1
+            << " cycles. Fix: raise Mesh refinement/Maximum cycles."
             << std::endl;
     if (params.output.verbosity >= 1)
       timer.print_summary();

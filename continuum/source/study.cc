@@ -19,6 +19,7 @@ namespace shearzone::continuum
     /// Error columns of refinement.csv: name and key in a cycle's errors.
     const std::vector<std::pair<std::string, std::string>> error_columns = {
       {"refraction_point_error", "refraction_point_over_R"},
+      {"largest_shear_rate_point_error", "largest_shear_rate_point_over_R"},
       {"zero_crossing_error", "zero_crossing_over_R"},
       {"u_l1_error", "u_l1"},
       {"dissipation_error", "dissipation_relative"}};

@@ -261,4 +261,79 @@ namespace shearzone::continuum
     m.centre_phi2 = z.centre_phi2;
     return m;
   }
+
+  double extrapolate_to_zero_cell_size(const double x_coarse,
+                                       const double h_coarse,
+                                       const double x_fine,
+                                       const double h_fine)
+  {
+    Assert(h_fine < h_coarse, ExcMessage("the finer mesh must be finer"));
+    return x_fine + (x_fine - x_coarse) * h_fine / (h_coarse - h_fine);
+  }
+
+  void AntiplaneSolver::estimate_refraction(CycleRecord &rec,
+                                            const CycleRecord *previous) const
+  {
+    const ZoneMeasurement &z = rec.zone;
+    const auto estimate_at = [&](const geometry::Point2 &p) {
+      const auto a = geom.angles_from_point(p);
+      return RefractionEstimate{p, a[0], a[1]};
+    };
+    const auto change = [](const RefractionEstimate &a,
+                           const RefractionEstimate &b) {
+      return std::max(std::abs(a.phi1 - b.phi1), std::abs(a.phi2 - b.phi2));
+    };
+
+    // The centre line converges at first order in the finest cell size,
+    // from one side (continuum/README.md, 'Which refraction point'), so
+    // its limit is extrapolated from the last two meshes. The point stays
+    // on the chord.
+    rec.extrapolated.reset();
+    // a refinement that did not make the finest cells finer (at most 10 %)
+    // gives no second resolution to extrapolate from
+    if (previous && z.zero_crossing && previous->zone.zero_crossing &&
+        rec.min_cell_size < 0.9 * previous->min_cell_size)
+      {
+        const double half = geom.chord_half_length();
+        const double s = extrapolate_to_zero_cell_size(
+          geom.interface_coordinate(*previous->zone.zero_crossing),
+          previous->min_cell_size,
+          geom.interface_coordinate(*z.zero_crossing),
+          rec.min_cell_size);
+        rec.extrapolated =
+          estimate_at(geom.interface_point(std::clamp(s, -half, half)));
+      }
+
+    rec.reported.reset();
+    rec.angle_uncertainty = std::numeric_limits<double>::quiet_NaN();
+    if (!z.zero_crossing)
+      return;
+    const RefractionEstimate centre{*z.zero_crossing, z.centre_phi1,
+                                    z.centre_phi2};
+    const std::string &kind = params.refinement.refraction_point_estimate;
+    if (kind == "largest shear rate")
+      {
+        rec.reported = RefractionEstimate{z.refraction_point, z.phi1, z.phi2};
+        // the two definitions converge to the same point
+        if (previous && previous->reported)
+          rec.angle_uncertainty =
+            std::max(change(*rec.reported, centre),
+                     change(*rec.reported, *previous->reported));
+      }
+    else if (kind == "centre line")
+      {
+        rec.reported = centre;
+        if (previous && previous->reported)
+          rec.angle_uncertainty = change(*rec.reported, *previous->reported);
+      }
+    else
+      {
+        Assert(kind == "extrapolated centre line", ExcInternalError());
+        // the last mesh's centre line until two meshes are known
+        rec.reported = rec.extrapolated ? *rec.extrapolated : centre;
+        if (rec.extrapolated && previous && previous->extrapolated)
+          rec.angle_uncertainty =
+            change(*rec.extrapolated, *previous->extrapolated);
+      }
+  }
 } // namespace shearzone::continuum

@@ -128,6 +128,13 @@ namespace shearzone::continuum
     /// target of the estimated angle uncertainty (degrees); 0: exactly
     /// adaptive_cycles cycles
     double target_angle_accuracy = 0.05;
+    /// what phi1, phi2 and the refraction point are reported from (and
+    /// what the target's estimate follows): "extrapolated centre line"
+    /// (Richardson extrapolation to zero cell size of the zone's centre
+    /// line on the interface, from the last two cycles), "centre line" (the
+    /// last cycle's centre line) or "largest shear rate" (the paper's
+    /// definition on the last cycle's mesh)
+    std::string refraction_point_estimate = "extrapolated centre line";
     /// refine every cell in each cycle instead of the zone (studies)
     bool uniform = false;
     /// a cell belongs to the zone if u varies over it by more than this

@@ -86,6 +86,26 @@ namespace shearzone::continuum
     double residual = 0.;
   };
 
+  /// A refraction point on the interface and the angles seen from it.
+  struct RefractionEstimate
+  {
+    geometry::Point2 point{{0., 0.}};
+    /// angles (radians) from the point to A and to B
+    double phi1 = 0., phi2 = 0.;
+  };
+
+  /**
+   * First-order Richardson extrapolation to zero cell size: the limit of a
+   * quantity x(h) = x0 + C h measured as @p x_coarse on a mesh of finest
+   * cell size @p h_coarse and as @p x_fine on one of @p h_fine < h_coarse.
+   * For h_fine = h_coarse / 2: 2 x_fine - x_coarse. Where x converges at
+   * an order below one the result lies between x_fine and the limit.
+   */
+  double extrapolate_to_zero_cell_size(double x_coarse,
+                                       double h_coarse,
+                                       double x_fine,
+                                       double h_fine);
+
   /// One cycle (initial continuation, or one adaptive refinement).
   struct CycleRecord
   {
@@ -100,12 +120,22 @@ namespace shearzone::continuum
     /// of the exact path: about the area between the computed and the exact
     /// zone, over R
     double l1_error = 0.;
+    /// the zone on this cycle's mesh (both of the paper's points)
     ZoneMeasurement zone;
-    /// estimated uncertainty of phi1, phi2 (radians): the larger of the
-    /// difference between the angles seen from the refraction point and
-    /// from the centre-line point, and their change since the previous
-    /// cycle (both vanish as the zone converges to zero width); NaN where
-    /// the zone does not cross the interface or on the first cycle
+    /// the centre line's point extrapolated to zero cell size from this
+    /// cycle and the one before; empty on the first cycle, where either
+    /// cycle's zone does not cross the interface, or where the finest cell
+    /// size did not fall
+    std::optional<RefractionEstimate> extrapolated;
+    /// what is reported as the refraction point and phi1, phi2 (Mesh
+    /// refinement/Refraction point estimate; the last cycle's centre line
+    /// where no extrapolation exists yet); empty where the zone does not
+    /// cross the interface
+    std::optional<RefractionEstimate> reported;
+    /// estimated uncertainty of the reported phi1, phi2 (radians): their
+    /// change since the previous cycle (for the largest shear rate also
+    /// their difference from the centre line's); NaN where the zone does
+    /// not cross the interface, or the previous cycle has no such estimate
     double angle_uncertainty = std::numeric_limits<double>::quiet_NaN();
   };
 
@@ -177,6 +207,14 @@ namespace shearzone::continuum
 
     /// Measure refraction point and angles on the interface.
     ZoneMeasurement measure_zone() const;
+
+    /**
+     * Fill @p rec's extrapolated and reported refraction points and the
+     * angle uncertainty from its measured zone (and min_cell_size) and
+     * @p previous, the cycle before (nullptr on the first).
+     */
+    void estimate_refraction(CycleRecord &rec,
+                             const CycleRecord *previous) const;
 
     /// The exact zero-width reference of the scene (static frictions).
     const geometry::ExactPath &exact_reference() const { return exact; }
