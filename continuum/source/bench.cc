@@ -282,6 +282,15 @@ namespace shearzone::continuum
                                                  "u_l1",
                                                  "dissipation_relative"};
 
+    /// The error of an angle by the paper's definition (largest shear
+    /// rate): shearzone reports it beside its reported estimate; the peers'
+    /// phi1, phi2 are that definition already.
+    double largest_shear_rate_error(const json &errors, const std::string &angle)
+    {
+      const std::string key = "largest_shear_rate_" + angle;
+      return number_or_nan(errors, errors.contains(key) ? key : angle);
+    }
+
     std::string csv_row(const BenchCase &c, const BenchResult &r)
     {
       std::ostringstream o;
@@ -295,6 +304,8 @@ namespace shearzone::continuum
                             json::object();
       for (const std::string &k : error_keys)
         o << ',' << number_or_nan(errors, k);
+      o << ',' << largest_shear_rate_error(errors, "phi1_deg") << ','
+        << largest_shear_rate_error(errors, "phi2_deg");
       o << ",\"" << r.status << "\"\n";
       return o.str();
     }
@@ -317,6 +328,9 @@ namespace shearzone::continuum
                 << std::setprecision(1) << std::setw(9)
                 << number_or_nan(errors, "refraction_point_over_R")
                 << std::setw(9) << number_or_nan(errors, "u_l1")
+                << std::fixed << std::setprecision(3) << std::setw(9)
+                << largest_shear_rate_error(errors, "phi1_deg")
+                << std::setw(9) << largest_shear_rate_error(errors, "phi2_deg")
                 << std::defaultfloat << "  " << r.status << std::endl;
     }
   } // namespace
@@ -382,6 +396,12 @@ namespace shearzone::continuum
                   << std::setw(8) << "cpu_s" << std::setw(7) << "MiB"
                   << std::setw(9) << "dphi1" << std::setw(9) << "dphi2"
                   << std::setw(9) << "point/R" << std::setw(9) << "L1(u)"
+                  << std::setw(9) << "lsr1" << std::setw(9) << "lsr2"
+                  << "\n(dphi1, dphi2, point/R: errors of the reported "
+                     "refraction point, shearzone's extrapolated centre "
+                     "line by default; lsr1, lsr2: phi1, phi2 errors by the "
+                     "largest shear rate on the last mesh, the peers' own "
+                     "definition)"
                   << std::endl;
         std::string csv = "# shearzone bench continuum, revision " +
                           revision() + ", scene " + scene_file + "\n" +
@@ -389,7 +409,8 @@ namespace shearzone::continuum
                           "solver_seconds,cpu_seconds,peak_memory_mib";
         for (const std::string &k : error_keys)
           csv += ",error_" + k;
-        csv += ",status\n";
+        csv += ",error_largest_shear_rate_phi1_deg,"
+               "error_largest_shear_rate_phi2_deg,status\n";
         double elapsed = 0.;
         std::string exact_file;
         for (std::size_t i = 0; i < cases.size(); ++i)
