@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The bar of issue 3 over its scene family: alpha in {0, 15, ..., 75} deg,
 friction ratios 1.2, 3.7 and 10, offsets -0.5, 0, +0.5 R, default settings,
-one process each. Records the errors of phi1, phi2 and of the refraction
-point (largest shear rate) and of the same from the centre line, the
+one process each. Records the errors of the reported phi1, phi2 and
+refraction point (the extrapolated centre line by default) and of the same
+from the largest shear rate and from the centre line on the last mesh, the
 estimated uncertainty, cells, cycles, wall and CPU time.
 
 usage: results/continuum-accuracy/run.py [SHEARZONE]
@@ -51,6 +52,8 @@ with tempfile.TemporaryDirectory() as tmp:
                            angle_uncertainty_deg=s["angle_uncertainty_deg"],
                            revision=s["revision"])
                 for k in ("phi1_deg", "phi2_deg", "refraction_point_over_R",
+                          "largest_shear_rate_phi1_deg", "largest_shear_rate_phi2_deg",
+                          "largest_shear_rate_point_over_R",
                           "centre_line_phi1_deg", "centre_line_phi2_deg",
                           "zero_crossing_over_R", "u_l1", "dissipation_relative"):
                     row[k] = e.get(k)
