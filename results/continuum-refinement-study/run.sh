@@ -20,5 +20,5 @@ study() {
 study default-eps 'subsection Mesh refinement' ' set Initial refinements = 2' ' set Adaptive cycles = 6' 'end'
 study eps-1e-4 'subsection Mesh refinement' ' set Initial refinements = 2' ' set Adaptive cycles = 6' 'end' \
   'subsection Nonlinear solver' ' set Final regularisation = 1e-4' 'end'
-study uniform 'subsection Mesh refinement' ' set Initial refinements = 2' ' set Strategy = uniform' \
-  ' set Adaptive cycles = 3' 'end'
+study uniform 'subsection Mesh refinement' ' set Initial refinements = 2' ' set Strategy = uniform' ' set Target angle accuracy = 0' \
+  ' set Adaptive cycles = 4' 'end'
