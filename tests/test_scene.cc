@@ -57,7 +57,7 @@ TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
   EXPECT_NEAR(s["exact"]["phi1_deg"].get<double>(), 43.943, 1e-3);
   EXPECT_NEAR(s["exact"]["phi2_deg"].get<double>(), 10.810, 1e-3);
   // the default settings refine until the estimated uncertainty of the
-  // angles is below 0.05 deg (measured errors 0.009 and 0.017 deg after 4
+  // angles is below 0.05 deg (measured errors 0.010 and 0.019 deg after 4
   // cycles, the extrapolated centre line)
   ASSERT_TRUE(s["angle_uncertainty_deg"].is_number());
   EXPECT_LE(s["angle_uncertainty_deg"].get<double>(), 0.05);

@@ -356,12 +356,15 @@ namespace shearzone::continuum
   {
     prm.enter_subsection("Mesh refinement");
     prm.declare_entry("Coarse cell size",
-                      "0.25",
+                      "0.125",
                       Double(),
                       "Target cell size of the generated coarse mesh (units "
-                      "of R), in (0, 1].");
+                      "of R), in (0, 1]. The rigid blocks stay at this size "
+                      "(after Initial refinements); it must resolve the "
+                      "thinnest material region with well-shaped cells "
+                      "(continuum/README.md, 'Initial mesh').");
     prm.declare_entry("Initial refinements",
-                      "1",
+                      "0",
                       Integer(0, 12),
                       "Global refinements of the coarse mesh before the "
                       "first solve.");

@@ -2,8 +2,8 @@
 # Refinement studies of the default scene: adaptive with the default eps,
 # adaptive with eps = 1e-4 V/R, and uniform. Regenerates the folders
 # default-eps/, eps-1e-4/ and uniform/ next to this script
-# (Initial refinements = 2: the resolutions of its README, from before the
-# default became 1).
+# (Initial refinements = 1 of the 0.125 R coarse mesh: h = R/16 at the start,
+# the resolutions of its README since 1050bb2).
 #   usage: results/continuum-refinement-study/run.sh [SHEARZONE]
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -17,8 +17,8 @@ study() {
   rm -rf "$here/$name.previous" "$here/$name/cells.csv"
   echo "$name: $(grep -c '^[0-9]' "$here/$name/refinement.csv") cycles"
 }
-study default-eps 'subsection Mesh refinement' ' set Initial refinements = 2' ' set Adaptive cycles = 6' 'end'
-study eps-1e-4 'subsection Mesh refinement' ' set Initial refinements = 2' ' set Adaptive cycles = 6' 'end' \
+study default-eps 'subsection Mesh refinement' ' set Initial refinements = 1' ' set Adaptive cycles = 6' 'end'
+study eps-1e-4 'subsection Mesh refinement' ' set Initial refinements = 1' ' set Adaptive cycles = 6' 'end' \
   'subsection Nonlinear solver' ' set Final regularisation = 1e-4' 'end'
-study uniform 'subsection Mesh refinement' ' set Initial refinements = 2' ' set Strategy = uniform' ' set Target angle accuracy = 0' \
+study uniform 'subsection Mesh refinement' ' set Initial refinements = 1' ' set Strategy = uniform' ' set Target angle accuracy = 0' \
   ' set Adaptive cycles = 4' 'end'

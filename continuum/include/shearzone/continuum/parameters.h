@@ -117,9 +117,9 @@ namespace shearzone::continuum
   struct RefinementParameters
   {
     /// target cell size of the generated coarse mesh, in units of R
-    double coarse_cell_size = 0.25;
+    double coarse_cell_size = 0.125;
     /// global refinements of the coarse mesh before the first solve
-    unsigned int initial_refinements = 1;
+    unsigned int initial_refinements = 0;
     /// refinement cycles after the first solve (at least)
     unsigned int adaptive_cycles = 4;
     /// more cycles, up to this total, while the estimated angle
