@@ -82,10 +82,16 @@ cases.append(("coarse 1.0, no initial refinement",
               scene(extra=mesh(Coarse_cell_size=1.0, Initial_refinements=0)), 1))
 cases.append(("coarse 0.5, no initial refinement, alpha 60",
               scene(alpha=60, extra=mesh(Coarse_cell_size=0.5, Initial_refinements=0)), 1))
+# orientation bias: different coarse meshes of one scene, at the default
+# resolution (generated at 0.1 to 0.14 R, not refined) and, as before
+# a80bcf5, generated at 0.2 to 0.35 R and refined once
 for a in [15, 60]:
-    for h in [0.2, 0.25, 0.3, 0.35]:
+    for h in [0.1, 0.115, 0.125, 0.14]:
         cases.append((f"coarse mesh {h}, alpha {a}",
-                      scene(alpha=a, extra=mesh(Coarse_cell_size=h)), 1))
+                      scene(alpha=a, extra=mesh(Coarse_cell_size=h, Initial_refinements=0)), 1))
+    for h in [0.2, 0.25, 0.3, 0.35]:
+        cases.append((f"coarse mesh {h} refined once, alpha {a}",
+                      scene(alpha=a, extra=mesh(Coarse_cell_size=h, Initial_refinements=1)), 1))
 for V in [1e-4, 1e-2, 1, 10]:
     cases.append((f"mu(I) V {V:g} m/s", scene(extra=mu_i(V)), 1))
 cases.append(("2 processes, default", scene(), 2))
