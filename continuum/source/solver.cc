@@ -702,13 +702,20 @@ namespace shearzone::continuum
     const CycleRecord &final_cycle = records.back();
     if (target > 0. && final_cycle.reported &&
         !(final_cycle.angle_uncertainty <= target))
-      pcout << "warning: the estimated uncertainty of phi1, phi2 ("
-            << final_cycle.angle_uncertainty * 180 / M_PI
-            << " deg) is above Target angle accuracy ("
-            << rp.target_angle_accuracy << " deg) after "
-            << records.size() - 1
-            << " cycles. Fix: raise Mesh refinement/Maximum cycles."
-            << std::endl;
+      {
+        pcout << "warning: the uncertainty of phi1, phi2 ";
+        if (std::isfinite(final_cycle.angle_uncertainty))
+          pcout << "(estimated " << std::defaultfloat << std::setprecision(3)
+                << final_cycle.angle_uncertainty * 180 / M_PI
+                << " deg) is above";
+        else
+          pcout << "could not be estimated (the cycles before the last do "
+                   "not all cross the interface) against";
+        pcout << " Target angle accuracy (" << rp.target_angle_accuracy
+              << " deg) after " << records.size() - 1
+              << " cycles. Fix: raise Mesh refinement/Maximum cycles."
+              << std::endl;
+      }
     if (params.output.verbosity >= 1)
       timer.print_summary();
     return records;
