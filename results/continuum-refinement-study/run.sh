@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Refinement studies of the default scene: adaptive with the default eps,
-# adaptive with eps = 1e-4 V/R, and uniform. Regenerates the folders
-# default-eps/, eps-1e-4/ and uniform/ next to this script
+# adaptive with eps = 1e-4 V/R, uniform, and adaptive with 3 buffer layers.
+# Regenerates the folders
+# default-eps/, eps-1e-4/, uniform/ and buffer-3/ next to this script
 # (Initial refinements = 1 of the 0.125 R coarse mesh: h = R/16 at the start,
 # the resolutions of its README since 1050bb2).
 #   usage: results/continuum-refinement-study/run.sh [SHEARZONE]
@@ -22,3 +23,6 @@ study eps-1e-4 'subsection Mesh refinement' ' set Initial refinements = 1' ' set
   'subsection Nonlinear solver' ' set Final regularisation = 1e-4' 'end'
 study uniform 'subsection Mesh refinement' ' set Initial refinements = 1' ' set Strategy = uniform' ' set Target angle accuracy = 0' \
   ' set Adaptive cycles = 4' 'end'
+# the band's room to move: 3 layers of cells around the zone instead of 1
+study buffer-3 'subsection Mesh refinement' ' set Initial refinements = 1' ' set Buffer layers = 3' \
+  ' set Adaptive cycles = 7' ' set Target angle accuracy = 0' 'end'
