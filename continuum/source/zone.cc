@@ -284,10 +284,12 @@ namespace shearzone::continuum
       return std::max(std::abs(a.phi1 - b.phi1), std::abs(a.phi2 - b.phi2));
     };
 
-    // The centre line converges at first order in the finest cell size,
-    // from one side (continuum/README.md, 'Which refraction point'), so
-    // its limit is extrapolated from the last two meshes. The point stays
-    // on the chord.
+    // The centre line converges smoothly in the finest cell size, in most
+    // scenes from one side, at an observed order of 0.5 to 1
+    // (continuum/README.md, 'Which refraction point'), so its limit is
+    // extrapolated from the last two meshes with the first-order factor,
+    // which under-corrects rather than overshoots below first order. The
+    // point stays on the chord.
     rec.extrapolated.reset();
     // a refinement that did not make the finest cells finer (at most 10 %)
     // gives no second resolution to extrapolate from
