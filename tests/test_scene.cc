@@ -39,6 +39,17 @@ namespace
     return p.string();
   }
 
+  /// Exactly two refinement cycles, quiet.
+  const std::string two_fixed_cycles = R"(
+subsection Mesh refinement
+  set Adaptive cycles = 2
+  set Target angle accuracy = 0
+end
+subsection Output
+  set Verbosity = 0
+end
+)";
+
   std::string with_output(const std::string &text, const std::string &dir)
   {
     return text + "\nsubsection Output\n  set Directory = " + dir +
@@ -290,14 +301,7 @@ TEST(Stress, TinyRegularisationConverges)
 subsection Nonlinear solver
   set Final regularisation = 1e-8
 end
-subsection Mesh refinement
-  set Adaptive cycles = 2
-  set Target angle accuracy = 0
-end
-subsection Output
-  set Verbosity = 0
-end
-)",
+)" + two_fixed_cycles,
                            MPI_COMM_WORLD, true, false);
   // measured: 0.02 and 0.04 deg at two cycles
   EXPECT_NEAR(s["errors"]["phi1_deg"].get<double>(), 0., 0.2);
@@ -382,17 +386,8 @@ TEST(RefractionEstimate, SummaryHasTheThreeEstimatesPerCycle)
 {
   if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
     GTEST_SKIP() << "serial test";
-  const std::string cycles = R"(
-subsection Mesh refinement
-  set Adaptive cycles = 2
-  set Target angle accuracy = 0
-end
-subsection Output
-  set Verbosity = 0
-end
-)";
-  const auto s =
-    run_scene(default_scene() + cycles, MPI_COMM_WORLD, true, false);
+  const auto s = run_scene(default_scene() + two_fixed_cycles,
+                           MPI_COMM_WORLD, true, false);
   ASSERT_EQ(s["refraction_point_estimate"], "extrapolated centre line");
   const auto &c = s["cycles"];
   ASSERT_EQ(c.size(), 3u);
@@ -429,7 +424,7 @@ end
     EXPECT_TRUE(s["errors"][k].is_number()) << k;
 
   // the same mesh sequence reported by the paper's definition
-  const auto m = run_scene(default_scene() + cycles +
+  const auto m = run_scene(default_scene() + two_fixed_cycles +
                              "subsection Mesh refinement\n set Refraction "
                              "point estimate = largest shear rate\nend\n",
                            MPI_COMM_WORLD, true, false);

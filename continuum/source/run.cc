@@ -30,15 +30,16 @@ namespace shearzone::continuum
       return json::array({p[0], p[1]});
     }
 
-    json point_or_null(const std::optional<RefractionEstimate> &e)
+    /// PREFIXphi1_deg, PREFIXphi2_deg and @p point_key of an estimate,
+    /// null where it is empty.
+    void write_estimate(json &j,
+                        const std::string &prefix,
+                        const std::string &point_key,
+                        const std::optional<RefractionEstimate> &e)
     {
-      return e ? point(e->point) : json(nullptr);
-    }
-
-    json angle_or_null(const std::optional<RefractionEstimate> &e,
-                       double RefractionEstimate::*angle)
-    {
-      return e ? json(deg((*e).*angle)) : json(nullptr);
+      j[prefix + "phi1_deg"] = e ? json(deg(e->phi1)) : json(nullptr);
+      j[prefix + "phi2_deg"] = e ? json(deg(e->phi2)) : json(nullptr);
+      j[point_key] = e ? point(e->point) : json(nullptr);
     }
 
     /// The measured zone of a cycle. phi1_deg, phi2_deg, refraction_point
@@ -51,32 +52,16 @@ namespace shearzone::continuum
     {
       json j;
       const ZoneMeasurement &z = c.zone;
-      const bool crosses = c.reported.has_value();
-      j["zone_crosses_interface"] = crosses;
-      j["phi1_deg"] = angle_or_null(c.reported, &RefractionEstimate::phi1);
-      j["phi2_deg"] = angle_or_null(c.reported, &RefractionEstimate::phi2);
-      j["refraction_point"] = point_or_null(c.reported);
-      j["sin_ratio"] = crosses ? json(std::sin(c.reported->phi1) /
-                                      std::sin(c.reported->phi2)) :
-                                 json(nullptr);
-      j["largest_shear_rate_phi1_deg"] =
-        crosses ? json(deg(z.phi1)) : json(nullptr);
-      j["largest_shear_rate_phi2_deg"] =
-        crosses ? json(deg(z.phi2)) : json(nullptr);
-      j["largest_shear_rate_point"] =
-        crosses ? point(z.refraction_point) : json(nullptr);
+      j["zone_crosses_interface"] = c.reported.has_value();
+      write_estimate(j, "", "refraction_point", c.reported);
+      j["sin_ratio"] = c.reported ? json(std::sin(c.reported->phi1) /
+                                         std::sin(c.reported->phi2)) :
+                                    json(nullptr);
+      write_estimate(j, "largest_shear_rate_", "largest_shear_rate_point",
+                     z.largest_shear_rate());
       j["max_shear_rate"] = z.max_shear_rate;
-      j["zero_crossing"] =
-        z.zero_crossing ? point(*z.zero_crossing) : json(nullptr);
-      j["centre_line_phi1_deg"] =
-        crosses ? json(deg(z.centre_phi1)) : json(nullptr);
-      j["centre_line_phi2_deg"] =
-        crosses ? json(deg(z.centre_phi2)) : json(nullptr);
-      j["extrapolated_phi1_deg"] =
-        angle_or_null(c.extrapolated, &RefractionEstimate::phi1);
-      j["extrapolated_phi2_deg"] =
-        angle_or_null(c.extrapolated, &RefractionEstimate::phi2);
-      j["extrapolated_point"] = point_or_null(c.extrapolated);
+      write_estimate(j, "centre_line_", "zero_crossing", z.centre_line());
+      write_estimate(j, "extrapolated_", "extrapolated_point", c.extrapolated);
       return j;
     }
 
@@ -101,25 +86,19 @@ namespace shearzone::continuum
         {
           const auto add = [&](const std::string &prefix,
                                const std::string &point_key,
-                               const geometry::Point2 &p,
-                               const double phi1,
-                               const double phi2) {
-            err[prefix + "phi1_deg"] = deg(phi1 - *exact.phi1);
-            err[prefix + "phi2_deg"] = deg(phi2 - *exact.phi2);
+                               const std::optional<RefractionEstimate> &e) {
+            if (!e)
+              return;
+            err[prefix + "phi1_deg"] = deg(e->phi1 - *exact.phi1);
+            err[prefix + "phi2_deg"] = deg(e->phi2 - *exact.phi2);
             err[point_key] =
-              geometry::distance(p, *exact.refraction_point) / R;
+              geometry::distance(e->point, *exact.refraction_point) / R;
           };
-          const ZoneMeasurement &z = c.zone;
-          add("", "refraction_point_over_R", c.reported->point,
-              c.reported->phi1, c.reported->phi2);
+          add("", "refraction_point_over_R", c.reported);
           add("largest_shear_rate_", "largest_shear_rate_point_over_R",
-              z.refraction_point, z.phi1, z.phi2);
-          add("centre_line_", "zero_crossing_over_R", *z.zero_crossing,
-              z.centre_phi1, z.centre_phi2);
-          if (c.extrapolated)
-            add("extrapolated_", "extrapolated_point_over_R",
-                c.extrapolated->point, c.extrapolated->phi1,
-                c.extrapolated->phi2);
+              c.zone.largest_shear_rate());
+          add("centre_line_", "zero_crossing_over_R", c.zone.centre_line());
+          add("extrapolated_", "extrapolated_point_over_R", c.extrapolated);
         }
       err["dissipation_relative"] =
         (c.dissipation - exact_dissipation) / exact_dissipation;

@@ -310,12 +310,11 @@ namespace shearzone::continuum
     rec.angle_uncertainty = std::numeric_limits<double>::quiet_NaN();
     if (!z.zero_crossing)
       return;
-    const RefractionEstimate centre{*z.zero_crossing, z.centre_phi1,
-                                    z.centre_phi2};
+    const RefractionEstimate centre = *z.centre_line();
     const std::string &kind = params.refinement.refraction_point_estimate;
     if (kind == "largest shear rate")
       {
-        rec.reported = RefractionEstimate{z.refraction_point, z.phi1, z.phi2};
+        rec.reported = z.largest_shear_rate();
         // the two definitions converge to the same point
         if (previous && previous->reported)
           rec.angle_uncertainty =

@@ -61,6 +61,14 @@ namespace shearzone::continuum
     using std::runtime_error::runtime_error;
   };
 
+  /// A refraction point on the interface and the angles seen from it.
+  struct RefractionEstimate
+  {
+    geometry::Point2 point{{0., 0.}};
+    /// angles (radians) from the point to A and to B
+    double phi1 = 0., phi2 = 0.;
+  };
+
   /// What the solver measured on the interface (the paper's definitions).
   struct ZoneMeasurement
   {
@@ -75,6 +83,24 @@ namespace shearzone::continuum
     /// angles (radians) from the centre-line point to A and to B (set with
     /// zero_crossing)
     double centre_phi1 = 0., centre_phi2 = 0.;
+
+    /// the largest shear rate's point and angles; empty where the zone
+    /// does not cross the interface
+    std::optional<RefractionEstimate> largest_shear_rate() const
+    {
+      if (!zero_crossing)
+        return std::nullopt;
+      return RefractionEstimate{refraction_point, phi1, phi2};
+    }
+
+    /// the centre line's point and angles; empty where the zone does not
+    /// cross the interface
+    std::optional<RefractionEstimate> centre_line() const
+    {
+      if (!zero_crossing)
+        return std::nullopt;
+      return RefractionEstimate{*zero_crossing, centre_phi1, centre_phi2};
+    }
   };
 
   /// One Newton solve at fixed eps.
@@ -84,14 +110,6 @@ namespace shearzone::continuum
     unsigned int iterations = 0;
     double decrement = 0.;
     double residual = 0.;
-  };
-
-  /// A refraction point on the interface and the angles seen from it.
-  struct RefractionEstimate
-  {
-    geometry::Point2 point{{0., 0.}};
-    /// angles (radians) from the point to A and to B
-    double phi1 = 0., phi2 = 0.;
   };
 
   /**
