@@ -48,8 +48,11 @@ TEST_P(MeshForScene, ConformsAreaConvergesIdsAreRight)
 {
   const auto [alpha_deg, c] = GetParam();
   const geometry::SplitCylinder g(1.5, alpha_deg * M_PI / 180., c * 1.5);
+  for (const bool subdivided : {false, true})
+  {
+  SCOPED_TRACE(subdivided ? "subdivided triangles" : "quadrilaterals");
   Triangulation<2> tria;
-  continuum::make_split_cylinder_mesh(tria, g, 0.25);
+  continuum::make_split_cylinder_mesh(tria, g, 0.25, subdivided);
 
   // cut points are vertices, and A is in material 1
   for (const auto &X : {g.point_a(), g.point_b()})
@@ -95,6 +98,7 @@ TEST_P(MeshForScene, ConformsAreaConvergesIdsAreRight)
       tria.refine_global(1);
     }
   EXPECT_LT(previous_error / exact, 1e-3);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(

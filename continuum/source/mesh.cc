@@ -31,10 +31,12 @@ namespace shearzone::continuum
     };
 
     RawMesh generate_with_gmsh(const geometry::SplitCylinder &g,
-                               const double cell_size)
+                               const double cell_size,
+                               const bool subdivide)
     {
       const double R = g.radius();
-      const double lc = cell_size * R;
+      // A triangle of side a splits into three cells of about 0.4 a.
+      const double lc = (subdivide ? 2.5 : 1.) * cell_size * R;
       const double a = g.chord_half_length();
       const auto e1 = g.interface_point(-a), e2 = g.interface_point(a);
 
@@ -102,13 +104,18 @@ namespace shearzone::continuum
       const int s1 = geo::addPlaneSurface({geo::addCurveLoop(loop1)});
       const int s2 = geo::addPlaneSurface({geo::addCurveLoop(loop2)});
       geo::synchronize();
-      for (const int s : {s1, s2})
-        gmsh::model::mesh::setRecombine(2, s);
       gmsh::option::setNumber("General.NumThreads", 1);
-      gmsh::option::setNumber("Mesh.Algorithm", 6);             // frontal
-      gmsh::option::setNumber("Mesh.RecombinationAlgorithm", 3); // full quad
-      gmsh::option::setNumber("Mesh.RecombineAll", 1);
+      gmsh::option::setNumber("Mesh.Algorithm", 6); // frontal
       gmsh::option::setNumber("Mesh.Smoothing", 10);
+      if (subdivide)
+        gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 1); // all quads
+      else
+        {
+          for (const int s : {s1, s2})
+            gmsh::model::mesh::setRecombine(2, s);
+          gmsh::option::setNumber("Mesh.RecombinationAlgorithm", 3); // full quad
+          gmsh::option::setNumber("Mesh.RecombineAll", 1);
+        }
       gmsh::model::mesh::generate(2);
 
       std::vector<std::size_t> tags;
@@ -139,7 +146,8 @@ namespace shearzone::continuum
 
   void make_split_cylinder_mesh(Triangulation<2> &tria,
                                 const geometry::SplitCylinder &g,
-                                const double cell_size)
+                                const double cell_size,
+                                const bool subdivided_triangles)
   {
     MPI_Comm comm = MPI_COMM_SELF;
     if (const auto *ptria =
@@ -152,7 +160,7 @@ namespace shearzone::continuum
       {
         try
           {
-            raw = generate_with_gmsh(g, cell_size);
+            raw = generate_with_gmsh(g, cell_size, subdivided_triangles);
           }
         catch (const std::exception &e)
           {

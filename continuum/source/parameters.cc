@@ -363,6 +363,14 @@ namespace shearzone::continuum
                       "(after Initial refinements); it must resolve the "
                       "thinnest material region with well-shaped cells "
                       "(continuum/README.md, 'Initial mesh').");
+    prm.declare_entry("Coarse mesh",
+                      "quadrilaterals",
+                      Selection("quadrilaterals|subdivided triangles"),
+                      "quadrilaterals: gmsh's frontal triangulation "
+                      "recombined into quadrilaterals; subdivided triangles: "
+                      "each triangle split into three quadrilaterals turned "
+                      "by 120 degrees against each other (see "
+                      "continuum/README.md, 'Initial mesh').");
     prm.declare_entry("Initial refinements",
                       "0",
                       Integer(0, 12),
@@ -433,6 +441,7 @@ namespace shearzone::continuum
   {
     prm.enter_subsection("Mesh refinement");
     coarse_cell_size = prm.get_double("Coarse cell size");
+    subdivided_triangles = prm.get("Coarse mesh") == "subdivided triangles";
     initial_refinements = prm.get_integer("Initial refinements");
     adaptive_cycles = prm.get_integer("Adaptive cycles");
     maximum_cycles = prm.get_integer("Maximum cycles");

@@ -95,7 +95,8 @@ namespace shearzone::continuum
 
   void AntiplaneSolver::make_mesh()
   {
-    make_split_cylinder_mesh(tria, geom, params.refinement.coarse_cell_size);
+    make_split_cylinder_mesh(tria, geom, params.refinement.coarse_cell_size,
+                             params.refinement.subdivided_triangles);
   }
 
   void AntiplaneSolver::refine_globally(const unsigned int times)

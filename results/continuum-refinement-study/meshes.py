@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Where the plateau of the zone position comes from: the default scene on
 four coarse meshes (generated at 0.1, 0.115, 0.125 and 0.14 R, not
-refined), refined adaptively at a fixed number of cycles (no angle
+refined) and on two of subdivided triangles, refined adaptively at a fixed number of cycles (no angle
 target) down to a finest cell of about 1e-4 R with Q2, and with Q3 and
 with 3 buffer layers on some of them. If the plateau came from the
 method (regularisation, measurement, reference), every mesh would give
@@ -28,16 +28,19 @@ root = os.path.join(here, "..", "..")
 exe = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "build", "bin", "shearzone")
 scene = open(os.path.join(root, "continuum", "scenes", "default.prm")).read()
 
-# name, coarse cell size, degree, buffer layers, cycles
-RUNS = [("Q2 0.100", 0.1, 2, 1, 9), ("Q2 0.115", 0.115, 2, 1, 9),
-        ("Q2 0.125", 0.125, 2, 1, 9), ("Q2 0.140", 0.14, 2, 1, 9),
-        ("Q2 0.100 buffer 3", 0.1, 2, 3, 8), ("Q2 0.125 buffer 3", 0.125, 2, 3, 8),
-        ("Q3 0.100", 0.1, 3, 1, 7), ("Q3 0.125", 0.125, 3, 1, 7),
-        ("Q3 0.140", 0.14, 3, 1, 7)]
+# name, coarse cell size, degree, buffer layers, cycles, coarse mesh
+Q, T = "quadrilaterals", "subdivided triangles"
+RUNS = [("Q2 0.100", 0.1, 2, 1, 9, Q), ("Q2 0.115", 0.115, 2, 1, 9, Q),
+        ("Q2 0.125", 0.125, 2, 1, 9, Q), ("Q2 0.140", 0.14, 2, 1, 9, Q),
+        ("Q2 0.100 buffer 3", 0.1, 2, 3, 8, Q), ("Q2 0.125 buffer 3", 0.125, 2, 3, 8, Q),
+        ("Q3 0.100", 0.1, 3, 1, 7, Q), ("Q3 0.125", 0.125, 3, 1, 7, Q),
+        ("Q3 0.140", 0.14, 3, 1, 7, Q),
+        ("Q2 0.100 subdivided triangles", 0.1, 2, 1, 8, T),
+        ("Q2 0.125 subdivided triangles", 0.125, 2, 1, 8, T)]
 
 
 def one(run):
-    name, size, degree, buffer, cycles = run
+    name, size, degree, buffer, cycles, kind = run
     with tempfile.TemporaryDirectory() as tmp:
         prm = os.path.join(tmp, "scene.prm")
         with open(prm, "w") as f:
@@ -45,9 +48,10 @@ def one(run):
                                   f"set Directory = {tmp}/out\n  set Verbosity = 0\n"
                                   "  set Write fields = false\n  set Write image = false"))
             f.write("subsection Mesh refinement\n"
-                    f"  set Coarse cell size = {size}\n  set Initial refinements = 0\n"
+                    f"  set Coarse mesh = {kind}\n  set Coarse cell size = {size}\n  set Initial refinements = 0\n"
                     f"  set Polynomial degree = {degree}\n  set Buffer layers = {buffer}\n"
-                    f"  set Adaptive cycles = {cycles}\n  set Target angle accuracy = 0\nend\n")
+                    f"  set Adaptive cycles = {cycles}\n  set Maximum cycles = {cycles}\n"
+                    "  set Target angle accuracy = 0\nend\n")
         subprocess.run([exe, "run", prm], check=True, stdout=subprocess.DEVNULL)
         s = json.load(open(os.path.join(tmp, "out", "summary.json")))
     rows, t = [], 0.
@@ -55,7 +59,7 @@ def one(run):
         e = c["errors"]
         t += c["wall_seconds"]
         rows.append({"run": name, "coarse_cell_size": size, "degree": degree,
-                     "buffer_layers": buffer, "cycle": c["cycle"],
+                     "buffer_layers": buffer, "coarse_mesh": kind, "cycle": c["cycle"],
                      "cells": c["cells"], "dofs": c["dofs"],
                      "min_cell_size": c["min_cell_size"],
                      "centre_line_phi1_error_deg": e["centre_line_phi1_deg"],

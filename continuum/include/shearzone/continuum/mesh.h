@@ -32,10 +32,15 @@ namespace shearzone::continuum
    * triangulation's communicator and broadcast, so every process holds the
    * same coarse mesh.
    * @param cell_size target coarse cell size, in units of R
+   * @param subdivided_triangles generate triangles and split each into
+   *   three quadrilaterals (gmsh's all-quad subdivision) instead of
+   *   recombining a frontal triangulation into quadrilaterals: the cells
+   *   of one triangle are turned by 120 degrees against each other
    */
   void make_split_cylinder_mesh(dealii::Triangulation<2> &tria,
                                 const geometry::SplitCylinder &geometry,
-                                double cell_size);
+                                double cell_size,
+                                bool subdivided_triangles = false);
 
   /// Convert a deal.II point.
   inline geometry::Point2 to_point2(const dealii::Point<2> &p)

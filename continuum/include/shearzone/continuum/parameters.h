@@ -118,6 +118,9 @@ namespace shearzone::continuum
   {
     /// target cell size of the generated coarse mesh, in units of R
     double coarse_cell_size = 0.125;
+    /// generate the coarse mesh as triangles split into three
+    /// quadrilaterals each, instead of recombined quadrilaterals
+    bool subdivided_triangles = false;
     /// global refinements of the coarse mesh before the first solve
     unsigned int initial_refinements = 0;
     /// refinement cycles after the first solve (at least)
