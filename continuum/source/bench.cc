@@ -64,19 +64,26 @@ namespace shearzone::continuum
       return ec ? std::string("shearzone") : p.string();
     }
 
-    /// The own solver's cases: polynomial degree p with increasing cycles.
+    /// The own solver's cases: polynomial degree p with increasing cycles,
+    /// reporting the default estimate of the refraction point or the one
+    /// named.
     std::vector<BenchCase> own_cases(const bool quick)
     {
       struct Family
       {
         unsigned int degree;
         std::vector<unsigned int> cycles;
+        std::string estimate = "";
       };
+      // Q3's raw centre line: at 1e-5 R and below from h = 5e-4 R on
+      // (results/continuum-refinement-study, meshes.py), where the
+      // extrapolation only adds the noise of the cycle before.
       const std::vector<Family> families =
         quick ? std::vector<Family>{{1, {4, 5}}, {2, {3, 4}}} :
                 std::vector<Family>{{1, {3, 4, 5, 6, 7}},
                                     {2, {2, 3, 4, 5, 6}},
-                                    {3, {1, 2, 3, 4, 5}}};
+                                    {3, {1, 2, 3, 4, 5}},
+                                    {3, {5, 6, 7}, "centre line"}};
       // the defaults (cycles chosen by the accuracy target), then fixed
       // numbers of cycles per degree, from about the cost of the peers'
       // cheapest runs to about the accuracy of their finest
@@ -88,8 +95,12 @@ namespace shearzone::continuum
             std::ostringstream o;
             o << "subsection Mesh refinement\n  set Polynomial degree = "
               << f.degree << "\n  set Adaptive cycles = " << c
-              << "\n  set Target angle accuracy = 0\nend\n";
-            cases.push_back({"shearzone Q" + std::to_string(f.degree),
+              << "\n  set Target angle accuracy = 0\n";
+            if (!f.estimate.empty())
+              o << "  set Refraction point estimate = " << f.estimate << "\n";
+            o << "end\n";
+            cases.push_back({"shearzone Q" + std::to_string(f.degree) +
+                               (f.estimate.empty() ? "" : " " + f.estimate),
                              "cycles " + std::to_string(c),
                              o.str(),
                              {}});
