@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <sstream>
 
@@ -164,6 +165,62 @@ TEST(Study, RefinementTableHasOneRowPerCycleAndTheZoneConverges)
       EXPECT_LT(std::stod(rows[k][l1]), std::stod(rows[k - 1][l1]));
       EXPECT_GT(std::stod(rows[k][rate]), 0.);
     }
+}
+
+TEST(Study, FittedRateIsTheSlopeOverTheLastHalfOfTheCycles)
+{
+  // Eight cycles with h halving: the refraction point error falls as h,
+  // the centre line's as 3 h^1.5 times 1.3 and 1/1.3 in turn (the scatter
+  // of cycle-to-cycle rates seen at small fractions of a cell), L1 stays
+  // flat, the dissipation error is zero on one cycle and missing on
+  // another.
+  nlohmann::json s;
+  s["revision"] = "test";
+  s["rheology"] = "quasi-static";
+  s["cycles"] = nlohmann::json::array();
+  for (int k = 0; k < 8; ++k)
+    {
+      const double h = 0.1 / std::pow(2., k);
+      nlohmann::json e = {{"refraction_point_over_R", 2. * h},
+                          {"zero_crossing_over_R",
+                           3. * std::pow(h, 1.5) * (k % 2 ? 1.3 : 1. / 1.3)},
+                          {"largest_shear_rate_point_over_R", 1e-3},
+                          {"u_l1", -5e-3 * h}};
+      if (k == 5)
+        e["dissipation_relative"] = 0.;
+      else if (k != 6)
+        e["dissipation_relative"] = h * h;
+      s["cycles"].push_back({{"cycle", k}, {"min_cell_size", h}, {"errors", e}});
+    }
+  std::istringstream text(fitted_rates(s));
+  std::map<std::string, std::vector<std::string>> rows;
+  for (std::string line; std::getline(text, line);)
+    if (!line.empty() && line[0] != '#')
+      {
+        std::vector<std::string> cols;
+        std::stringstream ls(line);
+        for (std::string c; std::getline(ls, c, ',');)
+          cols.push_back(c);
+        rows[cols[0]] = cols;
+      }
+  ASSERT_EQ(rows.count("quantity"), 1u);
+  // (written with 6 significant digits)
+  const auto rate = [&](const std::string &q) { return std::stod(rows.at(q)[4]); };
+  // cycles 4 to 7 of 0 to 7
+  EXPECT_EQ(rows.at("refraction_point_error")[1], "4");
+  EXPECT_EQ(rows.at("refraction_point_error")[2], "7");
+  EXPECT_EQ(rows.at("refraction_point_error")[3], "4");
+  EXPECT_NEAR(rate("refraction_point_error"), 1., 1e-5);
+  EXPECT_NEAR(std::stod(rows.at("refraction_point_error")[5]), 2. * 0.1 / 128, 1e-5);
+  // alternating +-log(1.3) over four points shifts the slope by
+  // -0.4 log(1.3) / log(2) = -0.151
+  EXPECT_NEAR(rate("zero_crossing_error"), 1.5 - 0.4 * std::log(1.3) / std::log(2.), 1e-5);
+  EXPECT_NEAR(rate("largest_shear_rate_point_error"), 0., 1e-5);
+  // errors are taken as magnitudes
+  EXPECT_NEAR(rate("u_l1_error"), 1., 1e-5);
+  // the zero and the missing error are left out: cycles 4 and 7
+  EXPECT_EQ(rows.at("dissipation_error")[3], "2");
+  EXPECT_NEAR(rate("dissipation_error"), 2., 1e-5);
 }
 
 TEST(Mpi, TwoProcessesGiveTheAnglesOfOne)

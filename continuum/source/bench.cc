@@ -326,7 +326,7 @@ namespace shearzone::continuum
       const json errors = r.summary.is_object() ?
                             r.summary.value(errors_key(true), json::object()) :
                             json::object();
-      std::cout << std::left << std::setw(22) << c.solver << std::setw(27)
+      std::cout << std::left << std::setw(26) << c.solver << std::setw(27)
                 << c.setting << std::right << std::fixed << std::setw(8)
                 << std::setprecision(0) << number_or_nan(r.summary, "cells")
                 << std::setw(8) << std::setprecision(2)
@@ -401,7 +401,7 @@ namespace shearzone::continuum
 
         std::cout << "shearzone bench continuum: " << cases.size()
                   << " cases of " << scene_file << ", one process each\n\n"
-                  << std::left << std::setw(22) << "solver" << std::setw(27)
+                  << std::left << std::setw(26) << "solver" << std::setw(27)
                   << "setting" << std::right << std::setw(8) << "cells"
                   << std::setw(8) << "wall_s" << std::setw(8) << "solve_s"
                   << std::setw(8) << "cpu_s" << std::setw(7) << "MiB"

@@ -83,6 +83,43 @@ namespace shearzone::continuum
       return out.str();
   }
 
+  std::string fitted_rates(const json &summary)
+  {
+    const json &cycles = summary["cycles"];
+    const std::size_t n = cycles.size();
+    // the last half of the cycles, at least three
+    const std::size_t first = n >= 6 ? n / 2 : (n > 3 ? n - 3 : 0);
+    const std::string key =
+      errors_key(summary["rheology"].get<std::string>() == "quasi-static");
+    std::ostringstream out;
+    out << "# least-squares slope of log(error) against log(h) over cycles "
+        << first << " to " << (n ? n - 1 : 0) << "\n"
+        << "quantity,first_cycle,last_cycle,points,fitted_rate,finest_error\n"
+        << std::setprecision(6);
+    for (const auto &[name, name_key] : error_columns)
+      {
+        double sx = 0., sy = 0., sxx = 0., sxy = 0., last = std::nan("");
+        unsigned int m = 0;
+        for (std::size_t k = first; k < n; ++k)
+          {
+            const double e = std::abs(
+              value_or_nan(cycles[k].value(key, json::object()), name_key));
+            const double h = cycles[k]["min_cell_size"].get<double>();
+            last = e;
+            if (!(e > 0.) || !std::isfinite(e) || !(h > 0.))
+              continue;
+            const double x = std::log(h), y = std::log(e);
+            sx += x, sy += y, sxx += x * x, sxy += x * y, ++m;
+          }
+        const double d = m * sxx - sx * sx;
+        const double rate =
+          m >= 2 && d > 0. ? (m * sxy - sx * sy) / d : std::nan("");
+        out << name << ',' << first << ',' << (n ? n - 1 : 0) << ',' << m
+            << ',' << rate << ',' << last << '\n';
+      }
+    return out.str();
+  }
+
   int study_command(int argc, char **argv, MPI_Comm comm)
   {
     const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
@@ -95,8 +132,9 @@ namespace shearzone::continuum
                "output, refinement.csv (one row per refinement cycle:\n"
                "errors of the refraction point, of the zone's centre line "
                "on the interface, L1 error of u against the exact\n"
-               "two-valued field, dissipation error, observed rates) and "
-               "refinement.png. The resolutions are the cycles of\n"
+               "two-valued field, dissipation error, observed rates),\n"
+               "refinement_rates.csv (least-squares rates over the last "
+               "half of the cycles) and refinement.png. The resolutions are the cycles of\n"
                "subsection Mesh refinement (Strategy = adaptive or uniform, "
                "Adaptive cycles); the eps schedule is that of\n"
                "subsection Nonlinear solver.\n";
@@ -107,7 +145,11 @@ namespace shearzone::continuum
       [](const std::string &dir, const json &summary) {
         write_file_atomically(dir + "/refinement.csv",
                               refinement_table(summary));
-        std::cout << "refinement study:\n" << refinement_table(summary);
+        write_file_atomically(dir + "/refinement_rates.csv",
+                              fitted_rates(summary));
+        std::cout << "refinement study:\n"
+                  << refinement_table(summary) << "fitted rates:\n"
+                  << fitted_rates(summary);
         draw_with_script(SHEARZONE_SCRIPT_DIR "/plot_refinement.py", dir);
       });
   }

@@ -70,6 +70,16 @@ namespace shearzone::continuum
   std::string refinement_table(const nlohmann::json &summary);
 
   /**
+   * The content of refinement_rates.csv: for each error of
+   * refinement_table(), the least-squares slope of log(error) against
+   * log(h) over the last half of the cycles (at least three; cycles
+   * whose error is zero or missing are left out), and the error on the
+   * finest mesh. Where the cycle-to-cycle rates scatter (an error at a
+   * small fraction of the cell size), this is the rate to read.
+   */
+  std::string fitted_rates(const nlohmann::json &summary);
+
+  /**
    * `shearzone bench continuum [SCENE.prm] [--output DIR] [--quick]`: runs
    * the scene with each of the solver's strategies (and the peers found on
    * this machine), one process at a time, and prints and writes (bench.csv,
