@@ -223,6 +223,24 @@ TEST(Study, FittedRateIsTheSlopeOverTheLastHalfOfTheCycles)
   EXPECT_NEAR(rate("dissipation_error"), 2., 1e-5);
 }
 
+TEST(Bench, TimeToGoFollowsEachFamilysGrowth)
+{
+  const std::vector<std::string> f = {"a", "b", "b", "b", "b", "c", "a"};
+  EXPECT_TRUE(std::isnan(bench_time_to_go(f, {})));
+  // after "a" (1 s): each "b" is unseen, then doubles; "c" the mean; the
+  // last "a" twice the first
+  EXPECT_NEAR(bench_time_to_go(f, {1.}), 1. + 2. + 4. + 8. + 1. + 2., 1e-12);
+  // "b" grew 3 times from 2 to 6 s: then 18 and 54; the mean of the
+  // three done is 3 s for "c"; "a" twice its 1 s
+  EXPECT_NEAR(bench_time_to_go(f, {1., 2., 6.}), 18. + 54. + 3. + 2., 1e-12);
+  // a growth above 10 is taken as 10 (b: 1 to 50 s, then 500 and 5000),
+  // one below 1 as 1 (b: 10 to 5 s, then 5 and 5)
+  EXPECT_NEAR(bench_time_to_go(f, {1., 1., 50.}), 500. + 5000. + 52. / 3 + 2.,
+              1e-9);
+  EXPECT_NEAR(bench_time_to_go(f, {1., 10., 5.}), 5. + 5. + 16. / 3 + 2., 1e-9);
+  EXPECT_NEAR(bench_time_to_go(f, std::vector<double>(7, 1.)), 0., 1e-12);
+}
+
 TEST(Mpi, TwoProcessesGiveTheAnglesOfOne)
 {
   const unsigned int n = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);

@@ -7,7 +7,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -108,6 +110,68 @@ namespace shearzone::continuum
       return cases;
     }
 
+    /// A case's family: its solver and the words of its setting without
+    /// the numbers ("h 0.025, eps 0.0001" and "h 0.0125, eps 0.0001" are
+    /// one family, "h 0.05, adapt 2, eps 0.01" another).
+    std::string family_of(const BenchCase &c)
+    {
+      std::string f = c.solver + ':';
+      std::istringstream words(c.setting);
+      for (std::string w; words >> w;)
+        {
+          if (!w.empty() && w.back() == ',')
+            w.pop_back();
+          char *end = nullptr;
+          std::strtod(w.c_str(), &end);
+          if (w.empty() || *end != '\0')
+            f += ' ' + w;
+        }
+      return f;
+    }
+  } // namespace
+
+  double bench_time_to_go(const std::vector<std::string> &families,
+                          const std::vector<double> &seconds)
+  {
+    const std::size_t done = std::min(seconds.size(), families.size());
+    if (done == 0)
+      return std::nan("");
+    double mean = 0.;
+    for (std::size_t i = 0; i < done; ++i)
+      mean += seconds[i] / done;
+    // per family: the last case's time and the growth from one case to
+    // the next (2 until a family has two cases: one more cycle or a
+    // halved h costs at least twice as much)
+    std::map<std::string, std::pair<double, double>> last;
+    for (std::size_t i = 0; i < done; ++i)
+      {
+        const auto it = last.find(families[i]);
+        const double growth =
+          it == last.end() || !(it->second.first > 0.) ?
+            2. :
+            std::clamp(seconds[i] / it->second.first, 1., 10.);
+        last[families[i]] = {seconds[i], growth};
+      }
+    double to_go = 0.;
+    for (std::size_t i = done; i < families.size(); ++i)
+      {
+        const auto it = last.find(families[i]);
+        if (it == last.end())
+          {
+            to_go += mean;
+            last[families[i]] = {mean, 2.};
+          }
+        else
+          {
+            it->second.first *= it->second.second;
+            to_go += it->second.first;
+          }
+      }
+    return to_go;
+  }
+
+  namespace
+  {
     /// The full path of @p program in PATH, or "" if it is not there.
     std::string find_in_path(const std::string &program)
     {
@@ -423,6 +487,10 @@ namespace shearzone::continuum
         csv += ",error_largest_shear_rate_phi1_deg,"
                "error_largest_shear_rate_phi2_deg,status\n";
         double elapsed = 0.;
+        std::vector<double> case_seconds;
+        std::vector<std::string> families;
+        for (const BenchCase &c : cases)
+          families.push_back(family_of(c));
         std::string exact_file;
         for (std::size_t i = 0; i < cases.size(); ++i)
           {
@@ -444,13 +512,14 @@ namespace shearzone::continuum
                 write_file_atomically(exact_file, r.summary["exact"].dump(1));
               }
             elapsed += r.process.wall_seconds;
+            case_seconds.push_back(r.process.wall_seconds);
             print_row(cases[i], r);
             csv += csv_row(cases[i], r);
             if (i + 1 < cases.size())
               std::cout << "    [" << i + 1 << "/" << cases.size()
                         << " cases, " << std::fixed << std::setprecision(0)
                         << elapsed << " s so far, roughly "
-                        << elapsed / (i + 1) * (cases.size() - i - 1)
+                        << bench_time_to_go(families, case_seconds)
                         << " s to go]" << std::defaultfloat << std::endl;
           }
         std::cout << "\ntotal " << std::fixed << std::setprecision(1)

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace shearzone::continuum
 {
@@ -78,6 +79,17 @@ namespace shearzone::continuum
    * small fraction of the cell size), this is the rate to read.
    */
   std::string fitted_rates(const nlohmann::json &summary);
+
+  /**
+   * The bench's estimate of the seconds left: the cases after the first
+   * seconds.size() of @p families (one family name per case, in the order
+   * they run) take, per family, the last case's time times the growth
+   * from the family's case before (clamped to [1, 10]; 2 while a family
+   * has one case), and the mean of the cases done for a family not yet
+   * run. NaN before the first case.
+   */
+  double bench_time_to_go(const std::vector<std::string> &families,
+                          const std::vector<double> &seconds);
 
   /**
    * `shearzone bench continuum [SCENE.prm] [--output DIR] [--quick]`: runs
