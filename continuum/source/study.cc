@@ -143,13 +143,13 @@ namespace shearzone::continuum
     return run_reporting_errors(
       "study refinement", argv[1], comm,
       [](const std::string &dir, const json &summary) {
-        write_file_atomically(dir + "/refinement.csv",
-                              refinement_table(summary));
-        write_file_atomically(dir + "/refinement_rates.csv",
-                              fitted_rates(summary));
+        const std::string table = refinement_table(summary),
+                          rates = fitted_rates(summary);
+        write_file_atomically(dir + "/refinement.csv", table);
+        write_file_atomically(dir + "/refinement_rates.csv", rates);
         std::cout << "refinement study:\n"
-                  << refinement_table(summary) << "fitted rates:\n"
-                  << fitted_rates(summary);
+                  << table << "fitted rates:\n"
+                  << rates;
         draw_with_script(SHEARZONE_SCRIPT_DIR "/plot_refinement.py", dir);
       });
   }
