@@ -89,6 +89,29 @@ TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
   EXPECT_DOUBLE_EQ(p.material[1].law.mu_s, 0.37);
 }
 
+TEST(Scenes, EveryContinuumSceneFileIsValidInput)
+{
+  // the scene files users are pointed to parse and pass the checks (the
+  // default one also runs, above); default_q3.prm names what it promises
+  unsigned int n = 0;
+  for (const auto &f :
+       fs::directory_iterator(SHEARZONE_SOURCE_DIR "/continuum/scenes"))
+    if (f.path().extension() == ".prm")
+      {
+        SCOPED_TRACE(f.path().string());
+        dealii::ParameterHandler prm;
+        RunParameters p;
+        EXPECT_NO_THROW(read_parameters(f.path().string(), prm, p));
+        if (f.path().filename() == "default_q3.prm")
+          {
+            EXPECT_EQ(p.refinement.polynomial_degree, 3u);
+            EXPECT_EQ(p.refinement.refraction_point_estimate, "centre line");
+          }
+        ++n;
+      }
+  EXPECT_GE(n, 4u);
+}
+
 namespace
 {
   nlohmann::json run_offset_scene(double alpha, double c, double mu1,
