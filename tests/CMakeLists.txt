@@ -20,6 +20,8 @@ add_test(NAME verification.manufactured_solution
   COMMAND shearzone_tests --gtest_filter=Degrees/ManufacturedRates.*)
 add_test(NAME regression.default_scene COMMAND shearzone_tests --gtest_filter=Regression.*)
 add_test(NAME regression.refinement_study COMMAND shearzone_tests --gtest_filter=Study.*)
+add_test(NAME unit.bench_time_to_go COMMAND shearzone_tests --gtest_filter=Bench.*)
+add_test(NAME unit.scene_files COMMAND shearzone_tests --gtest_filter=SceneFiles.*)
 add_test(NAME unit.refraction_estimate COMMAND shearzone_tests --gtest_filter=RefractionEstimate.*)
 # The command line end to end: a study writes one row per cycle.
 add_test(NAME regression.study_command

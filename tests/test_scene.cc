@@ -89,10 +89,14 @@ TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
   EXPECT_DOUBLE_EQ(p.material[1].law.mu_s, 0.37);
 }
 
-TEST(Scenes, EveryContinuumSceneFileIsValidInput)
+TEST(SceneFiles, EveryContinuumSceneFileIsValidInput)
 {
   // the scene files users are pointed to parse and pass the checks (the
-  // default one also runs, above); default_q3.prm names what it promises
+  // default one also runs, above); default_q3.prm names what it promises.
+  // From the repository root, as the README runs them (the calibrated
+  // scenes name their table relative to it).
+  const fs::path cwd = fs::current_path();
+  fs::current_path(SHEARZONE_SOURCE_DIR);
   unsigned int n = 0;
   for (const auto &f :
        fs::directory_iterator(SHEARZONE_SOURCE_DIR "/continuum/scenes"))
@@ -109,7 +113,25 @@ TEST(Scenes, EveryContinuumSceneFileIsValidInput)
           }
         ++n;
       }
+  fs::current_path(cwd);
   EXPECT_GE(n, 4u);
+}
+
+TEST(Regression, DefaultQ3SceneIsWithinAThousandthOfADegree)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "serial test";
+  // the bench's claim against FreeFem++'s finest level (0.0010 deg):
+  // measured 0.00017 / -0.00031 deg and 4.9e-6 R at 0f7fd9f; the default
+  // Q2 at the same 6 cycles is 0.0026 / -0.0048 deg off
+  const auto s = run_scene(
+    read_file(SHEARZONE_SOURCE_DIR "/continuum/scenes/default_q3.prm") +
+      "\nsubsection Output\n  set Verbosity = 0\nend\n",
+    MPI_COMM_WORLD, true, false);
+  EXPECT_EQ(s["refraction_point_estimate"], "centre line");
+  EXPECT_NEAR(s["errors"]["phi1_deg"].get<double>(), 0., 1e-3);
+  EXPECT_NEAR(s["errors"]["phi2_deg"].get<double>(), 0., 1e-3);
+  EXPECT_LT(s["errors"]["refraction_point_over_R"].get<double>(), 3e-5);
 }
 
 namespace
