@@ -140,3 +140,19 @@ add_test(NAME regression.dem_split_cylinder
   COMMAND test_dem_cylinder --gtest_filter=SplitCylinder.Tiny*)
 add_test(NAME input.dem_split_cylinder
   COMMAND test_dem_cylinder --gtest_filter=SplitCylinder.BadInput)
+
+# Every GoogleTest test above is run by some entry (a test that no filter
+# names would never run in CI).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+set(gtest_binaries shearzone_tests test_geometry test_dem test_dem_input
+  test_calibration_core test_calibration test_dem_cylinder)
+if(TARGET test_dem_lammps)
+  list(APPEND gtest_binaries test_dem_lammps)
+endif()
+set(gtest_files)
+foreach(t ${gtest_binaries})
+  list(APPEND gtest_files $<TARGET_FILE:${t}>)
+endforeach()
+add_test(NAME meta.every_gtest_registered
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_registered.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt ${gtest_files})
