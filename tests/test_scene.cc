@@ -9,8 +9,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <map>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 using namespace shearzone::continuum;
@@ -136,6 +136,23 @@ TEST(Regression, DefaultQ3SceneIsWithinAThousandthOfADegree)
 
 namespace
 {
+  /// The rows of a comma-separated table, '#' comment lines left out.
+  std::vector<std::vector<std::string>> csv_rows(const std::string &text)
+  {
+    std::istringstream in(text);
+    std::vector<std::vector<std::string>> rows;
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty() && line[0] != '#')
+        {
+          std::vector<std::string> cols;
+          std::stringstream ls(line);
+          for (std::string c; std::getline(ls, c, ',');)
+            cols.push_back(c);
+          rows.push_back(cols);
+        }
+    return rows;
+  }
+
   nlohmann::json run_offset_scene(double alpha, double c, double mu1,
                                   double mu2)
   {
@@ -183,18 +200,7 @@ TEST(Study, RefinementTableHasOneRowPerCycleAndTheZoneConverges)
                       "= 3\n set Target angle accuracy = 0\nend\n"
                       "subsection Output\n set Verbosity = 0\nend\n";
   const auto summary = run_scene(text, MPI_COMM_WORLD, true, false);
-  std::istringstream table(refinement_table(summary));
-  std::string line;
-  std::vector<std::vector<std::string>> rows;
-  while (std::getline(table, line))
-    if (!line.empty() && line[0] != '#')
-      {
-        std::vector<std::string> cols;
-        std::stringstream ls(line);
-        for (std::string c; std::getline(ls, c, ',');)
-          cols.push_back(c);
-        rows.push_back(cols);
-      }
+  const auto rows = csv_rows(refinement_table(summary));
   ASSERT_EQ(rows.size(), 5u); // header and cycles 0..3
   const auto col = [&](const std::string &name) {
     return std::find(rows[0].begin(), rows[0].end(), name) - rows[0].begin();
@@ -237,17 +243,9 @@ TEST(Study, FittedRateIsTheSlopeOverTheLastHalfOfTheCycles)
         e["dissipation_relative"] = h * h;
       s["cycles"].push_back({{"cycle", k}, {"min_cell_size", h}, {"errors", e}});
     }
-  std::istringstream text(fitted_rates(s));
   std::map<std::string, std::vector<std::string>> rows;
-  for (std::string line; std::getline(text, line);)
-    if (!line.empty() && line[0] != '#')
-      {
-        std::vector<std::string> cols;
-        std::stringstream ls(line);
-        for (std::string c; std::getline(ls, c, ',');)
-          cols.push_back(c);
-        rows[cols[0]] = cols;
-      }
+  for (const auto &cols : csv_rows(fitted_rates(s)))
+    rows[cols[0]] = cols;
   ASSERT_EQ(rows.count("quantity"), 1u);
   // (written with 6 significant digits)
   const auto rate = [&](const std::string &q) { return std::stod(rows.at(q)[4]); };
