@@ -60,6 +60,18 @@ namespace shearzone::continuum
       // d^2/dg^2 Phi(s) = Phi'/s (I - g g^T / s^2) + Phi'' g g^T / s^2
       return {s, phi.first_derivative(s) / s};
     }
+
+    /// Throw with PETSc's message if @p ierr reports an error.
+    void check_petsc(const PetscErrorCode ierr, const char *call)
+    {
+      if (ierr != 0)
+        {
+          const char *text = nullptr;
+          PetscErrorMessage(ierr, &text, nullptr);
+          throw std::runtime_error(std::string("PETSc ") + call + ": " +
+                                   (text ? text : "unknown error"));
+        }
+    }
   } // namespace
 
   AntiplaneSolver::AntiplaneSolver(const RunParameters &p, MPI_Comm comm)
@@ -138,6 +150,8 @@ namespace shearzone::continuum
     system_rhs.reinit(owned, comm);
     direct_solver.reset();
     dual.clear();
+    cell_quadrature = CellQuadrature();
+    direct_positions.clear();
     if (!keep_solution)
       {
         u.reinit(owned, comm);
@@ -153,89 +167,239 @@ namespace shearzone::continuum
     u_ghosted = u;
   }
 
+  const AntiplaneSolver::CellQuadrature &AntiplaneSolver::quadrature() const
+  {
+    CellQuadrature &c = cell_quadrature;
+    if (c.ready())
+      return c;
+    const QGauss<2> quad(fe.degree + 1);
+    c.n_q = quad.size();
+    c.n_dofs = fe.n_dofs_per_cell();
+    c.shape_values.resize(c.n_q * c.n_dofs);
+    c.reference_gradients.resize(c.n_q * c.n_dofs);
+    for (unsigned int q = 0; q < c.n_q; ++q)
+      for (unsigned int i = 0; i < c.n_dofs; ++i)
+        {
+          c.shape_values[q * c.n_dofs + i] = fe.shape_value(i, quad.point(q));
+          c.reference_gradients[q * c.n_dofs + i] =
+            fe.shape_grad(i, quad.point(q));
+        }
+    const std::size_t n = tria.n_active_cells() * c.n_q;
+    c.jxw.assign(n, 0.);
+    c.inverse_jacobian.assign(n, Tensor<2, 2>());
+    c.points.assign(n, Point<2>());
+    FEValues<2> fev(map, fe, quad,
+                    update_JxW_values | update_inverse_jacobians |
+                      update_quadrature_points);
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fev.reinit(cell);
+          const std::size_t base = cell->active_cell_index() * c.n_q;
+          for (unsigned int q = 0; q < c.n_q; ++q)
+            {
+              c.jxw[base + q] = fev.JxW(q);
+              c.points[base + q] = fev.quadrature_point(q);
+              for (unsigned int a = 0; a < 2; ++a)
+                for (unsigned int b = 0; b < 2; ++b)
+                  c.inverse_jacobian[base + q][a][b] =
+                    fev.inverse_jacobian(q)[a][b];
+            }
+        }
+    return c;
+  }
+
+  void AntiplaneSolver::cell_gradients(
+    const LA::MPI::Vector &v,
+    const DoFHandler<2>::active_cell_iterator &cell,
+    Vector<double> &local,
+    std::vector<Tensor<1, 2>> &grads) const
+  {
+    const CellQuadrature &c = quadrature();
+    cell->get_dof_values(v, local);
+    const std::size_t base = cell->active_cell_index() * c.n_q;
+    for (unsigned int q = 0; q < c.n_q; ++q)
+      {
+        // reference gradient, then d/dx = (d xi / d x)^T d/dxi
+        Tensor<1, 2> g;
+        const Tensor<1, 2> *rg = &c.reference_gradients[q * c.n_dofs];
+        for (unsigned int i = 0; i < c.n_dofs; ++i)
+          g += local[i] * rg[i];
+        grads[q] = g * c.inverse_jacobian[base + q];
+      }
+  }
+
   void AntiplaneSolver::assemble_system(const double eps)
   {
     TimerOutput::Scope scope(timer, "assembly");
     system_matrix = 0.;
     system_rhs = 0.;
-    const QGauss<2> quad(fe.degree + 1);
-    FEValues<2> fev(map, fe, quad,
-                    update_gradients | update_JxW_values |
-                      (source ? update_values | update_quadrature_points :
-                                update_default));
-    const unsigned int n = fe.n_dofs_per_cell();
+    const CellQuadrature &c = quadrature();
+    const unsigned int n = c.n_dofs, nq = c.n_q;
     FullMatrix<double> cell_matrix(n, n);
-    Vector<double> cell_rhs(n);
+    Vector<double> cell_rhs(n), local(n);
     std::vector<types::global_dof_index> local_dofs(n);
-    std::vector<Tensor<1, 2>> grads(quad.size());
+    std::vector<Tensor<1, 2>> grads(nq);
     const double p = params.loading.pressure;
     const bool use_dual = !dual.empty();
 
-    for (const auto &cell : dofs.active_cell_iterators())
-      if (cell->is_locally_owned())
+    // On one process the matrix is one sequential block whose value array
+    // takes the unconstrained cells' entries directly (direct_positions);
+    // the other cells go through the constraints after it is released.
+    Mat A = system_matrix.petsc_matrix(), block = A;
+    const bool serial = Utilities::MPI::n_mpi_processes(comm) == 1;
+    if (serial)
+      {
+        PetscBool is_mpi = PETSC_FALSE;
+        check_petsc(PetscObjectTypeCompare(reinterpret_cast<PetscObject>(A),
+                                           MATMPIAIJ, &is_mpi),
+                    "PetscObjectTypeCompare");
+        if (is_mpi)
+          {
+            Mat off;
+            const PetscInt *colmap;
+            check_petsc(MatMPIAIJGetSeqAIJ(A, &block, &off, &colmap),
+                        "MatMPIAIJGetSeqAIJ");
+          }
+      }
+    const std::size_t n2 = std::size_t(n) * n;
+    if (serial && direct_positions.empty())
+      {
+        direct_positions.assign(tria.n_active_cells() * n2, -1);
+        PetscInt rows = 0;
+        const PetscInt *ia = nullptr, *ja = nullptr;
+        PetscBool done = PETSC_FALSE;
+        check_petsc(MatGetRowIJ(block, 0, PETSC_FALSE, PETSC_FALSE, &rows, &ia,
+                                &ja, &done),
+                    "MatGetRowIJ");
+        if (done)
+          for (const auto &cell : dofs.active_cell_iterators())
+            if (cell->is_locally_owned())
+              {
+                cell->get_dof_indices(local_dofs);
+                if (std::any_of(local_dofs.begin(), local_dofs.end(),
+                                [&](const auto i) {
+                                  return zero_constraints.is_constrained(i);
+                                }))
+                  continue;
+                PetscInt *pos =
+                  &direct_positions[cell->active_cell_index() * n2];
+                for (unsigned int i = 0; i < n; ++i)
+                  for (unsigned int j = 0; j < n; ++j)
+                    {
+                      const PetscInt row = local_dofs[i],
+                                     col = local_dofs[j];
+                      const PetscInt *k =
+                        std::lower_bound(ja + ia[row], ja + ia[row + 1], col);
+                      AssertThrow(k != ja + ia[row + 1] && *k == col,
+                                  ExcInternalError());
+                      pos[i * n + j] = k - ja;
+                    }
+              }
+        if (done)
+          check_petsc(MatRestoreRowIJ(block, 0, PETSC_FALSE, PETSC_FALSE,
+                                      &rows, &ia, &ja, &done),
+                      "MatRestoreRowIJ");
+      }
+    PetscScalar *a = nullptr, *b = nullptr;
+    const auto direct = [&](const auto &cell) {
+      return serial && direct_positions[cell->active_cell_index() * n2] >= 0;
+    };
+
+    const auto assemble_cell = [&](const auto &cell) {
+      cell_gradients(u_ghosted, cell, local, grads);
+      const std::size_t base = cell->active_cell_index() * nq;
+      const auto &law = phi[cell->material_id() == 2 ? 1 : 0];
+      cell_matrix = 0.;
+      cell_rhs = 0.;
+      for (unsigned int q = 0; q < nq; ++q)
         {
-          fev.reinit(cell);
-          fev.get_function_gradients(u_ghosted, grads);
-          const auto &law = phi[cell->material_id() == 2 ? 1 : 0];
-          cell_matrix = 0.;
-          cell_rhs = 0.;
-          for (unsigned int q = 0; q < quad.size(); ++q)
-            {
-              const PointwiseLaw L = evaluate(law, grads[q], eps);
-              const double w = p * fev.JxW(q);
-              const double fq =
-                source ? source->value(fev.quadrature_point(q)) : 0.;
-              // Tangent p [Phi'/s (I - a b^T / s) + Phi'' g g^T / s^2]:
-              // primal a = b = g / s; primal-dual a, b = w, g / s
-              // symmetrised.
-              const Tensor<1, 2> gs = grads[q] / L.s;
-              const Tensor<1, 2> wq =
-                use_dual ? dual[cell->active_cell_index() * quad.size() + q] :
-                           gs;
-              const double d2 = law.second_derivative(L.s) / (L.s * L.s);
-              // The 2x2 tangent K at this point, then K_ij = gi . K gj.
-              const Tensor<2, 2> K =
-                w * (L.dphi_over_s *
-                       (unit_symmetric_tensor<2>() -
-                        0.5 * (outer_product(wq, gs) + outer_product(gs, wq))) +
-                     d2 * outer_product(grads[q], grads[q]));
-              const double r = w * L.dphi_over_s;
-              for (unsigned int j = 0; j < n; ++j)
-                {
-                  const Tensor<1, 2> &gj = fev.shape_grad(j, q);
-                  const Tensor<1, 2> Kgj = K * gj;
-                  // K is symmetric: fill the upper triangle only
-                  for (unsigned int i = 0; i <= j; ++i)
-                    cell_matrix(i, j) += fev.shape_grad(i, q) * Kgj;
-                  cell_rhs(j) -= r * (grads[q] * gj);
-                  if (source)
-                    cell_rhs(j) += fq * fev.shape_value(j, q) * fev.JxW(q);
-                }
-            }
+          const PointwiseLaw L = evaluate(law, grads[q], eps);
+          const double jxw = c.jxw[base + q];
+          const double w = p * jxw;
+          const double fq = source ? source->value(c.points[base + q]) : 0.;
+          // Tangent p [Phi'/s (I - a b^T / s) + Phi'' g g^T / s^2]:
+          // primal a = b = g / s; primal-dual a, b = w, g / s
+          // symmetrised.
+          const Tensor<1, 2> gs = grads[q] / L.s;
+          const Tensor<1, 2> wq = use_dual ? dual[base + q] : gs;
+          const double d2 = law.second_derivative(L.s) / (L.s * L.s);
+          // The 2x2 tangent K at this point, then K_ij = gi . K gj with
+          // gi = T^T ri (T = d xi / d x, ri the reference gradient):
+          // K_ij = ri . (T K T^T) rj.
+          const Tensor<2, 2> K =
+            w * (L.dphi_over_s *
+                   (unit_symmetric_tensor<2>() -
+                    0.5 * (outer_product(wq, gs) + outer_product(gs, wq))) +
+                 d2 * outer_product(grads[q], grads[q]));
+          const Tensor<2, 2> &T = c.inverse_jacobian[base + q];
+          const Tensor<2, 2> Kr = T * K * transpose(T);
+          // the residual's p Phi'/s g . gj = (T g) . rj
+          const Tensor<1, 2> rr = (w * L.dphi_over_s) * (T * grads[q]);
+          const Tensor<1, 2> *rg = &c.reference_gradients[q * n];
+          const double *sv = &c.shape_values[q * n];
           for (unsigned int j = 0; j < n; ++j)
-            for (unsigned int i = j + 1; i < n; ++i)
-              cell_matrix(i, j) = cell_matrix(j, i);
-          cell->get_dof_indices(local_dofs);
-          zero_constraints.distribute_local_to_global(
-            cell_matrix, cell_rhs, local_dofs, system_matrix, system_rhs);
+            {
+              const Tensor<1, 2> Kgj = Kr * rg[j];
+              // K is symmetric: fill the upper triangle only
+              for (unsigned int i = 0; i <= j; ++i)
+                cell_matrix(i, j) += rg[i] * Kgj;
+              cell_rhs(j) -= rr * rg[j];
+              if (source)
+                cell_rhs(j) += fq * sv[j] * jxw;
+            }
         }
+      for (unsigned int j = 0; j < n; ++j)
+        for (unsigned int i = j + 1; i < n; ++i)
+          cell_matrix(i, j) = cell_matrix(j, i);
+      cell->get_dof_indices(local_dofs);
+      if (a)
+        {
+          const PetscInt *pos =
+            &direct_positions[cell->active_cell_index() * n2];
+          for (unsigned int i = 0; i < n; ++i)
+            {
+              for (unsigned int j = 0; j < n; ++j)
+                a[pos[i * n + j]] += cell_matrix(i, j);
+              b[local_dofs[i]] += cell_rhs(i);
+            }
+        }
+      else
+        zero_constraints.distribute_local_to_global(
+          cell_matrix, cell_rhs, local_dofs, system_matrix, system_rhs);
+    };
+
+    if (serial)
+      {
+        check_petsc(MatSeqAIJGetArray(block, &a), "MatSeqAIJGetArray");
+        check_petsc(VecGetArray(system_rhs, &b), "VecGetArray");
+        for (const auto &cell : dofs.active_cell_iterators())
+          if (cell->is_locally_owned() && direct(cell))
+            assemble_cell(cell);
+        check_petsc(VecRestoreArray(system_rhs, &b), "VecRestoreArray");
+        check_petsc(MatSeqAIJRestoreArray(block, &a),
+                    "MatSeqAIJRestoreArray");
+        a = b = nullptr;
+      }
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (cell->is_locally_owned() && !direct(cell))
+        assemble_cell(cell);
     system_matrix.compress(VectorOperation::add);
     system_rhs.compress(VectorOperation::add);
   }
 
   void AntiplaneSolver::initialise_dual(const double eps)
   {
-    const QGauss<2> quad(fe.degree + 1);
-    FEValues<2> fev(map, fe, quad, update_gradients);
-    std::vector<Tensor<1, 2>> grads(quad.size());
-    dual.assign(tria.n_active_cells() * quad.size(), Tensor<1, 2>());
+    const unsigned int nq = quadrature().n_q;
+    Vector<double> local(fe.n_dofs_per_cell());
+    std::vector<Tensor<1, 2>> grads(nq);
+    dual.assign(tria.n_active_cells() * nq, Tensor<1, 2>());
     for (const auto &cell : dofs.active_cell_iterators())
       if (cell->is_locally_owned())
         {
-          fev.reinit(cell);
-          fev.get_function_gradients(u_ghosted, grads);
-          for (unsigned int q = 0; q < quad.size(); ++q)
-            dual[cell->active_cell_index() * quad.size() + q] =
+          cell_gradients(u_ghosted, cell, local, grads);
+          for (unsigned int q = 0; q < nq; ++q)
+            dual[cell->active_cell_index() * nq + q] =
               grads[q] / std::sqrt(grads[q].norm_square() + eps * eps);
         }
   }
@@ -243,18 +407,17 @@ namespace shearzone::continuum
   void AntiplaneSolver::update_dual(const LA::MPI::Vector &delta,
                                     const double eps)
   {
-    const QGauss<2> quad(fe.degree + 1);
-    FEValues<2> fev(map, fe, quad, update_gradients);
-    std::vector<Tensor<1, 2>> grads(quad.size()), dgrads(quad.size());
+    const unsigned int nq = quadrature().n_q;
+    Vector<double> local(fe.n_dofs_per_cell());
+    std::vector<Tensor<1, 2>> grads(nq), dgrads(nq);
     for (const auto &cell : dofs.active_cell_iterators())
       if (cell->is_locally_owned())
         {
-          fev.reinit(cell);
-          fev.get_function_gradients(u_ghosted, grads);
-          fev.get_function_gradients(delta, dgrads);
-          for (unsigned int q = 0; q < quad.size(); ++q)
+          cell_gradients(u_ghosted, cell, local, grads);
+          cell_gradients(delta, cell, local, dgrads);
+          for (unsigned int q = 0; q < nq; ++q)
             {
-              Tensor<1, 2> &w = dual[cell->active_cell_index() * quad.size() + q];
+              Tensor<1, 2> &w = dual[cell->active_cell_index() * nq + q];
               const Tensor<1, 2> &g = grads[q];
               const double s = std::sqrt(g.norm_square() + eps * eps);
               // linearisation of s w - grad u = 0
@@ -281,33 +444,33 @@ namespace shearzone::continuum
   {
     TimerOutput::Scope scope(timer, "energy");
     const bool work = with_source && source;
-    const QGauss<2> quad(fe.degree + 1);
-    FEValues<2> fev(map, fe, quad,
-                    update_gradients | update_JxW_values |
-                      (work ? update_values | update_quadrature_points :
-                              update_default));
-    std::vector<Tensor<1, 2>> grads(quad.size());
-    std::vector<double> vals(quad.size());
+    const CellQuadrature &c = quadrature();
+    const unsigned int nq = c.n_q, n = c.n_dofs;
+    Vector<double> local(n);
+    std::vector<Tensor<1, 2>> grads(nq);
     const double p = params.loading.pressure;
-    double local = 0.;
+    double sum = 0.;
     for (const auto &cell : dofs.active_cell_iterators())
       if (cell->is_locally_owned())
         {
-          fev.reinit(cell);
-          fev.get_function_gradients(v, grads);
-          if (work)
-            fev.get_function_values(v, vals);
+          cell_gradients(v, cell, local, grads);
+          const std::size_t base = cell->active_cell_index() * nq;
           const auto &law = phi[cell->material_id() == 2 ? 1 : 0];
-          for (unsigned int q = 0; q < quad.size(); ++q)
+          for (unsigned int q = 0; q < nq; ++q)
             {
               const double s = std::sqrt(grads[q].norm_square() + eps * eps);
-              local += p * law.value(s) * fev.JxW(q);
+              sum += p * law.value(s) * c.jxw[base + q];
               if (work)
-                local -= source->value(fev.quadrature_point(q)) * vals[q] *
-                         fev.JxW(q);
+                {
+                  double value = 0.;
+                  for (unsigned int i = 0; i < n; ++i)
+                    value += local[i] * c.shape_values[q * n + i];
+                  sum -= source->value(c.points[base + q]) * value *
+                         c.jxw[base + q];
+                }
             }
         }
-    return Utilities::MPI::sum(local, comm);
+    return Utilities::MPI::sum(sum, comm);
   }
 
   double AntiplaneSolver::l1_error() const
@@ -341,20 +504,6 @@ namespace shearzone::continuum
     return energy(u_ghosted, 0., false);
   }
 
-  namespace
-  {
-    /// Throw with PETSc's message if @p ierr reports an error.
-    void check_petsc(const PetscErrorCode ierr, const char *call)
-    {
-      if (ierr != 0)
-        {
-          const char *text = nullptr;
-          PetscErrorMessage(ierr, &text, nullptr);
-          throw std::runtime_error(std::string("PETSc ") + call + ": " +
-                                   (text ? text : "unknown error"));
-        }
-    }
-  } // namespace
 
   AntiplaneSolver::DirectSolver::DirectSolver(MPI_Comm comm)
   {

@@ -337,5 +337,51 @@ namespace shearzone::continuum
     void update_dual(const LA::MPI::Vector &delta, double eps);
 
     void make_constraints();
+
+    /**
+     * The Gauss rule of the solver's integrals (degree + 1 points per
+     * direction) on the owned cells of the current mesh, computed once per
+     * mesh: the Newton loop evaluates the energy, the tangent and the dual
+     * update on the same cells many times, and the mapping's work per cell
+     * (FEValues::reinit) was 11 % of a run's instructions (callgrind, the
+     * 5-cycle scene of results/continuum-accuracy). Per point the
+     * weight JxW, the inverse Jacobian d xi / d x and the position; the
+     * shape functions' values and reference gradients are the same on
+     * every cell. Reset by setup_system().
+     */
+    struct CellQuadrature
+    {
+      unsigned int n_q = 0, n_dofs = 0;
+      /// per active cell index and point
+      std::vector<double> jxw;
+      std::vector<dealii::Tensor<2, 2>> inverse_jacobian;
+      std::vector<dealii::Point<2>> points;
+      /// per point and shape function (q * n_dofs + i)
+      std::vector<double> shape_values;
+      std::vector<dealii::Tensor<1, 2>> reference_gradients;
+      bool ready() const { return n_q > 0; }
+    };
+    mutable CellQuadrature cell_quadrature;
+    /// cell_quadrature, computed for the current mesh if it is not yet
+    const CellQuadrature &quadrature() const;
+    /// @p cell's values of the ghosted vector @p v into @p local and the
+    /// gradients at the points of the cell quadrature into @p grads
+    void cell_gradients(const LA::MPI::Vector &v,
+                        const dealii::DoFHandler<2>::active_cell_iterator &cell,
+                        dealii::Vector<double> &local,
+                        std::vector<dealii::Tensor<1, 2>> &grads) const;
+
+    /**
+     * On one process: for each owned cell none of whose DOFs is
+     * constrained, the positions of its n x n matrix entries (row i, column
+     * j at i n + j) in the value array of the PETSc matrix, so that the
+     * assembly adds them there directly; deal.II's
+     * AffineConstraints::distribute_local_to_global passes a cell to
+     * MatSetValues row by row, and that was 12 % of a run's instructions
+     * (callgrind, after the cell quadrature). -1 for a cell that goes
+     * through distribute_local_to_global (constrained DOFs); empty on
+     * several processes. Reset by setup_system().
+     */
+    std::vector<PetscInt> direct_positions;
   };
 } // namespace shearzone::continuum
