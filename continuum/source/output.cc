@@ -177,6 +177,12 @@ namespace shearzone::continuum
     out.add_data_vector(rank, "mpi_rank");
     out.build_patches(solver.mapping(),
                       solver.dof_handler().get_fe().degree);
+    // zlib's fastest level: deal.II's default (best_compression) took
+    // most of the fields' 0.25 s on the default scene for files only
+    // somewhat smaller
+    DataOutBase::VtkFlags flags;
+    flags.compression_level = DataOutBase::VtkFlags::best_speed;
+    out.set_flags(flags);
     out.write_vtu_with_pvtu_record(dir + "/", "solution", 0,
                                    tria.get_communicator(), 2, 0);
   }
