@@ -103,6 +103,8 @@ namespace shearzone::continuum
   {
     boundary_function = std::move(bv);
     source = std::move(f);
+    // the cell quadrature holds the points' positions only with a source
+    cell_quadrature = CellQuadrature();
   }
 
   void AntiplaneSolver::make_mesh()
@@ -187,10 +189,12 @@ namespace shearzone::continuum
     const std::size_t n = tria.n_active_cells() * c.n_q;
     c.jxw.assign(n, 0.);
     c.inverse_jacobian.assign(n, Tensor<2, 2>());
-    c.points.assign(n, Point<2>());
+    // the positions only where a source term is integrated
+    if (source)
+      c.points.assign(n, Point<2>());
     FEValues<2> fev(map, fe, quad,
                     update_JxW_values | update_inverse_jacobians |
-                      update_quadrature_points);
+                      (source ? update_quadrature_points : update_default));
     for (const auto &cell : dofs.active_cell_iterators())
       if (cell->is_locally_owned())
         {
@@ -199,7 +203,8 @@ namespace shearzone::continuum
           for (unsigned int q = 0; q < c.n_q; ++q)
             {
               c.jxw[base + q] = fev.JxW(q);
-              c.points[base + q] = fev.quadrature_point(q);
+              if (source)
+                c.points[base + q] = fev.quadrature_point(q);
               for (unsigned int a = 0; a < 2; ++a)
                 for (unsigned int b = 0; b < 2; ++b)
                   c.inverse_jacobian[base + q][a][b] =

@@ -345,7 +345,8 @@ namespace shearzone::continuum
      * update on the same cells many times, and the mapping's work per cell
      * (FEValues::reinit) was 11 % of a run's instructions (callgrind, the
      * 5-cycle scene of results/continuum-accuracy). Per point the
-     * weight JxW, the inverse Jacobian d xi / d x and the position; the
+     * weight JxW, the inverse Jacobian d xi / d x and, for a source term,
+     * the position; the
      * shape functions' values and reference gradients are the same on
      * every cell. Reset by setup_system().
      */
@@ -355,6 +356,7 @@ namespace shearzone::continuum
       /// per active cell index and point
       std::vector<double> jxw;
       std::vector<dealii::Tensor<2, 2>> inverse_jacobian;
+      /// (empty unless a source term is set)
       std::vector<dealii::Point<2>> points;
       /// per point and shape function (q * n_dofs + i)
       std::vector<double> shape_values;
