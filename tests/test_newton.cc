@@ -184,6 +184,59 @@ TEST(Newton, JacobianMatchesFiniteDifferencesWithHangingNodes)
   check_derivatives(rate_dependent, 0.2, true);
 }
 
+TEST(Newton, DirectAssemblyEqualsDistributeLocalToGlobal)
+{
+  // hanging nodes and wall DOFs, a random state: the matrix and right-hand
+  // side added straight into PETSc's arrays equal deal.II's condensation,
+  // the diagonals of the constrained rows included
+  AntiplaneSolver s(parameters_from(rate_dependent), MPI_COMM_WORLD);
+  s.make_mesh();
+  s.refine_globally(1);
+  s.setup_system();
+  s.adapt_mesh(2, 1);
+  ASSERT_GT(s.update_constraints().n_constraints(),
+            s.triangulation().n_vertices() / 20);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-0.5, 0.5);
+  LA::MPI::Vector &u = s.owned_solution();
+  for (const auto i : u.locally_owned_elements())
+    u[i] = U(rng);
+  u.compress(VectorOperation::insert);
+  s.update_constraints().distribute(u);
+  s.update_ghosts();
+  std::vector<LA::MPI::Vector> probes(3, u);
+  for (auto &v : probes)
+    {
+      for (const auto i : v.locally_owned_elements())
+        v[i] = U(rng);
+      v.compress(VectorOperation::insert);
+    }
+  std::vector<std::vector<LA::MPI::Vector>> products(2);
+  std::vector<LA::MPI::Vector> rhs;
+  for (const bool direct : {true, false})
+    {
+      s.set_direct_assembly(direct);
+      s.assemble_system(0.2);
+      rhs.push_back(s.minus_residual());
+      for (const auto &v : probes)
+        {
+          LA::MPI::Vector Jv(v);
+          s.jacobian().vmult(Jv, v);
+          products[direct ? 0 : 1].push_back(Jv);
+        }
+    }
+  for (std::size_t k = 0; k < probes.size(); ++k)
+    {
+      LA::MPI::Vector diff(products[0][k]);
+      diff.add(-1., products[1][k]);
+      EXPECT_LE(diff.linfty_norm(), 1e-13 * products[1][k].linfty_norm());
+    }
+  LA::MPI::Vector diff(rhs[0]);
+  diff.add(-1., rhs[1]);
+  EXPECT_LE(diff.linfty_norm(), 1e-13 * rhs[1].linfty_norm());
+  EXPECT_GT(rhs[1].l2_norm(), 0.);
+}
+
 TEST(Newton, PrimalAndPrimalDualReachTheSameMinimiser)
 {
   std::vector<double> phi1, dissipation;

@@ -145,15 +145,23 @@ namespace shearzone::continuum
     DoFTools::extract_locally_relevant_dofs(dofs, relevant);
     make_constraints();
 
-    DynamicSparsityPattern dsp(relevant);
+    // On one process the pattern has no row set: deal.II's PETSc matrix
+    // reinit calls DynamicSparsityPattern::begin(row) about 16 times per
+    // row, and with a row set each call searches the IndexSet (2 % of a
+    // run's instructions, callgrind).
+    const bool serial = Utilities::MPI::n_mpi_processes(comm) == 1;
+    DynamicSparsityPattern dsp = serial ?
+                                   DynamicSparsityPattern(relevant.size()) :
+                                   DynamicSparsityPattern(relevant);
     DoFTools::make_sparsity_pattern(dofs, dsp, zero_constraints, false);
-    SparsityTools::distribute_sparsity_pattern(dsp, owned, comm, relevant);
+    if (!serial)
+      SparsityTools::distribute_sparsity_pattern(dsp, owned, comm, relevant);
     system_matrix.reinit(owned, owned, dsp, comm);
     system_rhs.reinit(owned, comm);
     direct_solver.reset();
     dual.clear();
     cell_quadrature = CellQuadrature();
-    direct_positions.clear();
+    direct_assembly = DirectAssembly();
     if (!keep_solution)
       {
         u.reinit(owned, comm);
@@ -192,6 +200,19 @@ namespace shearzone::continuum
     // the positions only where a source term is integrated
     if (source)
       c.points.assign(n, Point<2>());
+    // local indices: owned first, then the ghosts in increasing order
+    const IndexSet ghosts = [&] {
+      IndexSet g = relevant;
+      g.subtract_set(owned);
+      return g;
+    }();
+    const auto local_of = [&](const types::global_dof_index i) {
+      return static_cast<unsigned int>(
+        owned.is_element(i) ? owned.index_within_set(i) :
+                              owned.n_elements() + ghosts.index_within_set(i));
+    };
+    c.local_index.assign(tria.n_active_cells() * c.n_dofs, 0);
+    std::vector<types::global_dof_index> cell_dofs(c.n_dofs);
     FEValues<2> fev(map, fe, quad,
                     update_JxW_values | update_inverse_jacobians |
                       (source ? update_quadrature_points : update_default));
@@ -199,6 +220,10 @@ namespace shearzone::continuum
       if (cell->is_locally_owned())
         {
           fev.reinit(cell);
+          cell->get_dof_indices(cell_dofs);
+          for (unsigned int i = 0; i < c.n_dofs; ++i)
+            c.local_index[cell->active_cell_index() * c.n_dofs + i] =
+              local_of(cell_dofs[i]);
           const std::size_t base = cell->active_cell_index() * c.n_q;
           for (unsigned int q = 0; q < c.n_q; ++q)
             {
@@ -214,14 +239,45 @@ namespace shearzone::continuum
     return c;
   }
 
+  AntiplaneSolver::LocalValues::LocalValues(const LA::MPI::Vector &v,
+                                            const std::size_t n_relevant)
+    : global(v)
+  {
+    check_petsc(VecGhostGetLocalForm(global, &local), "VecGhostGetLocalForm");
+    // a vector without ghosts has no local form: its own array is it
+    PetscInt length = 0;
+    check_petsc(VecGetLocalSize(local ? local : global, &length),
+                "VecGetLocalSize");
+    if (static_cast<std::size_t>(length) != n_relevant)
+      {
+        if (local)
+          VecGhostRestoreLocalForm(global, &local);
+        throw std::logic_error("AntiplaneSolver: a vector without the "
+                               "relevant ghost entries was read per cell");
+      }
+    check_petsc(VecGetArrayRead(local ? local : global, &values),
+                "VecGetArrayRead");
+  }
+
+  AntiplaneSolver::LocalValues::~LocalValues()
+  {
+    VecRestoreArrayRead(local ? local : global, &values);
+    if (local)
+      VecGhostRestoreLocalForm(global, &local);
+  }
+
   void AntiplaneSolver::cell_gradients(
-    const LA::MPI::Vector &v,
+    const LocalValues &v,
     const DoFHandler<2>::active_cell_iterator &cell,
     Vector<double> &local,
     std::vector<Tensor<1, 2>> &grads) const
   {
     const CellQuadrature &c = quadrature();
-    cell->get_dof_values(v, local);
+    const unsigned int *index =
+      &c.local_index[cell->active_cell_index() * c.n_dofs];
+    const double *values = v.data();
+    for (unsigned int i = 0; i < c.n_dofs; ++i)
+      local[i] = values[index[i]];
     const std::size_t base = cell->active_cell_index() * c.n_q;
     for (unsigned int q = 0; q < c.n_q; ++q)
       {
@@ -249,10 +305,12 @@ namespace shearzone::continuum
     const bool use_dual = !dual.empty();
 
     // On one process the matrix is one sequential block whose value array
-    // takes the unconstrained cells' entries directly (direct_positions);
-    // the other cells go through the constraints after it is released.
+    // takes every cell's entries directly (direct_assembly); on several,
+    // and where PETSc gives no row structure, the cells go through the
+    // constraints.
     Mat A = system_matrix.petsc_matrix(), block = A;
-    const bool serial = Utilities::MPI::n_mpi_processes(comm) == 1;
+    const bool serial =
+      direct_assembly_on && Utilities::MPI::n_mpi_processes(comm) == 1;
     if (serial)
       {
         PetscBool is_mpi = PETSC_FALSE;
@@ -268,39 +326,87 @@ namespace shearzone::continuum
           }
       }
     const std::size_t n2 = std::size_t(n) * n;
-    if (serial && direct_positions.empty())
+    DirectAssembly &da = direct_assembly;
+    if (serial && da.kind.empty())
       {
-        direct_positions.assign(tria.n_active_cells() * n2, -1);
+        da.kind.assign(tria.n_active_cells(), DirectAssembly::general);
+        da.positions.assign(tria.n_active_cells() * n2, -1);
+        da.matrix_start.assign(tria.n_active_cells() + 1, 0);
+        da.vector_start.assign(tria.n_active_cells() + 1, 0);
+        da.diagonal_start.assign(tria.n_active_cells() + 1, 0);
         PetscInt rows = 0;
         const PetscInt *ia = nullptr, *ja = nullptr;
         PetscBool done = PETSC_FALSE;
         check_petsc(MatGetRowIJ(block, 0, PETSC_FALSE, PETSC_FALSE, &rows, &ia,
                                 &ja, &done),
                     "MatGetRowIJ");
-        if (done)
-          for (const auto &cell : dofs.active_cell_iterators())
-            if (cell->is_locally_owned())
+        const auto position = [&](const PetscInt row, const PetscInt col) {
+          const PetscInt *k =
+            std::lower_bound(ja + ia[row], ja + ia[row + 1], col);
+          AssertThrow(k != ja + ia[row + 1] && *k == col, ExcInternalError());
+          return static_cast<PetscInt>(k - ja);
+        };
+        // a DOF's global rows and weights after the constraints: itself,
+        // the DOFs a hanging node hangs on, none for a wall DOF
+        std::vector<std::vector<std::pair<PetscInt, double>>> expansion(n);
+        for (const auto &cell : dofs.active_cell_iterators())
+          {
+            const unsigned int index = cell->active_cell_index();
+            if (done && cell->is_locally_owned())
               {
                 cell->get_dof_indices(local_dofs);
-                if (std::any_of(local_dofs.begin(), local_dofs.end(),
-                                [&](const auto i) {
-                                  return zero_constraints.is_constrained(i);
-                                }))
-                  continue;
-                PetscInt *pos =
-                  &direct_positions[cell->active_cell_index() * n2];
-                for (unsigned int i = 0; i < n; ++i)
-                  for (unsigned int j = 0; j < n; ++j)
-                    {
-                      const PetscInt row = local_dofs[i],
-                                     col = local_dofs[j];
-                      const PetscInt *k =
-                        std::lower_bound(ja + ia[row], ja + ia[row + 1], col);
-                      AssertThrow(k != ja + ia[row + 1] && *k == col,
-                                  ExcInternalError());
-                      pos[i * n + j] = k - ja;
-                    }
+                const bool constrained =
+                  std::any_of(local_dofs.begin(), local_dofs.end(),
+                              [&](const auto i) {
+                                return zero_constraints.is_constrained(i);
+                              });
+                if (!constrained)
+                  {
+                    da.kind[index] = DirectAssembly::plain;
+                    PetscInt *pos = &da.positions[index * n2];
+                    for (unsigned int i = 0; i < n; ++i)
+                      for (unsigned int j = 0; j < n; ++j)
+                        pos[i * n + j] = position(local_dofs[i], local_dofs[j]);
+                  }
+                else
+                  {
+                    da.kind[index] = DirectAssembly::constrained;
+                    for (unsigned int i = 0; i < n; ++i)
+                      {
+                        expansion[i].clear();
+                        const auto g = local_dofs[i];
+                        if (const auto *line =
+                              zero_constraints.get_constraint_entries(g))
+                          {
+                            for (const auto &[k, w] : *line)
+                              expansion[i].emplace_back(k, w);
+                            da.diagonal.push_back(
+                              {position(g, g), static_cast<unsigned short>(i)});
+                          }
+                        else
+                          expansion[i].emplace_back(g, 1.);
+                      }
+                    for (unsigned int i = 0; i < n; ++i)
+                      {
+                        for (const auto &[gi, wi] : expansion[i])
+                          {
+                            da.vector.push_back(
+                              {gi, static_cast<unsigned short>(i), wi});
+                            for (unsigned int j = 0; j < n; ++j)
+                              for (const auto &[gj, wj] : expansion[j])
+                                da.matrix.push_back(
+                                  {position(gi, gj),
+                                   static_cast<unsigned short>(i),
+                                   static_cast<unsigned short>(j),
+                                   wi * wj});
+                          }
+                      }
+                  }
               }
+            da.matrix_start[index + 1] = da.matrix.size();
+            da.vector_start[index + 1] = da.vector.size();
+            da.diagonal_start[index + 1] = da.diagonal.size();
+          }
         if (done)
           check_petsc(MatRestoreRowIJ(block, 0, PETSC_FALSE, PETSC_FALSE,
                                       &rows, &ia, &ja, &done),
@@ -308,11 +414,13 @@ namespace shearzone::continuum
       }
     PetscScalar *a = nullptr, *b = nullptr;
     const auto direct = [&](const auto &cell) {
-      return serial && direct_positions[cell->active_cell_index() * n2] >= 0;
+      return serial &&
+             da.kind[cell->active_cell_index()] != DirectAssembly::general;
     };
 
+    const LocalValues u_values(u_ghosted, relevant.n_elements());
     const auto assemble_cell = [&](const auto &cell) {
-      cell_gradients(u_ghosted, cell, local, grads);
+      cell_gradients(u_values, cell, local, grads);
       const std::size_t base = cell->active_cell_index() * nq;
       const auto &law = phi[cell->material_id() == 2 ? 1 : 0];
       cell_matrix = 0.;
@@ -357,21 +465,59 @@ namespace shearzone::continuum
       for (unsigned int j = 0; j < n; ++j)
         for (unsigned int i = j + 1; i < n; ++i)
           cell_matrix(i, j) = cell_matrix(j, i);
-      cell->get_dof_indices(local_dofs);
-      if (a)
+      const unsigned int index = cell->active_cell_index();
+      if (a && da.kind[index] == DirectAssembly::plain)
         {
-          const PetscInt *pos =
-            &direct_positions[cell->active_cell_index() * n2];
+          // on one process the local index is the global one
+          const PetscInt *pos = &da.positions[index * n2];
+          const unsigned int *row = &c.local_index[index * n];
           for (unsigned int i = 0; i < n; ++i)
             {
               for (unsigned int j = 0; j < n; ++j)
                 a[pos[i * n + j]] += cell_matrix(i, j);
-              b[local_dofs[i]] += cell_rhs(i);
+              b[row[i]] += cell_rhs(i);
+            }
+        }
+      else if (a)
+        {
+          // the constrained cell as distribute_local_to_global condenses
+          // it (homogeneous constraints): C^T K C and C^T r, and on the
+          // diagonal of each constrained row |K_ii|, or the mean of
+          // |K_jj| where K_ii is 0
+          for (std::size_t e = da.matrix_start[index];
+               e < da.matrix_start[index + 1]; ++e)
+            {
+              const auto &m = da.matrix[e];
+              a[m.position] += m.weight * cell_matrix(m.i, m.j);
+            }
+          for (std::size_t e = da.vector_start[index];
+               e < da.vector_start[index + 1]; ++e)
+            {
+              const auto &v = da.vector[e];
+              b[v.row] += v.weight * cell_rhs(v.i);
+            }
+          double mean = 0.;
+          for (unsigned int i = 0; i < n; ++i)
+            mean += std::abs(cell_matrix(i, i));
+          mean /= n;
+          if (mean == 0.)
+            mean = cell_matrix.l1_norm() / n;
+          if (mean == 0.)
+            mean = 1.;
+          for (std::size_t e = da.diagonal_start[index];
+               e < da.diagonal_start[index + 1]; ++e)
+            {
+              const auto &d = da.diagonal[e];
+              const double kii = std::abs(cell_matrix(d.i, d.i));
+              a[d.position] += kii != 0. ? kii : mean;
             }
         }
       else
-        zero_constraints.distribute_local_to_global(
-          cell_matrix, cell_rhs, local_dofs, system_matrix, system_rhs);
+        {
+          cell->get_dof_indices(local_dofs);
+          zero_constraints.distribute_local_to_global(
+            cell_matrix, cell_rhs, local_dofs, system_matrix, system_rhs);
+        }
     };
 
     if (serial)
@@ -399,10 +545,11 @@ namespace shearzone::continuum
     Vector<double> local(fe.n_dofs_per_cell());
     std::vector<Tensor<1, 2>> grads(nq);
     dual.assign(tria.n_active_cells() * nq, Tensor<1, 2>());
+    const LocalValues u_values(u_ghosted, relevant.n_elements());
     for (const auto &cell : dofs.active_cell_iterators())
       if (cell->is_locally_owned())
         {
-          cell_gradients(u_ghosted, cell, local, grads);
+          cell_gradients(u_values, cell, local, grads);
           for (unsigned int q = 0; q < nq; ++q)
             dual[cell->active_cell_index() * nq + q] =
               grads[q] / std::sqrt(grads[q].norm_square() + eps * eps);
@@ -415,11 +562,13 @@ namespace shearzone::continuum
     const unsigned int nq = quadrature().n_q;
     Vector<double> local(fe.n_dofs_per_cell());
     std::vector<Tensor<1, 2>> grads(nq), dgrads(nq);
+    const LocalValues u_values(u_ghosted, relevant.n_elements()),
+      delta_values(delta, relevant.n_elements());
     for (const auto &cell : dofs.active_cell_iterators())
       if (cell->is_locally_owned())
         {
-          cell_gradients(u_ghosted, cell, local, grads);
-          cell_gradients(delta, cell, local, dgrads);
+          cell_gradients(u_values, cell, local, grads);
+          cell_gradients(delta_values, cell, local, dgrads);
           for (unsigned int q = 0; q < nq; ++q)
             {
               Tensor<1, 2> &w = dual[cell->active_cell_index() * nq + q];
@@ -455,10 +604,11 @@ namespace shearzone::continuum
     std::vector<Tensor<1, 2>> grads(nq);
     const double p = params.loading.pressure;
     double sum = 0.;
+    const LocalValues values(v, relevant.n_elements());
     for (const auto &cell : dofs.active_cell_iterators())
       if (cell->is_locally_owned())
         {
-          cell_gradients(v, cell, local, grads);
+          cell_gradients(values, cell, local, grads);
           const std::size_t base = cell->active_cell_index() * nq;
           const auto &law = phi[cell->material_id() == 2 ? 1 : 0];
           for (unsigned int q = 0; q < nq; ++q)
@@ -488,16 +638,46 @@ namespace shearzone::continuum
                       update_JxW_values);
     std::vector<double> vals(quad.size());
     const double V = params.loading.wall_speed;
+    // The exact path is a polyline over x: its least and largest height
+    // over [x0, x1] are at the ends or at vertices inside.
+    const auto height_range = [&](const double x0, const double x1) {
+      const double h0 = exact.height(x0), h1 = exact.height(x1);
+      double lo = std::min(h0, h1), hi = std::max(h0, h1);
+      for (const auto &v : exact.vertices)
+        if (v[0] > x0 && v[0] < x1)
+          {
+            lo = std::min(lo, v[1]);
+            hi = std::max(hi, v[1]);
+          }
+      return std::make_pair(lo, hi);
+    };
     double local = 0.;
     for (const auto &cell : dofs.active_cell_iterators())
       if (cell->is_locally_owned())
         {
           fev.reinit(cell);
           fev.get_function_values(u_ghosted, vals);
+          // a cell wholly above or below the path (its box from the
+          // vertices, widened by a tenth of its diameter for the curved
+          // boundary cells) has one exact value at all its points
+          Point<2> p0 = cell->vertex(0), p1 = p0;
+          for (const auto v : cell->vertex_indices())
+            for (unsigned int d = 0; d < 2; ++d)
+              {
+                p0[d] = std::min(p0[d], cell->vertex(v)[d]);
+                p1[d] = std::max(p1[d], cell->vertex(v)[d]);
+              }
+          const double margin = 0.1 * cell->diameter();
+          const auto [lo, hi] = height_range(p0[0] - margin, p1[0] + margin);
+          const int side = p0[1] - margin > hi ? 1 :
+                           p1[1] + margin < lo ? -1 :
+                                                 0;
           for (unsigned int q = 0; q < quad.size(); ++q)
             {
               const Point<2> &x = fev.quadrature_point(q);
-              const double u_exact = x[1] > exact.height(x[0]) ? V / 2 : -V / 2;
+              const double u_exact =
+                (side != 0 ? side > 0 : x[1] > exact.height(x[0])) ? V / 2 :
+                                                                    -V / 2;
               local += std::abs(vals[q] - u_exact) * fev.JxW(q);
             }
         }

@@ -269,6 +269,10 @@ namespace shearzone::continuum
     {
       return zero_constraints;
     }
+    /// On one process the assembly adds into the PETSc arrays directly
+    /// (DirectAssembly); off, every cell goes through deal.II's
+    /// distribute_local_to_global, the reference the tests compare with.
+    void set_direct_assembly(const bool on) { direct_assembly_on = on; }
 
     /// Friction law evaluation for a cell of material id m (1 or 2).
     const rheology::DissipationPotential &potential(unsigned int m) const
@@ -361,29 +365,99 @@ namespace shearzone::continuum
       /// per point and shape function (q * n_dofs + i)
       std::vector<double> shape_values;
       std::vector<dealii::Tensor<1, 2>> reference_gradients;
+      /// per owned cell and DOF (cell index * n_dofs + i): the DOF's index
+      /// in the local form of a vector ghosted with (owned, relevant), the
+      /// owned entries first, then the ghosts in increasing global index
+      /// (as deal.II builds it); on one process the global index
+      std::vector<unsigned int> local_index;
       bool ready() const { return n_q > 0; }
     };
     mutable CellQuadrature cell_quadrature;
     /// cell_quadrature, computed for the current mesh if it is not yet
     const CellQuadrature &quadrature() const;
-    /// @p cell's values of the ghosted vector @p v into @p local and the
+
+    /**
+     * Read access to the local form of a vector ghosted with (owned,
+     * relevant), for CellQuadrature::local_index: deal.II's
+     * get_dof_values looks every entry up through the ghost index set,
+     * 4 to 5 % of a run's instructions (callgrind).
+     */
+    class LocalValues
+    {
+    public:
+      /// @p n_relevant: the length the local form must have (a vector
+      /// without the ghosts would be read out of range)
+      LocalValues(const LA::MPI::Vector &v, std::size_t n_relevant);
+      ~LocalValues();
+      LocalValues(const LocalValues &) = delete;
+      LocalValues &operator=(const LocalValues &) = delete;
+      const double *data() const { return values; }
+
+    private:
+      Vec global = nullptr, local = nullptr;
+      const PetscScalar *values = nullptr;
+    };
+
+    /// @p cell's values of the vector read by @p v into @p local and the
     /// gradients at the points of the cell quadrature into @p grads
-    void cell_gradients(const LA::MPI::Vector &v,
+    void cell_gradients(const LocalValues &v,
                         const dealii::DoFHandler<2>::active_cell_iterator &cell,
                         dealii::Vector<double> &local,
                         std::vector<dealii::Tensor<1, 2>> &grads) const;
 
     /**
-     * On one process: for each owned cell none of whose DOFs is
-     * constrained, the positions of its n x n matrix entries (row i, column
-     * j at i n + j) in the value array of the PETSc matrix, so that the
-     * assembly adds them there directly; deal.II's
+     * On one process, the places in the value array of the PETSc matrix
+     * (and of the right-hand side) where each owned cell's entries go, so
+     * that the assembly adds them there directly; deal.II's
      * AffineConstraints::distribute_local_to_global passes a cell to
      * MatSetValues row by row, and that was 12 % of a run's instructions
-     * (callgrind, after the cell quadrature). -1 for a cell that goes
-     * through distribute_local_to_global (constrained DOFs); empty on
-     * several processes. Reset by setup_system().
+     * (callgrind, after the cell quadrature), then 5 % for the cells with
+     * constrained DOFs alone. Built on the first assembly of a mesh, reset
+     * by setup_system(); empty on several processes, where every cell goes
+     * through distribute_local_to_global.
      */
-    std::vector<PetscInt> direct_positions;
+    struct DirectAssembly
+    {
+      /// how a cell is added: through deal.II, by its n x n positions, or
+      /// by the entries of its condensed matrix and vector
+      enum Kind : unsigned char
+      {
+        general,
+        plain,
+        constrained
+      };
+      /// per active cell index
+      std::vector<Kind> kind;
+      /// plain cells: row i, column j of the cell matrix at position
+      /// positions[cell * n * n + i * n + j]
+      std::vector<PetscInt> positions;
+      /// constrained cells: weight times the cell matrix's (i, j) is added at
+      /// position; weight times the cell vector's i at row; the diagonal of
+      /// each constrained row at position
+      struct MatrixEntry
+      {
+        PetscInt position;
+        unsigned short i, j;
+        double weight;
+      };
+      struct VectorEntry
+      {
+        PetscInt row;
+        unsigned short i;
+        double weight;
+      };
+      struct Diagonal
+      {
+        PetscInt position;
+        unsigned short i;
+      };
+      /// the entries of active cell c: [start[c], start[c + 1])
+      std::vector<std::size_t> matrix_start, vector_start, diagonal_start;
+      std::vector<MatrixEntry> matrix;
+      std::vector<VectorEntry> vector;
+      std::vector<Diagonal> diagonal;
+    };
+    DirectAssembly direct_assembly;
+    bool direct_assembly_on = true;
   };
 } // namespace shearzone::continuum
