@@ -34,14 +34,14 @@ def scene(mu1, mu2, offset, alpha, out):
             " set Write fields = false\n set Write image = false\nend\n")
 
 
-def start(tmp, arm, core, text):
+def start(tmp, arm, core, text, binary=None):
     out = os.path.join(tmp, arm)
     prm = os.path.join(tmp, arm + ".prm")
     with open(prm, "w") as f:
         f.write(text.replace("@OUT@", out))
     # GNU time's user + system seconds of the run alone
     proc = subprocess.Popen(["taskset", "-c", str(core), "/usr/bin/time", "-f", "%U %S",
-                             exe, "run", prm], stdout=subprocess.DEVNULL,
+                             binary or exe, "run", prm], stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True)
     return proc, out
 
@@ -79,21 +79,28 @@ def describe(r):
                f"{r['phi1']:+.3f} / {r['phi2']:+.3f} deg, point {r['point']:.1e}"))
 
 
-def main():
+def main(old_exe=None, new_exe=None, old_text=None, new_text=None):
+    """Each scene with OLD's and NEW's settings (or the texts given), run by
+    old_exe and new_exe (default: the one binary)."""
+    old_text = OLD[1] if old_text is None else old_text
+    new_text = NEW[1] if new_text is None else new_text
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for n, (mu1, mu2, offset, alpha) in enumerate(SCENES):
             body = scene(mu1, mu2, offset, alpha, "@OUT@")
             cores = (0, 1) if n % 2 == 0 else (1, 0)
-            a = start(tmp, "old", cores[0], body + OLD[1])
-            b = start(tmp, "new", cores[1], body + NEW[1])
+            a = start(tmp, "old", cores[0], body + old_text, old_exe)
+            b = start(tmp, "new", cores[1], body + new_text, new_exe)
             old, new = finish(*a), finish(*b)
             rows.append((mu2 / mu1, offset, alpha, old, new))
             print(f"ratio {mu2 / mu1:.1f} offset {offset:+.1f} alpha {alpha:2d} ({old['path']}):"
                   f" old {describe(old)} | new {describe(new)}", flush=True)
 
     bar = [(o, w) for ratio, off, alpha, o, w in rows if in_bar(off, alpha, o["path"])]
-    print(f"\nrevision {rows[0][3]['revision']}; {OLD[0]}; {NEW[0]}")
+    if old_exe or new_exe:
+        print(f"\nold: revision {rows[0][3]['revision']}; new: revision {rows[0][4]['revision']}")
+    else:
+        print(f"\nrevision {rows[0][3]['revision']}; {OLD[0]}; {NEW[0]}")
     for name, k in (("old", 0), ("new", 1)):
         print(f"{name}: {sum(within(p[k]) for p in bar)} of {len(bar)} within the bar; CPU median "
               f"{st.median(p[k]['cpu'] for p in bar):.2f} s, total {sum(p[k]['cpu'] for p in bar):.1f} s"
