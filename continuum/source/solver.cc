@@ -331,8 +331,9 @@ namespace shearzone::continuum
       {
         da.kind.assign(tria.n_active_cells(), DirectAssembly::general);
         da.positions.assign(tria.n_active_cells() * n2, -1);
+        da.count.assign(tria.n_active_cells() * n, 0);
+        da.expansion_start.assign(tria.n_active_cells() + 1, 0);
         da.matrix_start.assign(tria.n_active_cells() + 1, 0);
-        da.vector_start.assign(tria.n_active_cells() + 1, 0);
         da.diagonal_start.assign(tria.n_active_cells() + 1, 0);
         PetscInt rows = 0;
         const PetscInt *ia = nullptr, *ja = nullptr;
@@ -346,9 +347,7 @@ namespace shearzone::continuum
           AssertThrow(k != ja + ia[row + 1] && *k == col, ExcInternalError());
           return static_cast<PetscInt>(k - ja);
         };
-        // a DOF's global rows and weights after the constraints: itself,
-        // the DOFs a hanging node hangs on, none for a wall DOF
-        std::vector<std::vector<std::pair<PetscInt, double>>> expansion(n);
+        std::vector<unsigned int> first(n + 1);
         for (const auto &cell : dofs.active_cell_iterators())
           {
             const unsigned int index = cell->active_cell_index();
@@ -371,40 +370,43 @@ namespace shearzone::continuum
                 else
                   {
                     da.kind[index] = DirectAssembly::constrained;
+                    const std::size_t e0 = da.rows.size();
                     for (unsigned int i = 0; i < n; ++i)
                       {
-                        expansion[i].clear();
                         const auto g = local_dofs[i];
+                        first[i] = da.rows.size() - e0;
                         if (const auto *line =
                               zero_constraints.get_constraint_entries(g))
                           {
+                            AssertThrow(line->size() < 256,
+                                        ExcInternalError());
                             for (const auto &[k, w] : *line)
-                              expansion[i].emplace_back(k, w);
+                              {
+                                da.rows.push_back(k);
+                                da.weights.push_back(w);
+                              }
                             da.diagonal.push_back(
                               {position(g, g), static_cast<unsigned short>(i)});
                           }
                         else
-                          expansion[i].emplace_back(g, 1.);
-                      }
-                    for (unsigned int i = 0; i < n; ++i)
-                      {
-                        for (const auto &[gi, wi] : expansion[i])
                           {
-                            da.vector.push_back(
-                              {gi, static_cast<unsigned short>(i), wi});
-                            for (unsigned int j = 0; j < n; ++j)
-                              for (const auto &[gj, wj] : expansion[j])
-                                da.matrix.push_back(
-                                  {position(gi, gj),
-                                   static_cast<unsigned short>(i),
-                                   static_cast<unsigned short>(j),
-                                   wi * wj});
+                            da.rows.push_back(g);
+                            da.weights.push_back(1.);
                           }
+                        da.count[index * n + i] =
+                          da.rows.size() - e0 - first[i];
                       }
+                    first[n] = da.rows.size() - e0;
+                    for (unsigned int i = 0; i < n; ++i)
+                      for (unsigned int a = first[i]; a < first[i + 1]; ++a)
+                        for (unsigned int j = 0; j < n; ++j)
+                          for (unsigned int b = first[j]; b < first[j + 1]; ++b)
+                            da.matrix_positions.push_back(
+                              position(da.rows[e0 + a], da.rows[e0 + b]));
                   }
               }
-            da.matrix_start[index + 1] = da.matrix.size();
-            da.vector_start[index + 1] = da.vector.size();
+            da.expansion_start[index + 1] = da.rows.size();
+            da.matrix_start[index + 1] = da.matrix_positions.size();
             da.diagonal_start[index + 1] = da.diagonal.size();
           }
         if (done)
@@ -484,18 +486,28 @@ namespace shearzone::continuum
           // it (homogeneous constraints): C^T K C and C^T r, and on the
           // diagonal of each constrained row |K_ii|, or the mean of
           // |K_jj| where K_ii is 0
-          for (std::size_t e = da.matrix_start[index];
-               e < da.matrix_start[index + 1]; ++e)
-            {
-              const auto &m = da.matrix[e];
-              a[m.position] += m.weight * cell_matrix(m.i, m.j);
-            }
-          for (std::size_t e = da.vector_start[index];
-               e < da.vector_start[index + 1]; ++e)
-            {
-              const auto &v = da.vector[e];
-              b[v.row] += v.weight * cell_rhs(v.i);
-            }
+          const unsigned char *count = &da.count[index * n];
+          const std::size_t e0 = da.expansion_start[index];
+          const PetscInt *rows = &da.rows[e0];
+          const double *weights = &da.weights[e0];
+          std::vector<unsigned int> &first = da.first;
+          first.resize(n + 1);
+          first[0] = 0;
+          for (unsigned int i = 0; i < n; ++i)
+            first[i + 1] = first[i] + count[i];
+          const PetscInt *pos = &da.matrix_positions[da.matrix_start[index]];
+          for (unsigned int i = 0; i < n; ++i)
+            for (unsigned int e = first[i]; e < first[i + 1]; ++e)
+              {
+                const double wi = weights[e];
+                b[rows[e]] += wi * cell_rhs(i);
+                for (unsigned int j = 0; j < n; ++j)
+                  {
+                    const double kij = wi * cell_matrix(i, j);
+                    for (unsigned int f = first[j]; f < first[j + 1]; ++f)
+                      a[*pos++] += kij * weights[f];
+                  }
+              }
           double mean = 0.;
           for (unsigned int i = 0; i < n; ++i)
             mean += std::abs(cell_matrix(i, i));

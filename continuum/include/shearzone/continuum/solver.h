@@ -431,31 +431,30 @@ namespace shearzone::continuum
       /// plain cells: row i, column j of the cell matrix at position
       /// positions[cell * n * n + i * n + j]
       std::vector<PetscInt> positions;
-      /// constrained cells: weight times the cell matrix's (i, j) is added at
-      /// position; weight times the cell vector's i at row; the diagonal of
-      /// each constrained row at position
-      struct MatrixEntry
-      {
-        PetscInt position;
-        unsigned short i, j;
-        double weight;
-      };
-      struct VectorEntry
-      {
-        PetscInt row;
-        unsigned short i;
-        double weight;
-      };
+      /// constrained cells: each local DOF's global rows and weights after
+      /// the constraints (itself with weight 1, the DOFs a hanging node
+      /// hangs on, none for a wall DOF), count[cell * n + i] pairs of them
+      /// per DOF from expansion_start[cell] on
+      std::vector<unsigned char> count;
+      std::vector<std::size_t> expansion_start;
+      std::vector<PetscInt> rows;
+      std::vector<double> weights;
+      /// the value-array positions of the condensed matrix's entries, in
+      /// the order: i, its pairs, j, its pairs (the assembly walks them
+      /// so), from matrix_start[cell] on
+      std::vector<std::size_t> matrix_start;
+      std::vector<PetscInt> matrix_positions;
+      /// the diagonal position of each constrained local DOF i, from
+      /// diagonal_start[cell] on
       struct Diagonal
       {
         PetscInt position;
         unsigned short i;
       };
-      /// the entries of active cell c: [start[c], start[c + 1])
-      std::vector<std::size_t> matrix_start, vector_start, diagonal_start;
-      std::vector<MatrixEntry> matrix;
-      std::vector<VectorEntry> vector;
+      std::vector<std::size_t> diagonal_start;
       std::vector<Diagonal> diagonal;
+      /// scratch: the first pair of each local DOF of the current cell
+      std::vector<unsigned int> first;
     };
     DirectAssembly direct_assembly;
     bool direct_assembly_on = true;
