@@ -79,9 +79,10 @@ def describe(r):
                f"{r['phi1']:+.3f} / {r['phi2']:+.3f} deg, point {r['point']:.1e}"))
 
 
-def main(old_exe=None, new_exe=None, old_text=None, new_text=None):
+def main(old_exe=None, new_exe=None, old_text=None, new_text=None, sequential=False):
     """Each scene with OLD's and NEW's settings (or the texts given), run by
-    old_exe and new_exe (default: the one binary)."""
+    old_exe and new_exe (default: the one binary); sequential: one run at
+    a time on core 0, the two in turn (which goes first alternates)."""
     old_text = OLD[1] if old_text is None else old_text
     new_text = NEW[1] if new_text is None else new_text
     rows = []
@@ -89,9 +90,17 @@ def main(old_exe=None, new_exe=None, old_text=None, new_text=None):
         for n, (mu1, mu2, offset, alpha) in enumerate(SCENES):
             body = scene(mu1, mu2, offset, alpha, "@OUT@")
             cores = (0, 1) if n % 2 == 0 else (1, 0)
-            a = start(tmp, "old", cores[0], body + old_text, old_exe)
-            b = start(tmp, "new", cores[1], body + new_text, new_exe)
-            old, new = finish(*a), finish(*b)
+            if sequential:
+                order = ("old", "new") if n % 2 == 0 else ("new", "old")
+                got = {}
+                for arm in order:
+                    text, binary = (old_text, old_exe) if arm == "old" else (new_text, new_exe)
+                    got[arm] = finish(*start(tmp, arm, 0, body + text, binary))
+                old, new = got["old"], got["new"]
+            else:
+                a = start(tmp, "old", cores[0], body + old_text, old_exe)
+                b = start(tmp, "new", cores[1], body + new_text, new_exe)
+                old, new = finish(*a), finish(*b)
             rows.append((mu2 / mu1, offset, alpha, old, new))
             print(f"ratio {mu2 / mu1:.1f} offset {offset:+.1f} alpha {alpha:2d} ({old['path']}):"
                   f" old {describe(old)} | new {describe(new)}", flush=True)
