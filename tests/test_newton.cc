@@ -66,6 +66,15 @@ end
   /// Set u to random values (wall data kept) and check J v against central
   /// differences of the residual, and the residual against central
   /// differences of the energy.
+  /// Refine the cells at the walls (u varies over them), not the
+  /// interior: hanging nodes where the levels meet.
+  void add_hanging_nodes(AntiplaneSolver &s)
+  {
+    s.adapt_mesh(2, 1);
+    ASSERT_GT(s.update_constraints().n_constraints(),
+              s.triangulation().n_vertices() / 20);
+  }
+
   void check_derivatives(const std::string &text,
                          const double eps,
                          const bool hanging_nodes = false)
@@ -75,13 +84,7 @@ end
     s.refine_globally(1);
     s.setup_system();
     if (hanging_nodes)
-      {
-        // refine the cells at the walls (u varies over them), not the
-        // interior: hanging nodes where the levels meet
-        s.adapt_mesh(2, 1);
-        ASSERT_GT(s.update_constraints().n_constraints(),
-                  s.triangulation().n_vertices() / 20);
-      }
+      ASSERT_NO_FATAL_FAILURE(add_hanging_nodes(s));
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> U(-0.5, 0.5);
     LA::MPI::Vector &u = s.owned_solution();
@@ -193,9 +196,7 @@ TEST(Newton, DirectAssemblyEqualsDistributeLocalToGlobal)
   s.make_mesh();
   s.refine_globally(1);
   s.setup_system();
-  s.adapt_mesh(2, 1);
-  ASSERT_GT(s.update_constraints().n_constraints(),
-            s.triangulation().n_vertices() / 20);
+  ASSERT_NO_FATAL_FAILURE(add_hanging_nodes(s));
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> U(-0.5, 0.5);
   LA::MPI::Vector &u = s.owned_solution();

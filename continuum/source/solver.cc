@@ -331,7 +331,7 @@ namespace shearzone::continuum
       {
         da.kind.assign(tria.n_active_cells(), DirectAssembly::general);
         da.positions.assign(tria.n_active_cells() * n2, -1);
-        da.count.assign(tria.n_active_cells() * n, 0);
+        da.first.assign(tria.n_active_cells() * (n + 1), 0);
         da.expansion_start.assign(tria.n_active_cells() + 1, 0);
         da.matrix_start.assign(tria.n_active_cells() + 1, 0);
         da.diagonal_start.assign(tria.n_active_cells() + 1, 0);
@@ -347,7 +347,6 @@ namespace shearzone::continuum
           AssertThrow(k != ja + ia[row + 1] && *k == col, ExcInternalError());
           return static_cast<PetscInt>(k - ja);
         };
-        std::vector<unsigned int> first(n + 1);
         for (const auto &cell : dofs.active_cell_iterators())
           {
             const unsigned int index = cell->active_cell_index();
@@ -371,6 +370,7 @@ namespace shearzone::continuum
                   {
                     da.kind[index] = DirectAssembly::constrained;
                     const std::size_t e0 = da.rows.size();
+                    unsigned short *first = &da.first[index * (n + 1)];
                     for (unsigned int i = 0; i < n; ++i)
                       {
                         const auto g = local_dofs[i];
@@ -378,8 +378,6 @@ namespace shearzone::continuum
                         if (const auto *line =
                               zero_constraints.get_constraint_entries(g))
                           {
-                            AssertThrow(line->size() < 256,
-                                        ExcInternalError());
                             for (const auto &[k, w] : *line)
                               {
                                 da.rows.push_back(k);
@@ -393,9 +391,9 @@ namespace shearzone::continuum
                             da.rows.push_back(g);
                             da.weights.push_back(1.);
                           }
-                        da.count[index * n + i] =
-                          da.rows.size() - e0 - first[i];
                       }
+                    AssertThrow(da.rows.size() - e0 <= 65535,
+                                ExcInternalError());
                     first[n] = da.rows.size() - e0;
                     for (unsigned int i = 0; i < n; ++i)
                       for (unsigned int a = first[i]; a < first[i + 1]; ++a)
@@ -486,15 +484,10 @@ namespace shearzone::continuum
           // it (homogeneous constraints): C^T K C and C^T r, and on the
           // diagonal of each constrained row |K_ii|, or the mean of
           // |K_jj| where K_ii is 0
-          const unsigned char *count = &da.count[index * n];
+          const unsigned short *first = &da.first[index * (n + 1)];
           const std::size_t e0 = da.expansion_start[index];
           const PetscInt *rows = &da.rows[e0];
           const double *weights = &da.weights[e0];
-          std::vector<unsigned int> &first = da.first;
-          first.resize(n + 1);
-          first[0] = 0;
-          for (unsigned int i = 0; i < n; ++i)
-            first[i + 1] = first[i] + count[i];
           const PetscInt *pos = &da.matrix_positions[da.matrix_start[index]];
           for (unsigned int i = 0; i < n; ++i)
             for (unsigned int e = first[i]; e < first[i + 1]; ++e)

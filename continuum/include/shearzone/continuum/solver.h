@@ -433,9 +433,10 @@ namespace shearzone::continuum
       std::vector<PetscInt> positions;
       /// constrained cells: each local DOF's global rows and weights after
       /// the constraints (itself with weight 1, the DOFs a hanging node
-      /// hangs on, none for a wall DOF), count[cell * n + i] pairs of them
-      /// per DOF from expansion_start[cell] on
-      std::vector<unsigned char> count;
+      /// hangs on, none for a wall DOF): DOF i's pairs are
+      /// [first[cell * (n + 1) + i], first[cell * (n + 1) + i + 1]) from
+      /// expansion_start[cell] on
+      std::vector<unsigned short> first;
       std::vector<std::size_t> expansion_start;
       std::vector<PetscInt> rows;
       std::vector<double> weights;
@@ -453,8 +454,6 @@ namespace shearzone::continuum
       };
       std::vector<std::size_t> diagonal_start;
       std::vector<Diagonal> diagonal;
-      /// scratch: the first pair of each local DOF of the current cell
-      std::vector<unsigned int> first;
     };
     DirectAssembly direct_assembly;
     bool direct_assembly_on = true;
