@@ -68,7 +68,7 @@ add_test(NAME unit.dem_neighbour_list COMMAND test_dem --gtest_filter=Neighbours
 add_test(NAME unit.dem_lees_edwards COMMAND test_dem --gtest_filter=LeesEdwards.*)
 add_test(NAME unit.dem_stress COMMAND test_dem --gtest_filter=Stress.*)
 add_test(NAME unit.dem_coarse_graining COMMAND test_dem --gtest_filter=CoarseGrain.*)
-add_test(NAME unit.dem_thread_balance COMMAND test_dem --gtest_filter=ThreadBalance.*)
+add_test(NAME unit.dem_thread_balance COMMAND test_dem --gtest_filter=ThreadBalance.*:Affinity.*)
 add_test(NAME verification.dem_zone_measurement
   COMMAND test_dem --gtest_filter=ZoneMeasurement.*)
 add_test(NAME regression.dem_reproducibility

@@ -1,5 +1,6 @@
 #include <shearzone/continuum/output.h>
 #include <shearzone/continuum/run.h>
+#include <shearzone/particles/affinity.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run.h>
 #include <shearzone/particles/scene.h>
@@ -141,7 +142,7 @@ namespace shearzone::particles
     std::vector<std::size_t> sizes{4000, 32000};
     std::uint64_t steps = 2000;
     std::string lmp = SHEARZONE_LAMMPS, keep;
-    bool one_thread = false;
+    bool one_thread = false, per_core = false;
     unsigned int repeat = 3;
     if (lmp.find("NOTFOUND") != std::string::npos)
       lmp.clear();
@@ -164,6 +165,8 @@ namespace shearzone::particles
           repeat = std::stoul(argv[++a]);
         else if (arg == "--one-thread")
           one_thread = true;
+        else if (arg == "--per-core")
+          per_core = true;
         else if (arg == "--keep" && a + 1 < argc)
           keep = argv[++a];
         else if (arg == "--pair-kernel" && a + 1 < argc)
@@ -202,7 +205,7 @@ namespace shearzone::particles
           {
             std::cerr << "usage: shearzone bench dem [--sizes N1,N2] "
                          "[--steps S] [--repeat R] [--lammps PATH] [--keep DIR] "
-                         "[--one-thread] [--pair-kernel "
+                         "[--one-thread] [--per-core] [--pair-kernel "
                          "automatic|generic|avx2|avx512]\n";
             return continuum::bad_input;
           }
@@ -211,6 +214,18 @@ namespace shearzone::particles
               << steps << " timed steps per run, pair kernel "
               << pair_kernel_name(pair_kernel()) << " (widest here: "
               << pair_kernel_name(best_pair_kernel()) << ")\n";
+    // the cores of the 2-thread runs: the first two the process may use
+    std::vector<int> cores = allowed_cpus();
+    if (cores.size() > 2)
+      cores.resize(2);
+    if (per_core && (one_thread || cores.size() < 2))
+      {
+        std::cout << "  --per-core: "
+                  << (one_thread ? "no 2-thread runs to compare"
+                                 : "fewer than two CPUs to pin to")
+                  << ", left out\n";
+        per_core = false;
+      }
     const fs::path tmp =
       keep.empty() ? fs::temp_directory_path() /
                        ("shearzone-bench-" + std::to_string(getpid())) :
@@ -230,8 +245,9 @@ namespace shearzone::particles
                   << " s)\n";
         // the machine may be shared: R rounds of (1 thread, 2 threads,
         // LAMMPS), one after the other, and the best of each is reported
-        std::size_t mem1 = 0, mem2 = 0;
+        std::size_t mem1 = 0, mem2 = 0, mem_pinned = 0;
         double t1 = 1e300, t2 = 1e300, tl = 1e300;
+        std::vector<double> t_core(cores.size(), 1e300);
         std::string dir;
         if (!lmp.empty())
           {
@@ -243,6 +259,14 @@ namespace shearzone::particles
             t1 = std::min(t1, timed_run(e, steps, 1, mem1));
             if (!one_thread)
               t2 = std::min(t2, timed_run(e, steps, 2, mem2));
+            if (per_core)
+              for (std::size_t c = 0; c < cores.size(); ++c)
+                {
+                  const PinnedToCpu pin(cores[c]);
+                  std::cout << "  pinned to CPU " << cores[c] << ":";
+                  t_core[c] =
+                    std::min(t_core[c], timed_run(e, steps, 1, mem_pinned));
+                }
             if (!lmp.empty())
               {
                 const double t = lammps_seconds(lmp, dir);
@@ -257,6 +281,24 @@ namespace shearzone::particles
         if (!one_thread)
           std::cout << ", 2 threads " << n * steps / t2
                     << " particle-steps/s, speed-up " << t1 / t2;
+        if (per_core)
+          {
+            // against each core alone: the 2-thread rate as a fraction of
+            // the two cores' rates added, and the speed-up over each
+            double sum = 0.;
+            std::cout << "\n  1 thread pinned, best of " << repeat << ":";
+            for (std::size_t c = 0; c < cores.size(); ++c)
+              {
+                sum += n * steps / t_core[c];
+                std::cout << " CPU " << cores[c] << " " << n * steps / t_core[c]
+                          << (c + 1 < cores.size() ? "," : "");
+              }
+            std::cout << " particle-steps/s; 2 threads give "
+                      << std::setprecision(3) << n * steps / t2 / sum
+                      << " of their sum, speed-up " << t_core[0] / t2
+                      << " over CPU " << cores[0] << " and "
+                      << t_core[1] / t2 << " over CPU " << cores[1];
+          }
         std::cout << "\n  engine memory " << std::setprecision(4)
                   << mem1 / double(n) << " bytes per sphere\n";
         std::cout << "particle-steps/s: shearzone " << std::setprecision(4)

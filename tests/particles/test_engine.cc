@@ -1,6 +1,7 @@
 // Engine tests: Coulomb sliding, conservation laws, neighbour list against
 // brute force, Lees-Edwards images, stress tensor by hand, checkpoint
 // round trip and thread-count reproducibility.
+#include <shearzone/particles/affinity.h>
 #include <shearzone/particles/engine.h>
 
 #include <gtest/gtest.h>
@@ -661,3 +662,28 @@ TEST(Reproducibility, UnavailablePairKernelIsRefused)
     GTEST_SKIP() << "every variant runs here";
   EXPECT_THROW(set_pair_kernel(PairKernel::avx512), SetupError);
 }
+
+#ifdef __linux__
+TEST(Affinity, PinnedThreadRunsOnItsCpuAndGetsItsCpusBack)
+{
+  const std::vector<int> cpus = allowed_cpus();
+  ASSERT_FALSE(cpus.empty());
+  for (std::size_t c = 0; c < std::min<std::size_t>(cpus.size(), 2); ++c)
+    {
+      {
+        const PinnedToCpu pin(cpus[c]);
+        EXPECT_EQ(allowed_cpus(), std::vector<int>{cpus[c]});
+        // the scheduler moves the thread at the latest when it yields
+        sched_yield();
+        EXPECT_EQ(sched_getcpu(), cpus[c]);
+      }
+      EXPECT_EQ(allowed_cpus(), cpus);
+    }
+  // a CPU the process may not use: an error, and the CPUs unchanged
+  int outside = 0;
+  while (std::find(cpus.begin(), cpus.end(), outside) != cpus.end())
+    ++outside;
+  EXPECT_THROW(PinnedToCpu{outside}, std::runtime_error);
+  EXPECT_EQ(allowed_cpus(), cpus);
+}
+#endif

@@ -19,13 +19,18 @@ namespace shearzone::particles
 
   /**
    * `shearzone bench dem [--sizes N1,N2,...] [--steps S] [--repeat R]
-   * [--lammps PATH] [--keep DIR] [--one-thread]`: a dense sheared
-   * polydisperse box (volume fraction 0.6, mu = 0.5, linear contacts with
-   * history, Lees-Edwards shear) at each size, timed on one and two threads,
-   * and the same exported system in LAMMPS when found, in R rounds one
-   * after the other (best of each reported, for a shared machine);
-   * prints `particle-steps/s: shearzone X, LAMMPS Y, ratio X/Y` per size,
-   * the 2-thread speed-up and the memory per particle.
+   * [--lammps PATH] [--keep DIR] [--one-thread] [--per-core]`: a dense
+   * sheared polydisperse box (volume fraction 0.6, mu = 0.5, linear
+   * contacts with history, Lees-Edwards shear) at each size, timed on one
+   * and two threads, and the same exported system in LAMMPS when found, in
+   * R rounds one after the other (best of each reported, for a shared
+   * machine); prints `particle-steps/s: shearzone X, LAMMPS Y, ratio X/Y`
+   * per size, the 2-thread speed-up and the memory per particle. With
+   * --per-core each round also times one thread pinned to each of the
+   * first two CPUs, and the 2-thread rate is given as a fraction of their
+   * sum and as a speed-up over each (the cores of a virtual machine need
+   * not be equally fast, and the unpinned 1-thread run may land on
+   * either).
    */
   int bench_command(int argc, char **argv);
 
