@@ -84,7 +84,9 @@ end
     s.refine_globally(1);
     s.setup_system();
     if (hanging_nodes)
-      ASSERT_NO_FATAL_FAILURE(add_hanging_nodes(s));
+      {
+        ASSERT_NO_FATAL_FAILURE(add_hanging_nodes(s));
+      }
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> U(-0.5, 0.5);
     LA::MPI::Vector &u = s.owned_solution();
