@@ -1,0 +1,137 @@
+#!/usr/bin/env python3
+"""Stopping rules for the adaptive cycles, compared offline on the 7-cycle
+runs that estimators.py keeps in estimators/ (one summary.json per scene,
+every cycle's reported angles, centre-line angles, errors against the exact
+reference).
+
+For each of the 45 bar scenes (one crossing, not at a cut point: in_bar of
+compare_settings.py) it finds the first cycle from 4 on (Adaptive cycles)
+at which a rule stops, and whether the reported angles and point are then
+within the bar (0.05 deg, 1e-3 R). The oracle stops at the first cycle from
+4 on that is within the bar: no rule that uses only what a run can see can
+stop earlier. A rule that stops a scene early at an error above the bar is
+a miss.
+
+usage: results/continuum-accuracy/stopping_rules.py
+Reads estimators/*.json only (no runs); prints the table that
+stopping_rules.log holds.
+"""
+import glob
+import json
+import math
+import os
+
+from compare_settings import in_bar
+
+here = os.path.dirname(os.path.abspath(__file__))
+FIRST = 4        # Adaptive cycles
+TARGET = 0.05    # deg, Target angle accuracy and the bar
+POINT_BAR = 1e-3  # R
+
+
+def angles(cycle, prefix):
+    a, b = cycle.get(prefix + "phi1_deg"), cycle.get(prefix + "phi2_deg")
+    return None if a is None else (a, b)
+
+
+def change(a, b):
+    if a is None or b is None:
+        return math.inf
+    return max(abs(a[0] - b[0]), abs(a[1] - b[1]))
+
+
+def load():
+    scenes = []
+    for f in sorted(glob.glob(os.path.join(here, "estimators", "*.json"))):
+        s = json.load(open(f))
+        ex = s["exact"]
+        name = os.path.basename(f)[:-5]
+        # ratio1.2_offset-0.5_alpha45
+        offset = float(name.split("_offset")[1].split("_")[0])
+        alpha = float(name.split("_alpha")[1])
+        if not in_bar(offset, alpha, ex.get("path")):
+            continue
+        cycles = s["cycles"]
+        within = []
+        for c in cycles:
+            e = c.get("errors", {})
+            ok = (e.get("phi1_deg") is not None and
+                  abs(e["phi1_deg"]) <= TARGET and abs(e["phi2_deg"]) <= TARGET and
+                  abs(e["refraction_point_over_R"]) <= POINT_BAR)
+            err = (max(abs(e["phi1_deg"]), abs(e["phi2_deg"]))
+                   if e.get("phi1_deg") is not None else None)
+            within.append((ok, err))
+        scenes.append(dict(name=name, revision=s.get("revision"),
+                           reported=[angles(c, "") for c in cycles],
+                           extrapolated=[angles(c, "extrapolated_") for c in cycles],
+                           centre=[angles(c, "centre_line_") for c in cycles],
+                           within=within))
+    return scenes
+
+
+# Each rule: the estimated uncertainty (deg) at cycle k from what the run
+# has seen up to k; the run stops at the first k >= FIRST where it is at
+# most TARGET.
+RULES = [
+    ("change of the extrapolated angles (default)",
+     lambda s, k: change(s["extrapolated"][k], s["extrapolated"][k - 1])),
+    ("half that change",
+     lambda s, k: 0.5 * change(s["extrapolated"][k], s["extrapolated"][k - 1])),
+    ("extrapolated minus centre line on the last mesh",
+     lambda s, k: change(s["extrapolated"][k], s["centre"][k])),
+    ("change of the centre line",
+     lambda s, k: change(s["centre"][k], s["centre"][k - 1])),
+    ("geometric tail of the changes (ratio of the last two, at most 0.8)",
+     lambda s, k: geometric(s, k)),
+]
+
+
+def geometric(s, k):
+    a = change(s["extrapolated"][k], s["extrapolated"][k - 1])
+    b = change(s["extrapolated"][k - 1], s["extrapolated"][k - 2])
+    if not (math.isfinite(a) and math.isfinite(b)) or b == 0 or a >= b:
+        return math.inf
+    r = min(a / b, 0.8)
+    return a * r / (1 - r)
+
+
+def histogram(ks):
+    h = {}
+    for k in ks:
+        h[k] = h.get(k, 0) + 1
+    return ", ".join(f"{k}: {h[k]}" for k in sorted(h))
+
+
+def main():
+    scenes = load()
+    last = min(len(s["within"]) for s in scenes) - 1
+    revisions = sorted({s["revision"] for s in scenes if s["revision"]})
+    print(f"stopping_rules.py: {len(scenes)} bar scenes, {last} cycles each, "
+          f"runs of revision {', '.join(revisions)} (estimators.py)")
+    oracle = []
+    for s in scenes:
+        k = next((k for k in range(FIRST, last + 1) if s["within"][k][0]), None)
+        oracle.append(k)
+    print(f"oracle (first cycle from {FIRST} on within the bar): "
+          + histogram(k if k is not None else "never" for k in oracle))
+    for s, k in zip(scenes, oracle):
+        if k is None or k > FIRST:
+            errs = " ".join("-" if e is None else f"{e:.3f}"
+                            for _, e in s["within"][FIRST:])
+            print(f"  {s['name']}: first within at cycle {k}; worst angle "
+                  f"error from cycle {FIRST} on: {errs} deg")
+    for name, rule in RULES:
+        ks, misses = [], []
+        for s in scenes:
+            k = next((k for k in range(FIRST, last + 1)
+                      if rule(s, k) <= TARGET), last)
+            ks.append(k)
+            if not s["within"][k][0]:
+                misses.append(f"{s['name']} (cycle {k}, "
+                              f"{s['within'][k][1]:.3f} deg)")
+        print(f"{name}: cycles {histogram(ks)}; {len(misses)} misses"
+              + (": " + ", ".join(misses) if misses else ""))
+
+
+if __name__ == "__main__":
+    main()
