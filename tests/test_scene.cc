@@ -515,8 +515,14 @@ TEST(RefractionEstimate, SummaryHasTheThreeEstimatesPerCycle)
   for (unsigned int k = 1; k < 3; ++k)
     {
       // the reported point is the centre line's crossing extrapolated from
-      // this cycle and the one before, on the interface chord
-      const double h0 = c[k - 1]["min_cell_size"], h1 = c[k]["min_cell_size"];
+      // this cycle and the one before, on the interface chord, in the size
+      // of the cell the crossing was sampled from (no smaller than the
+      // mesh's smallest cell)
+      const double h0 = c[k - 1]["crossing_cell_size"],
+                   h1 = c[k]["crossing_cell_size"];
+      EXPECT_GE(h0, c[k - 1]["min_cell_size"].get<double>());
+      EXPECT_GE(h1, c[k]["min_cell_size"].get<double>());
+      EXPECT_LT(h1, 0.9 * h0);
       for (unsigned int d = 0; d < 2; ++d)
         {
           const double x = extrapolate_to_zero_cell_size(

@@ -178,6 +178,10 @@ namespace shearzone::continuum
         r["dofs"] = c.dofs;
         r["newton_iterations"] = c.newton_iterations;
         r["min_cell_size"] = c.min_cell_size;
+        r["crossing_cell_size"] =
+          std::isfinite(c.zone.crossing_cell_size) ?
+            json(c.zone.crossing_cell_size) :
+            json(nullptr);
         r["dissipation"] = c.dissipation;
         r["wall_seconds"] = c.wall_seconds;
         r["angle_uncertainty_deg"] = uncertainty_json(c);

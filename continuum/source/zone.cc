@@ -187,7 +187,8 @@ namespace shearzone::continuum
                          update_quadrature_points);
     std::vector<Tensor<1, 2>> grads(face_quad.size());
     std::vector<double> face_u(face_quad.size());
-    std::vector<double> rate_samples, u_samples; // (s, value) pairs
+    // (s, value) pairs; the cell size of each sample's cell
+    std::vector<double> rate_samples, u_samples, h_samples;
 
     const auto gradient_at = [&](const auto &cell, const Point<2> &x) {
       const Point<2> xi = map.transform_real_to_unit_cell(cell, x);
@@ -222,6 +223,7 @@ namespace shearzone::continuum
             if (!cell->neighbor_is_coarser(f) && cell->material_id() != 1)
               continue;
             fv.reinit(cell, f);
+            const double h = cell->diameter() / std::sqrt(2.);
             fv.get_function_gradients(u_ghosted, grads);
             fv.get_function_values(u_ghosted, face_u);
             for (unsigned int q = 0; q < face_quad.size(); ++q)
@@ -233,6 +235,8 @@ namespace shearzone::continuum
                 rate_samples.push_back(0.5 * (grads[q].norm() + g_nb.norm()));
                 u_samples.push_back(s);
                 u_samples.push_back(face_u[q]);
+                h_samples.push_back(s);
+                h_samples.push_back(h);
               }
           }
 
@@ -259,6 +263,17 @@ namespace shearzone::continuum
     m.zero_crossing = z.zero_crossing;
     m.centre_phi1 = z.centre_phi1;
     m.centre_phi2 = z.centre_phi2;
+    if (z.zero_crossing)
+      {
+        // the cell of the sample nearest to the crossing
+        const auto sizes = gather_sorted(h_samples);
+        const double s0 = geom.interface_coordinate(*z.zero_crossing);
+        const auto nearest = std::min_element(
+          sizes.begin(), sizes.end(), [s0](const auto &a, const auto &b) {
+            return std::abs(a.first - s0) < std::abs(b.first - s0);
+          });
+        m.crossing_cell_size = nearest->second;
+      }
     return m;
   }
 
@@ -291,17 +306,24 @@ namespace shearzone::continuum
     // which under-corrects rather than overshoots below first order. The
     // point stays on the chord.
     rec.extrapolated.reset();
-    // a refinement that did not make the finest cells finer (at most 10 %)
-    // gives no second resolution to extrapolate from
+    // The cell size is the one at the crossing: the mesh's smallest cell
+    // may lie elsewhere (a cut point's fan) and need not halve when the
+    // crossing's cells do; with it the factor h_f / (h_c - h_f) was 2.4
+    // instead of 1 at the cycles where two scenes of
+    // results/continuum-accuracy had their largest errors. A refinement
+    // that did not make the crossing's cells finer (at most 10 %) gives no
+    // second resolution to extrapolate from.
+    const double h_c = previous ? previous->zone.crossing_cell_size : 0.,
+                 h_f = z.crossing_cell_size;
     if (previous && z.zero_crossing && previous->zone.zero_crossing &&
-        rec.min_cell_size < 0.9 * previous->min_cell_size)
+        h_f < 0.9 * h_c)
       {
         const double half = geom.chord_half_length();
         const double s = extrapolate_to_zero_cell_size(
           geom.interface_coordinate(*previous->zone.zero_crossing),
-          previous->min_cell_size,
+          h_c,
           geom.interface_coordinate(*z.zero_crossing),
-          rec.min_cell_size);
+          h_f);
         rec.extrapolated =
           estimate_at(geom.interface_point(std::clamp(s, -half, half)));
       }

@@ -83,6 +83,10 @@ namespace shearzone::continuum
     /// angles (radians) from the centre-line point to A and to B (set with
     /// zero_crossing)
     double centre_phi1 = 0., centre_phi2 = 0.;
+    /// the size (diameter / sqrt 2) of the interface cell the zero crossing
+    /// was sampled from (the finer side's), set with zero_crossing: the
+    /// mesh's resolution where the centre line is measured
+    double crossing_cell_size = std::numeric_limits<double>::quiet_NaN();
 
     /// the largest shear rate's point and angles; empty where the zone
     /// does not cross the interface
@@ -141,9 +145,10 @@ namespace shearzone::continuum
     /// the zone on this cycle's mesh (both of the paper's points)
     ZoneMeasurement zone;
     /// the centre line's point extrapolated to zero cell size from this
-    /// cycle and the one before; empty on the first cycle, where either
-    /// cycle's zone does not cross the interface, or where the finest cell
-    /// size did not fall
+    /// cycle and the one before, in the cell size at the zero crossing
+    /// (ZoneMeasurement::crossing_cell_size); empty on the first cycle,
+    /// where either cycle's zone does not cross the interface, or where
+    /// that cell size did not fall
     std::optional<RefractionEstimate> extrapolated;
     /// what is reported as the refraction point and phi1, phi2 (Mesh
     /// refinement/Refraction point estimate; the last cycle's centre line
