@@ -12,14 +12,15 @@ within the bar (0.05 deg, 1e-3 R). The oracle stops at the first cycle from
 stop earlier. A rule that stops a scene early at an error above the bar is
 a miss.
 
-usage: results/continuum-accuracy/stopping_rules.py
-Reads estimators/*.json only (no runs); prints the table that
-stopping_rules.log holds.
+usage: results/continuum-accuracy/stopping_rules.py [DIR]
+Reads DIR/*.json (default estimators/) only, no runs; prints the table
+that stopping_rules.log holds.
 """
 import glob
 import json
 import math
 import os
+import sys
 
 from compare_settings import in_bar
 
@@ -40,9 +41,9 @@ def change(a, b):
     return max(abs(a[0] - b[0]), abs(a[1] - b[1]))
 
 
-def load():
+def load(directory):
     scenes = []
-    for f in sorted(glob.glob(os.path.join(here, "estimators", "*.json"))):
+    for f in sorted(glob.glob(os.path.join(directory, "*.json"))):
         s = json.load(open(f))
         ex = s["exact"]
         name = os.path.basename(f)[:-5]
@@ -103,7 +104,8 @@ def histogram(ks):
 
 
 def main():
-    scenes = load()
+    scenes = load(sys.argv[1] if len(sys.argv) > 1 else
+                  os.path.join(here, "estimators"))
     last = min(len(s["within"]) for s in scenes) - 1
     revisions = sorted({s["revision"] for s in scenes if s["revision"]})
     print(f"stopping_rules.py: {len(scenes)} bar scenes, {last} cycles each, "
