@@ -308,7 +308,7 @@ namespace shearzone::continuum
     rec.extrapolated.reset();
     // The cell size is the one at the crossing: the mesh's smallest cell
     // may lie elsewhere (a cut point's fan) and need not halve when the
-    // crossing's cells do; with it the factor h_f / (h_c - h_f) was 2.4
+    // crossing's cells do; with it the factor h_f / (h_c - h_f) was 2.6
     // instead of 1 at the cycles where two scenes of
     // results/continuum-accuracy had their largest errors. A refinement
     // that did not make the crossing's cells finer (at most 10 %) gives no
