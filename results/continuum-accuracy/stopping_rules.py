@@ -100,7 +100,9 @@ def histogram(ks):
     h = {}
     for k in ks:
         h[k] = h.get(k, 0) + 1
-    return ", ".join(f"{k}: {h[k]}" for k in sorted(h))
+    # cycles in order, "never" (no cycle within the bar) last
+    order = sorted(h, key=lambda k: (isinstance(k, str), 0 if isinstance(k, str) else k))
+    return ", ".join(f"{k}: {h[k]}" for k in order)
 
 
 def main():
