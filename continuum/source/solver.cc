@@ -697,13 +697,21 @@ namespace shearzone::continuum
 
   AntiplaneSolver::DirectSolver::DirectSolver(MPI_Comm comm)
   {
+    // A user's PETSC_OPTIONS take precedence (KSPSetFromOptions below).
+    const auto default_option = [](const char *name, const char *value) {
+      PetscBool set = PETSC_FALSE;
+      PetscOptionsHasName(nullptr, nullptr, name, &set);
+      if (!set)
+        PetscOptionsSetValue(nullptr, name, value);
+    };
     // Approximate minimum degree ordering: measured 2.7 times faster than
-    // MUMPS's default (METIS) on these 2D meshes. A user's PETSC_OPTIONS
-    // take precedence (KSPSetFromOptions below).
-    PetscBool set = PETSC_FALSE;
-    PetscOptionsHasName(nullptr, nullptr, "-mat_mumps_icntl_7", &set);
-    if (!set)
-      PetscOptionsSetValue(nullptr, "-mat_mumps_icntl_7", "0");
+    // MUMPS's default (METIS) on these 2D meshes.
+    default_option("-mat_mumps_icntl_7", "0");
+    // No scaling: a Cholesky factorisation of a symmetric positive definite
+    // matrix is stable without it (no pivots to choose), and MUMPS's
+    // default computes one on every factorisation, 5 to 6 % of the linear
+    // solves' time here (continuum/README.md, 'Linear solver').
+    default_option("-mat_mumps_icntl_8", "0");
     check_petsc(KSPCreate(comm, &ksp), "KSPCreate");
     check_petsc(KSPSetType(ksp, KSPPREONLY), "KSPSetType");
     PC pc;
