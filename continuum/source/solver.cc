@@ -707,10 +707,13 @@ namespace shearzone::continuum
     // Approximate minimum degree ordering: measured 2.7 times faster than
     // MUMPS's default (METIS) on these 2D meshes.
     default_option("-mat_mumps_icntl_7", "0");
-    // No scaling: a Cholesky factorisation of a symmetric positive definite
-    // matrix is stable without it (no pivots to choose), and MUMPS's
-    // default computes one on every factorisation, 5 to 6 % of the linear
-    // solves' time here (continuum/README.md, 'Linear solver').
+    // No scaling: MUMPS's default computes one on every factorisation, 5
+    // to 6 % of the linear solves' time here. The tangent is symmetric
+    // positive definite, and without the scaling MUMPS's symmetric LDL^T
+    // (PETSc's Cholesky of a matrix not flagged SPD) still takes every
+    // pivot in the analysis's order: no delayed, no 2x2 and no negative
+    // pivots in any factorisation of three scenes of 45 to 63 (MUMPS's
+    // statistics, continuum/README.md, 'Linear solver').
     default_option("-mat_mumps_icntl_8", "0");
     check_petsc(KSPCreate(comm, &ksp), "KSPCreate");
     check_petsc(KSPSetType(ksp, KSPPREONLY), "KSPSetType");
