@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -73,6 +74,31 @@ TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
   // cycles, the extrapolated centre line)
   ASSERT_TRUE(s["angle_uncertainty_deg"].is_number());
   EXPECT_LE(s["angle_uncertainty_deg"].get<double>(), 0.05);
+  // each cycle's uncertainty: the change of the reported angles since the
+  // cycle before, or a quarter of that cycle's change if larger
+  {
+    const auto &c = s["cycles"];
+    const auto change = [&c](const std::size_t k) {
+      if (!c[k]["extrapolated_phi1_deg"].is_number() ||
+          !c[k - 1]["extrapolated_phi1_deg"].is_number())
+        return std::numeric_limits<double>::quiet_NaN();
+      return std::max(std::abs(c[k]["phi1_deg"].get<double>() -
+                               c[k - 1]["phi1_deg"].get<double>()),
+                      std::abs(c[k]["phi2_deg"].get<double>() -
+                               c[k - 1]["phi2_deg"].get<double>()));
+    };
+    ASSERT_GE(c.size(), 5u);
+    unsigned int checked = 0;
+    for (std::size_t k = 2; k < c.size(); ++k)
+      if (std::isfinite(change(k)) && std::isfinite(change(k - 1)))
+        {
+          EXPECT_NEAR(c[k]["angle_uncertainty_deg"].get<double>(),
+                      std::max(change(k), 0.25 * change(k - 1)), 1e-9)
+            << "cycle " << k;
+          ++checked;
+        }
+    EXPECT_GE(checked, 2u);
+  }
   EXPECT_NEAR(s["phi1_deg"].get<double>(), 43.943, 0.05);
   EXPECT_NEAR(s["phi2_deg"].get<double>(), 10.810, 0.05);
   EXPECT_NEAR(s["errors"]["dissipation_relative"].get<double>(), 0., 0.01);
@@ -480,6 +506,19 @@ end
                                 std::abs(s["errors"]["phi2_deg"].get<double>()));
   EXPECT_GT(error, 0.05);
   EXPECT_GT(s["angle_uncertainty_deg"].get<double>(), 0.05);
+}
+
+TEST(RefractionEstimate, UncertaintyIsAtLeastAQuarterOfThePreviousChange)
+{
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // converging at a ratio of 1/4 or slower: the change itself
+  EXPECT_EQ(angle_uncertainty_from_changes(0.04, 0.08), 0.04);
+  EXPECT_EQ(angle_uncertainty_from_changes(0.04, 0.16), 0.04);
+  // a sudden drop (0.4 deg to 0.015 deg): not taken as convergence
+  EXPECT_EQ(angle_uncertainty_from_changes(0.015, 0.4), 0.1);
+  // no earlier change: the change alone; no change: no estimate
+  EXPECT_EQ(angle_uncertainty_from_changes(0.03, nan), 0.03);
+  EXPECT_TRUE(std::isnan(angle_uncertainty_from_changes(nan, 0.1)));
 }
 
 TEST(RefractionEstimate, RichardsonExtrapolationIsExactForFirstOrder)

@@ -286,6 +286,21 @@ namespace shearzone::continuum
     return x_fine + (x_fine - x_coarse) * h_fine / (h_coarse - h_fine);
   }
 
+  double angle_uncertainty_from_changes(const double change,
+                                        const double previous_change)
+  {
+    // A change measures the previous cycle's error more than this one's,
+    // and on meshes before the asymptotic range it can be small by
+    // coincidence after a large one (the centre line alternating or
+    // stalling between cycles): in 4 of 109 scenes drawn at random from
+    // issue 3's family, stopping on the change alone left the angles 0.059
+    // to 0.166 deg off (results/continuum-accuracy/README.md, 'Scenes off
+    // the grid').
+    if (std::isnan(previous_change))
+      return change;
+    return std::max(change, 0.25 * previous_change);
+  }
+
   void AntiplaneSolver::estimate_refraction(CycleRecord &rec,
                                             const CycleRecord *previous) const
   {
@@ -329,7 +344,8 @@ namespace shearzone::continuum
       }
 
     rec.reported.reset();
-    rec.angle_uncertainty = std::numeric_limits<double>::quiet_NaN();
+    rec.angle_change = rec.angle_uncertainty =
+      std::numeric_limits<double>::quiet_NaN();
     if (!z.zero_crossing)
       return;
     const RefractionEstimate centre = *z.centre_line();
@@ -339,7 +355,7 @@ namespace shearzone::continuum
         rec.reported = z.largest_shear_rate();
         // the two definitions converge to the same point
         if (previous && previous->reported)
-          rec.angle_uncertainty =
+          rec.angle_change =
             std::max(change(*rec.reported, centre),
                      change(*rec.reported, *previous->reported));
       }
@@ -347,7 +363,7 @@ namespace shearzone::continuum
       {
         rec.reported = centre;
         if (previous && previous->reported)
-          rec.angle_uncertainty = change(*rec.reported, *previous->reported);
+          rec.angle_change = change(*rec.reported, *previous->reported);
       }
     else
       {
@@ -355,8 +371,12 @@ namespace shearzone::continuum
         // the last mesh's centre line until two meshes are known
         rec.reported = rec.extrapolated ? *rec.extrapolated : centre;
         if (rec.extrapolated && previous && previous->extrapolated)
-          rec.angle_uncertainty =
+          rec.angle_change =
             change(*rec.extrapolated, *previous->extrapolated);
       }
+    rec.angle_uncertainty = angle_uncertainty_from_changes(
+      rec.angle_change,
+      previous ? previous->angle_change :
+                 std::numeric_limits<double>::quiet_NaN());
   }
 } // namespace shearzone::continuum

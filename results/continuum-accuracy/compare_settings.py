@@ -11,6 +11,7 @@ The two settings are OLD and NEW below (both written out, so the comparison
 does not depend on the defaults of the binary).
 """
 import json
+import math
 import os
 import statistics as st
 import subprocess
@@ -71,6 +72,29 @@ SCENES = [(mu1, mu2, offset, alpha) for mu1, mu2 in [(0.3, 0.36), (0.1, 0.37), (
 def in_bar(offset, alpha, path):
     """One of the 45 scenes of the bar: one crossing, not at a cut point."""
     return path == "crossing" and not (alpha == 60 and offset == 0.5)
+
+
+# a crossing closer than this (in R) to a cut point is at the cut point: the
+# two segments of the path are not resolved apart there (the grid's scenes at
+# alpha 60 and offset +0.5 have it exactly at B)
+CUT_POINT_DISTANCE = 0.02
+
+
+def crossing_to_cut_point(exact):
+    """Distance (R) of the exact path's crossing from the nearer cut point;
+    None where the exact path does not cross the interface once."""
+    if exact.get("path") != "crossing":
+        return None
+    p = exact["refraction_point"]
+    return min(math.hypot(p[0] - v[0], p[1] - v[1])
+               for v in (exact["vertices"][0], exact["vertices"][-1]))
+
+
+def in_bar_exact(exact):
+    """in_bar from summary.json's exact object, for any scene (on the grid of
+    run.py it selects the same 45)."""
+    d = crossing_to_cut_point(exact)
+    return d is not None and d > CUT_POINT_DISTANCE
 
 
 def describe(r):

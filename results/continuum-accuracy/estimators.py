@@ -10,10 +10,14 @@ angle error; then, for the default stopping rule (at least Adaptive cycles
 within the bar and the cycles it takes, for several targets, from the same
 runs (the refinement does not depend on the target).
 
-usage: results/continuum-accuracy/estimators.py [SHEARZONE]
+usage: results/continuum-accuracy/estimators.py [--heldout N --seed S] [SHEARZONE]
 Keeps the summaries in estimators/ (one per scene) and writes
-estimators.log beside this script.
+estimators.log beside this script. With --heldout, the N scenes that
+heldout.py draws with seed S instead of the grid (those whose exact path
+crosses once away from a cut point are the bar's), kept in
+estimators_heldout_seedS/ with estimators_heldout_seedS.log.
 """
+import argparse
 import concurrent.futures as cf
 import json
 import os
@@ -21,16 +25,21 @@ import shutil
 import sys
 import tempfile
 
-from compare_settings import SCENES, finish, in_bar, scene, start
+from compare_settings import SCENES, finish, in_bar_exact, scene, start
 import compare_settings
+import heldout
 
 here = os.path.dirname(os.path.abspath(__file__))
-if len(sys.argv) > 1:
-    compare_settings.exe = sys.argv[1]
+ap = argparse.ArgumentParser(description="the refraction-point estimates cycle by cycle")
+ap.add_argument("--heldout", type=int, default=0, metavar="N")
+ap.add_argument("--seed", type=int, default=1)
+ap.add_argument("shearzone", nargs="?", default=compare_settings.exe)
+args = ap.parse_args()
+compare_settings.exe = args.shearzone
 CYCLES = 7
 EXTRA = ("subsection Mesh refinement\n set Adaptive cycles = %d\n set Maximum cycles = %d\n"
          " set Target angle accuracy = 0\nend\n" % (CYCLES, CYCLES))
-store = os.path.join(here, "estimators")
+store = os.path.join(here, "estimators" + (f"_heldout_seed{args.seed}" if args.heldout else ""))
 ESTIMATES = [("largest shear rate", "largest_shear_rate_", "largest_shear_rate_point_over_R"),
              ("centre line", "centre_line_", "zero_crossing_over_R"),
              ("extrapolated centre line", "extrapolated_", "extrapolated_point_over_R")]
@@ -41,7 +50,8 @@ def one(job):
     with tempfile.TemporaryDirectory() as tmp:
         proc, out = start(tmp, "run", n % 2, scene(mu1, mu2, offset, alpha, "@OUT@") + EXTRA)
         finish(proc, out)
-        name = f"ratio{mu2 / mu1:.1f}_offset{offset:+.1f}_alpha{alpha}.json"
+        name = (f"ratio{mu2 / mu1:.3f}_offset{offset:+.4f}_alpha{alpha:.3f}.json" if args.heldout
+                else f"ratio{mu2 / mu1:.1f}_offset{offset:+.1f}_alpha{alpha}.json")
         shutil.copy(os.path.join(out, "summary.json"), os.path.join(store + ".partial", name))
     return json.load(open(os.path.join(store + ".partial", name)))
 
@@ -57,14 +67,13 @@ def main():
     shutil.rmtree(store + ".partial", ignore_errors=True)
     os.makedirs(store + ".partial")
     with cf.ThreadPoolExecutor(2) as pool:
-        summaries = list(pool.map(one, enumerate(SCENES)))
+        summaries = list(pool.map(one, enumerate(
+            heldout.draw(args.heldout, args.seed) if args.heldout else SCENES)))
     shutil.rmtree(store, ignore_errors=True)
     os.replace(store + ".partial", store)
-    bar = [s for s in summaries
-           if in_bar(s["scene"]["interface_offset"], s["scene"]["interface_angle_deg"],
-                     s["exact"]["path"])]
-    lines = [f"estimators.py: {len(bar)} bar scenes, {CYCLES} cycles each, revision "
-             f"{summaries[0]['revision']}",
+    bar = [s for s in summaries if in_bar_exact(s["exact"])]
+    lines = [f"estimators.py{f' --heldout {args.heldout} --seed {args.seed}' if args.heldout else ''}: "
+             f"{len(bar)} bar scenes, {CYCLES} cycles each, revision {summaries[0]['revision']}",
              "within the bar (and worst angle error, deg) at cycle k:"]
     for name, prefix, point_key in ESTIMATES:
         cells = []
@@ -94,17 +103,18 @@ def main():
         e = s["cycles"][k]["errors"]
         if not within(e, "", "refraction_point_over_R")[0]:
             sc = s["scene"]
-            lines.append(f"  ratio {sc['static_friction'][1] / sc['static_friction'][0]:.1f} "
-                         f"offset {sc['interface_offset']:+.1f} alpha "
-                         f"{sc['interface_angle_deg']:.0f}: cycle {k}, errors "
+            lines.append(f"  ratio {sc['static_friction'][1] / sc['static_friction'][0]:.2f} "
+                         f"offset {sc['interface_offset']:+.3f} alpha "
+                         f"{sc['interface_angle_deg']:.2f}: cycle {k}, errors "
                          f"{e['phi1_deg']:+.3f} / {e['phi2_deg']:+.3f} deg, point "
                          f"{e['refraction_point_over_R']:.1e} R, estimate "
                          f"{s['cycles'][k]['angle_uncertainty_deg']:.3f} deg")
     text = "\n".join(lines) + "\n"
     print(text, end="")
-    with open(os.path.join(here, "estimators.log.partial"), "w") as f:
+    log = store + ".log"
+    with open(log + ".partial", "w") as f:
         f.write(text)
-    os.replace(os.path.join(here, "estimators.log.partial"), os.path.join(here, "estimators.log"))
+    os.replace(log + ".partial", log)
 
 
 if __name__ == "__main__":

@@ -22,7 +22,7 @@ import math
 import os
 import sys
 
-from compare_settings import in_bar
+from compare_settings import in_bar_exact
 
 here = os.path.dirname(os.path.abspath(__file__))
 FIRST = 4        # Adaptive cycles
@@ -47,10 +47,7 @@ def load(directory):
         s = json.load(open(f))
         ex = s["exact"]
         name = os.path.basename(f)[:-5]
-        # ratio1.2_offset-0.5_alpha45
-        offset = float(name.split("_offset")[1].split("_")[0])
-        alpha = float(name.split("_alpha")[1])
-        if not in_bar(offset, alpha, ex.get("path")):
+        if not in_bar_exact(ex):
             continue
         cycles = s["cycles"]
         within = []

@@ -128,6 +128,16 @@ namespace shearzone::continuum
                                        double x_fine,
                                        double h_fine);
 
+  /**
+   * The estimated uncertainty of the reported angles from this cycle's
+   * indicator @p change (their change since the previous cycle) and the
+   * previous cycle's @p previous_change: the larger of @p change and a
+   * quarter of @p previous_change, so that a drop by more than a factor of
+   * 4 in one cycle is not taken as convergence; @p change alone where
+   * @p previous_change is NaN (no earlier change), NaN where @p change is.
+   */
+  double angle_uncertainty_from_changes(double change, double previous_change);
+
   /// One cycle (initial continuation, or one adaptive refinement).
   struct CycleRecord
   {
@@ -155,10 +165,15 @@ namespace shearzone::continuum
     /// where no extrapolation exists yet); empty where the zone does not
     /// cross the interface
     std::optional<RefractionEstimate> reported;
-    /// estimated uncertainty of the reported phi1, phi2 (radians): their
+    /// this cycle's indicator of the reported phi1, phi2 (radians): their
     /// change since the previous cycle (for the largest shear rate also
     /// their difference from the centre line's); NaN where the zone does
     /// not cross the interface, or the previous cycle has no such estimate
+    double angle_change = std::numeric_limits<double>::quiet_NaN();
+    /// estimated uncertainty of the reported phi1, phi2 (radians), from
+    /// angle_change and the previous cycle's by
+    /// angle_uncertainty_from_changes (continuum/README.md, 'How many
+    /// cycles')
     double angle_uncertainty = std::numeric_limits<double>::quiet_NaN();
   };
 
