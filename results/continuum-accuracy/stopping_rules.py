@@ -4,8 +4,9 @@ runs that estimators.py keeps in estimators/ (one summary.json per scene,
 every cycle's reported angles, centre-line angles, errors against the exact
 reference).
 
-For each of the 45 bar scenes (one crossing, not at a cut point: in_bar of
-compare_settings.py) it finds the first cycle from 4 on (Adaptive cycles)
+For each bar scene (one crossing, more than 0.02 R from a cut point:
+in_bar_exact of compare_settings.py; the grid's 45, or those of a held-out
+set of estimators.py --heldout) it finds the first cycle from 4 on (Adaptive cycles)
 at which a rule stops, and whether the reported angles and point are then
 within the bar (0.05 deg, 1e-3 R). The oracle stops at the first cycle from
 4 on that is within the bar: no rule that uses only what a run can see can
@@ -70,9 +71,19 @@ def load(directory):
 # Each rule: the estimated uncertainty (deg) at cycle k from what the run
 # has seen up to k; the run stops at the first k >= FIRST where it is at
 # most TARGET.
+def guarded(s, k):
+    """The default since aca0229: the change, or a quarter of the change one
+    cycle before where that is larger (the change alone where there is none
+    before)."""
+    a = change(s["extrapolated"][k], s["extrapolated"][k - 1])
+    b = change(s["extrapolated"][k - 1], s["extrapolated"][k - 2])
+    return a if not math.isfinite(b) else max(a, 0.25 * b)
+
+
 RULES = [
-    ("change of the extrapolated angles (default)",
+    ("change of the extrapolated angles (default before aca0229)",
      lambda s, k: change(s["extrapolated"][k], s["extrapolated"][k - 1])),
+    ("the change or a quarter of the change before (default)", guarded),
     ("half that change",
      lambda s, k: 0.5 * change(s["extrapolated"][k], s["extrapolated"][k - 1])),
     ("extrapolated minus centre line on the last mesh",
@@ -81,7 +92,45 @@ RULES = [
      lambda s, k: change(s["centre"][k], s["centre"][k - 1])),
     ("geometric tail of the changes (ratio of the last two, at most 0.8)",
      lambda s, k: geometric(s, k)),
+    # the others tried with the quarter rule (2026-12-18), on the grid and
+    # seed 1 before seed 2 was looked at
+    ("the change or half the change before",
+     lambda s, k: max(change(s["extrapolated"][k], s["extrapolated"][k - 1]),
+                      0.5 * change(s["extrapolated"][k - 1], s["extrapolated"][k - 2]))),
+    ("the change or 0.25 of the centre line's change",
+     lambda s, k: centre_guard(s, k, 0.25)),
+    ("the change or 0.35 of the centre line's change",
+     lambda s, k: centre_guard(s, k, 0.35)),
+    ("the change or 0.5 of the centre line's change",
+     lambda s, k: centre_guard(s, k, 0.5)),
+    ("the change, where the centre line's last two changes have one sign",
+     lambda s, k: centre_ratio(s, k, 0., math.inf)),
+    ("the change, where the centre line's last two changes have a ratio in [0, 1]",
+     lambda s, k: centre_ratio(s, k, 0., 1.)),
+    ("the change, where the centre line's last two changes have a ratio in [0.2, 0.8]",
+     lambda s, k: centre_ratio(s, k, 0.2, 0.8)),
 ]
+
+
+def centre_guard(s, k, c):
+    return max(change(s["extrapolated"][k], s["extrapolated"][k - 1]),
+               c * change(s["centre"][k], s["centre"][k - 1]))
+
+
+def signed_change(a, b):
+    """The change of the angle that changes more, with its sign."""
+    if a is None or b is None:
+        return None
+    d = (a[0] - b[0], a[1] - b[1])
+    return d[0] if abs(d[0]) > abs(d[1]) else d[1]
+
+
+def centre_ratio(s, k, lo, hi):
+    a = signed_change(s["centre"][k], s["centre"][k - 1])
+    b = signed_change(s["centre"][k - 1], s["centre"][k - 2])
+    if a is None or b is None or b == 0 or not lo <= a / b <= hi:
+        return math.inf
+    return change(s["extrapolated"][k], s["extrapolated"][k - 1])
 
 
 def geometric(s, k):
