@@ -78,22 +78,26 @@ TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
   // cycle before, or a quarter of that cycle's change if larger
   {
     const auto &c = s["cycles"];
-    const auto change = [&c](const std::size_t k) {
-      if (!c[k]["extrapolated_phi1_deg"].is_number() ||
-          !c[k - 1]["extrapolated_phi1_deg"].is_number())
+    const auto change = [&c](const std::size_t k, const std::string &prefix) {
+      if (!c[k][prefix + "phi1_deg"].is_number() ||
+          !c[k - 1][prefix + "phi1_deg"].is_number())
         return std::numeric_limits<double>::quiet_NaN();
-      return std::max(std::abs(c[k]["phi1_deg"].get<double>() -
-                               c[k - 1]["phi1_deg"].get<double>()),
-                      std::abs(c[k]["phi2_deg"].get<double>() -
-                               c[k - 1]["phi2_deg"].get<double>()));
+      return std::max(std::abs(c[k][prefix + "phi1_deg"].get<double>() -
+                               c[k - 1][prefix + "phi1_deg"].get<double>()),
+                      std::abs(c[k][prefix + "phi2_deg"].get<double>() -
+                               c[k - 1][prefix + "phi2_deg"].get<double>()));
     };
     ASSERT_GE(c.size(), 5u);
     unsigned int checked = 0;
     for (std::size_t k = 2; k < c.size(); ++k)
-      if (std::isfinite(change(k)) && std::isfinite(change(k - 1)))
+      if (std::isfinite(change(k, "extrapolated_")) &&
+          std::isfinite(change(k - 1, "extrapolated_")))
         {
           EXPECT_NEAR(c[k]["angle_uncertainty_deg"].get<double>(),
-                      std::max(change(k), 0.25 * change(k - 1)), 1e-9)
+                      std::max({change(k, "extrapolated_"),
+                                0.25 * change(k - 1, "extrapolated_"),
+                                0.25 * change(k, "centre_line_")}),
+                      1e-9)
             << "cycle " << k;
           ++checked;
         }
@@ -511,14 +515,20 @@ end
 TEST(RefractionEstimate, UncertaintyIsAtLeastAQuarterOfThePreviousChange)
 {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  // converging at a ratio of 1/4 or slower: the change itself
-  EXPECT_EQ(angle_uncertainty_from_changes(0.04, 0.08), 0.04);
-  EXPECT_EQ(angle_uncertainty_from_changes(0.04, 0.16), 0.04);
+  // converging at a ratio of 1/4 or slower, the centre line moving less
+  // than 4 times as much: the change itself
+  EXPECT_EQ(angle_uncertainty_from_changes(0.04, 0.08, 0.1), 0.04);
+  EXPECT_EQ(angle_uncertainty_from_changes(0.04, 0.16, 0.16), 0.04);
   // a sudden drop (0.4 deg to 0.015 deg): not taken as convergence
-  EXPECT_EQ(angle_uncertainty_from_changes(0.015, 0.4), 0.1);
-  // no earlier change: the change alone; no change: no estimate
-  EXPECT_EQ(angle_uncertainty_from_changes(0.03, nan), 0.03);
-  EXPECT_TRUE(std::isnan(angle_uncertainty_from_changes(nan, 0.1)));
+  EXPECT_EQ(angle_uncertainty_from_changes(0.015, 0.4, 0.02), 0.1);
+  // the extrapolated angles hardly moving while the centre line still
+  // moves by 0.24 deg
+  EXPECT_EQ(angle_uncertainty_from_changes(0.014, 0.05, 0.24), 0.06);
+  // no earlier change, no centre line change: the change alone; no
+  // change: no estimate
+  EXPECT_EQ(angle_uncertainty_from_changes(0.03, nan, nan), 0.03);
+  EXPECT_EQ(angle_uncertainty_from_changes(0.03, nan, 0.2), 0.05);
+  EXPECT_TRUE(std::isnan(angle_uncertainty_from_changes(nan, 0.1, 0.1)));
 }
 
 TEST(RefractionEstimate, RichardsonExtrapolationIsExactForFirstOrder)
@@ -574,10 +584,15 @@ TEST(RefractionEstimate, SummaryHasTheThreeEstimatesPerCycle)
       EXPECT_TRUE(c[k]["largest_shear_rate_phi1_deg"].is_number());
     }
   // the uncertainty: the change of the extrapolated angles since cycle 1
-  const double change = std::max(
-    std::abs(c[2]["phi1_deg"].get<double>() - c[1]["phi1_deg"].get<double>()),
-    std::abs(c[2]["phi2_deg"].get<double>() - c[1]["phi2_deg"].get<double>()));
-  EXPECT_NEAR(s["angle_uncertainty_deg"].get<double>(), change, 1e-9);
+  // (none before it), or a quarter of the centre line's change if larger
+  const auto change = [&c](const std::string &prefix) {
+    return std::max(std::abs(c[2][prefix + "phi1_deg"].get<double>() -
+                             c[1][prefix + "phi1_deg"].get<double>()),
+                    std::abs(c[2][prefix + "phi2_deg"].get<double>() -
+                             c[1][prefix + "phi2_deg"].get<double>()));
+  };
+  EXPECT_NEAR(s["angle_uncertainty_deg"].get<double>(),
+              std::max(change(""), 0.25 * change("centre_line_")), 1e-9);
   EXPECT_TRUE(c[1]["angle_uncertainty_deg"].is_null());
   // every estimate's error against the exact reference
   for (const char *k :

@@ -287,18 +287,30 @@ namespace shearzone::continuum
   }
 
   double angle_uncertainty_from_changes(const double change,
-                                        const double previous_change)
+                                        const double previous_change,
+                                        const double centre_change)
   {
     // A change measures the previous cycle's error more than this one's,
     // and on meshes before the asymptotic range it can be small by
     // coincidence after a large one (the centre line alternating or
     // stalling between cycles): in 4 of 109 scenes drawn at random from
     // issue 3's family, stopping on the change alone left the angles 0.059
-    // to 0.166 deg off (results/continuum-accuracy/README.md, 'Scenes off
-    // the grid').
-    if (std::isnan(previous_change))
+    // to 0.166 deg off. Where the centre line converges below first order
+    // the extrapolation under-corrects by about the same amount every
+    // cycle, so its change stays small while its error does not: with
+    // ratio r of the centre line's successive changes the extrapolated
+    // point is off by about (r / (1 - r) - 1) times the last change, a
+    // quarter of it at r = 0.56, and one scene of 114 more stopped at 0.098
+    // deg on a change of 0.014 deg (results/continuum-accuracy/README.md,
+    // 'Scenes off the grid').
+    if (std::isnan(change))
       return change;
-    return std::max(change, 0.25 * previous_change);
+    double u = change;
+    if (!std::isnan(previous_change))
+      u = std::max(u, 0.25 * previous_change);
+    if (!std::isnan(centre_change))
+      u = std::max(u, 0.25 * centre_change);
+    return u;
   }
 
   void AntiplaneSolver::estimate_refraction(CycleRecord &rec,
@@ -374,9 +386,13 @@ namespace shearzone::continuum
           rec.angle_change =
             change(*rec.extrapolated, *previous->extrapolated);
       }
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double centre_change =
+      kind == "extrapolated centre line" && previous &&
+          previous->zone.zero_crossing ?
+        change(centre, *previous->zone.centre_line()) :
+        nan;
     rec.angle_uncertainty = angle_uncertainty_from_changes(
-      rec.angle_change,
-      previous ? previous->angle_change :
-                 std::numeric_limits<double>::quiet_NaN());
+      rec.angle_change, previous ? previous->angle_change : nan, centre_change);
   }
 } // namespace shearzone::continuum

@@ -130,13 +130,19 @@ namespace shearzone::continuum
 
   /**
    * The estimated uncertainty of the reported angles from this cycle's
-   * indicator @p change (their change since the previous cycle) and the
-   * previous cycle's @p previous_change: the larger of @p change and a
-   * quarter of @p previous_change, so that a drop by more than a factor of
-   * 4 in one cycle is not taken as convergence; @p change alone where
-   * @p previous_change is NaN (no earlier change), NaN where @p change is.
+   * indicator @p change (their change since the previous cycle), the
+   * previous cycle's @p previous_change and, for the extrapolated centre
+   * line, the change of the centre line itself, @p centre_change: the
+   * largest of @p change, a quarter of @p previous_change (a drop by more
+   * than a factor of 4 in one cycle is not taken as convergence) and a
+   * quarter of @p centre_change (what the first-order extrapolation leaves
+   * where the centre line converges at an order of about 0.8 instead of
+   * 1). A NaN @p previous_change or @p centre_change is left out; NaN
+   * where @p change is NaN.
    */
-  double angle_uncertainty_from_changes(double change, double previous_change);
+  double angle_uncertainty_from_changes(double change,
+                                        double previous_change,
+                                        double centre_change);
 
   /// One cycle (initial continuation, or one adaptive refinement).
   struct CycleRecord
