@@ -72,7 +72,7 @@ def load(directory):
 # has seen up to k; the run stops at the first k >= FIRST where it is at
 # most TARGET.
 def guarded(s, k):
-    """The default since aca0229: the change, or a quarter of the change one
+    """The default of aca0229: the change, or a quarter of the change one
     cycle before where that is larger (the change alone where there is none
     before)."""
     a = change(s["extrapolated"][k], s["extrapolated"][k - 1])
@@ -80,10 +80,18 @@ def guarded(s, k):
     return a if not math.isfinite(b) else max(a, 0.25 * b)
 
 
+def guarded_centre(s, k):
+    """The default since f67d5f4: guarded, or a quarter of the centre line's
+    change where that is larger."""
+    c = change(s["centre"][k], s["centre"][k - 1])
+    return max(guarded(s, k), 0.25 * c) if math.isfinite(c) else guarded(s, k)
+
+
 RULES = [
     ("change of the extrapolated angles (default before aca0229)",
      lambda s, k: change(s["extrapolated"][k], s["extrapolated"][k - 1])),
-    ("the change or a quarter of the change before (default)", guarded),
+    ("the change or a quarter of the change before (default of aca0229)", guarded),
+    ("that, or a quarter of the centre line's change (default)", guarded_centre),
     ("half that change",
      lambda s, k: 0.5 * change(s["extrapolated"][k], s["extrapolated"][k - 1])),
     ("extrapolated minus centre line on the last mesh",
