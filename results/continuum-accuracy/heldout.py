@@ -14,9 +14,10 @@ whose exact path crosses the interface once away from a cut point.
     alpha   uniform in [0, 75] deg
     ratio   log-uniform in [1.2, 10] (mu2 / mu1, material 1 holds A)
     offset  uniform in [-0.5, 0.5] R
-    mu2     uniform in [0.30, 0.40], mu1 = mu2 / ratio
+    mu2     uniform in [0.30, 0.40], mu1 = mu2 / ratio (with --ratios below
+            1: mu1 uniform in [0.30, 0.40], mu2 = mu1 ratio)
 
-usage: results/continuum-accuracy/heldout.py [--n N] [--seed S] [SHEARZONE]
+usage: results/continuum-accuracy/heldout.py [--n N] [--seed S] [--ratios LO,HI] [SHEARZONE]
 Writes heldout.csv and heldout.log next to this script (atomically);
 standard library only. Default: N = 60, seed 1.
 """
@@ -35,7 +36,7 @@ from compare_settings import crossing_to_cut_point, finish, in_bar_exact, scene,
 
 here = os.path.dirname(os.path.abspath(__file__))
 
-def draw(n, seed):
+def draw(n, seed, ratios=(1.2, 10.)):
     rng = random.Random(seed)
     strata = []
     for _ in range(3):
@@ -46,11 +47,12 @@ def draw(n, seed):
     for k in range(n):
         u = [(strata[d][k] + rng.random()) / n for d in range(3)]
         alpha = 75. * u[0]
-        ratio = math.exp(math.log(1.2) + u[1] * (math.log(10.) - math.log(1.2)))
+        lo, hi = math.log(ratios[0]), math.log(ratios[1])
+        ratio = math.exp(lo + u[1] * (hi - lo))
         offset = -0.5 + u[2]
-        mu2 = 0.30 + 0.10 * rng.random()
-        scenes.append((round(mu2 / ratio, 6), round(mu2, 6), round(offset, 6),
-                       round(alpha, 6)))
+        strong = 0.30 + 0.10 * rng.random()
+        mu1, mu2 = (strong / ratio, strong) if ratio >= 1. else (strong, strong * ratio)
+        scenes.append((round(mu1, 6), round(mu2, 6), round(offset, 6), round(alpha, 6)))
     return scenes
 
 
@@ -64,6 +66,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=60)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--ratios", default="1.2,10", metavar="LO,HI",
+                    help="range of mu2 / mu1 (below 1: A in the stronger material)")
     ap.add_argument("shearzone", nargs="?", default=compare_settings.exe)
     args = ap.parse_args()
     rows = []
@@ -74,7 +78,8 @@ def main():
         lines.append(line)
 
     with tempfile.TemporaryDirectory() as tmp:
-        for k, (mu1, mu2, offset, alpha) in enumerate(draw(args.n, args.seed)):
+        ratios = tuple(float(x) for x in args.ratios.split(","))
+        for k, (mu1, mu2, offset, alpha) in enumerate(draw(args.n, args.seed, ratios)):
             r = finish(*start(tmp, "run", 0, scene(mu1, mu2, offset, alpha, "@OUT@"),
                               args.shearzone))
             s = json.load(open(os.path.join(tmp, "run", "summary.json")))
@@ -108,7 +113,7 @@ def main():
     os.replace(f.name, os.path.join(here, "heldout.csv"))
     bar = [r for r in rows if r["in_bar"]]
     cpu = [r["run_cpu_seconds"] for r in bar]
-    say(f"\nheldout.py --n {args.n} --seed {args.seed}: revision {rows[0]['revision']}; "
+    say(f"\nheldout.py --n {args.n} --seed {args.seed} --ratios {args.ratios}: revision {rows[0]['revision']}; "
         f"{len(bar)} of {len(rows)} scenes cross the interface once away from a cut point")
     say(f"within the bar (0.05 deg, 1e-3 R): {sum(r['within_bar'] for r in bar)} of {len(bar)}; "
         f"worst angle error {max(max(abs(r['phi1_deg']), abs(r['phi2_deg'])) for r in bar):.3f} deg, "
