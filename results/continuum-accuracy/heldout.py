@@ -36,6 +36,7 @@ from compare_settings import crossing_to_cut_point, finish, in_bar_exact, scene,
 
 here = os.path.dirname(os.path.abspath(__file__))
 
+
 def draw(n, seed, ratios=(1.2, 10.)):
     rng = random.Random(seed)
     strata = []
