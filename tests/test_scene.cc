@@ -549,6 +549,46 @@ TEST(RefractionEstimate, RichardsonExtrapolationIsExactForFirstOrder)
   EXPECT_LT(x, fine);
 }
 
+TEST(Regression, HeldOutSceneNotStoppedOnACoincidentallySmallChange)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+    GTEST_SKIP() << "serial test";
+  // A scene drawn at random from issue 3's family (results/continuum-
+  // accuracy/heldout.py, seed 1): its extrapolated angles changed by 0.015
+  // deg from cycle 3 to 4 after 0.40 deg the cycle before, and stopping on
+  // that change alone reported phi2 0.166 deg and the point 2.0e-3 R off.
+  const auto s = run_scene(default_scene() + R"(
+subsection Geometry
+  set Interface angle = 31.62235
+  set Interface offset = 0.226082
+end
+subsection Material 1
+  set Static friction = 0.163862
+end
+subsection Material 2
+  set Static friction = 0.313039
+end
+subsection Output
+  set Verbosity = 0
+end
+)",
+                           MPI_COMM_WORLD, true, false);
+  const auto &c = s["cycles"];
+  ASSERT_GE(c.size(), 5u);
+  // cycle 4 would have stopped on the change alone, and was outside the bar
+  const auto change4 = std::max(
+    std::abs(c[4]["phi1_deg"].get<double>() - c[3]["phi1_deg"].get<double>()),
+    std::abs(c[4]["phi2_deg"].get<double>() - c[3]["phi2_deg"].get<double>()));
+  EXPECT_LT(change4, 0.05);
+  EXPECT_GT(std::abs(c[4]["errors"]["phi2_deg"].get<double>()), 0.05);
+  // the guarded estimate asks for more cycles, and the answer is within the
+  // bar of issue 3
+  EXPECT_GT(c.size(), 5u);
+  EXPECT_LE(std::abs(s["errors"]["phi1_deg"].get<double>()), 0.05);
+  EXPECT_LE(std::abs(s["errors"]["phi2_deg"].get<double>()), 0.05);
+  EXPECT_LE(s["errors"]["refraction_point_over_R"].get<double>(), 1e-3);
+}
+
 TEST(RefractionEstimate, SummaryHasTheThreeEstimatesPerCycle)
 {
   if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
