@@ -75,7 +75,8 @@ TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
   ASSERT_TRUE(s["angle_uncertainty_deg"].is_number());
   EXPECT_LE(s["angle_uncertainty_deg"].get<double>(), 0.05);
   // each cycle's uncertainty: the change of the reported angles since the
-  // cycle before, or a quarter of that cycle's change if larger
+  // cycle before, or a quarter of that cycle's change or of the centre
+  // line's change since the cycle before, whichever is largest
   {
     const auto &c = s["cycles"];
     const auto change = [&c](const std::size_t k, const std::string &prefix) {
@@ -512,7 +513,7 @@ end
   EXPECT_GT(s["angle_uncertainty_deg"].get<double>(), 0.05);
 }
 
-TEST(RefractionEstimate, UncertaintyIsAtLeastAQuarterOfThePreviousChange)
+TEST(RefractionEstimate, UncertaintyIsAtLeastAQuarterOfThePreviousAndTheCentreLineChange)
 {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   // converging at a ratio of 1/4 or slower, the centre line moving less
