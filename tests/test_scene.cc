@@ -52,6 +52,23 @@ subsection Output
 end
 )";
 
+  /// The larger change of phi1 and phi2 (deg) from cycle k - 1 to cycle k
+  /// of a summary's cycles, for the estimate with key prefix @p prefix
+  /// ("" for the reported angles); NaN where either cycle has none.
+  double angle_change(const nlohmann::json &cycles,
+                      const std::size_t k,
+                      const std::string &prefix = "")
+  {
+    const auto &a = cycles[k], &b = cycles[k - 1];
+    if (!a[prefix + "phi1_deg"].is_number() ||
+        !b[prefix + "phi1_deg"].is_number())
+      return std::numeric_limits<double>::quiet_NaN();
+    return std::max(std::abs(a[prefix + "phi1_deg"].get<double>() -
+                             b[prefix + "phi1_deg"].get<double>()),
+                    std::abs(a[prefix + "phi2_deg"].get<double>() -
+                             b[prefix + "phi2_deg"].get<double>()));
+  }
+
   std::string with_output(const std::string &text, const std::string &dir)
   {
     return text + "\nsubsection Output\n  set Directory = " + dir +
@@ -79,25 +96,16 @@ TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
   // line's change since the cycle before, whichever is largest
   {
     const auto &c = s["cycles"];
-    const auto change = [&c](const std::size_t k, const std::string &prefix) {
-      if (!c[k][prefix + "phi1_deg"].is_number() ||
-          !c[k - 1][prefix + "phi1_deg"].is_number())
-        return std::numeric_limits<double>::quiet_NaN();
-      return std::max(std::abs(c[k][prefix + "phi1_deg"].get<double>() -
-                               c[k - 1][prefix + "phi1_deg"].get<double>()),
-                      std::abs(c[k][prefix + "phi2_deg"].get<double>() -
-                               c[k - 1][prefix + "phi2_deg"].get<double>()));
-    };
     ASSERT_GE(c.size(), 5u);
     unsigned int checked = 0;
     for (std::size_t k = 2; k < c.size(); ++k)
-      if (std::isfinite(change(k, "extrapolated_")) &&
-          std::isfinite(change(k - 1, "extrapolated_")))
+      if (std::isfinite(angle_change(c, k, "extrapolated_")) &&
+          std::isfinite(angle_change(c, k - 1, "extrapolated_")))
         {
           EXPECT_NEAR(c[k]["angle_uncertainty_deg"].get<double>(),
-                      std::max({change(k, "extrapolated_"),
-                                0.25 * change(k - 1, "extrapolated_"),
-                                0.25 * change(k, "centre_line_")}),
+                      std::max({angle_change(c, k, "extrapolated_"),
+                                0.25 * angle_change(c, k - 1, "extrapolated_"),
+                                0.25 * angle_change(c, k, "centre_line_")}),
                       1e-9)
             << "cycle " << k;
           ++checked;
@@ -577,10 +585,7 @@ end
   const auto &c = s["cycles"];
   ASSERT_GE(c.size(), 5u);
   // cycle 4 would have stopped on the change alone, and was outside the bar
-  const auto change4 = std::max(
-    std::abs(c[4]["phi1_deg"].get<double>() - c[3]["phi1_deg"].get<double>()),
-    std::abs(c[4]["phi2_deg"].get<double>() - c[3]["phi2_deg"].get<double>()));
-  EXPECT_LT(change4, 0.05);
+  EXPECT_LT(angle_change(c, 4), 0.05);
   EXPECT_GT(std::abs(c[4]["errors"]["phi2_deg"].get<double>()), 0.05);
   // the guarded estimate asks for more cycles, and the answer is within the
   // bar of issue 3
@@ -626,14 +631,10 @@ TEST(RefractionEstimate, SummaryHasTheThreeEstimatesPerCycle)
     }
   // the uncertainty: the change of the extrapolated angles since cycle 1
   // (none before it), or a quarter of the centre line's change if larger
-  const auto change = [&c](const std::string &prefix) {
-    return std::max(std::abs(c[2][prefix + "phi1_deg"].get<double>() -
-                             c[1][prefix + "phi1_deg"].get<double>()),
-                    std::abs(c[2][prefix + "phi2_deg"].get<double>() -
-                             c[1][prefix + "phi2_deg"].get<double>()));
-  };
   EXPECT_NEAR(s["angle_uncertainty_deg"].get<double>(),
-              std::max(change(""), 0.25 * change("centre_line_")), 1e-9);
+              std::max(angle_change(c, 2),
+                       0.25 * angle_change(c, 2, "centre_line_")),
+              1e-9);
   EXPECT_TRUE(c[1]["angle_uncertainty_deg"].is_null());
   // every estimate's error against the exact reference
   for (const char *k :
