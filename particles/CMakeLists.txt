@@ -23,6 +23,9 @@ target_compile_options(shearzone_dem_core PRIVATE -Wall -Wextra
 
 # LAMMPS (Debian package lammps) for the cross-check and the benchmark.
 find_program(SHEARZONE_LAMMPS lmp)
+# Open MPI's launcher, for LAMMPS's own 2-process speed-up beside the
+# engine's 2-thread one.
+find_program(SHEARZONE_MPIEXEC NAMES mpirun mpiexec)
 
 # HDF5: the OpenMPI build that deal.II links, so that one library is loaded.
 find_path(SHEARZONE_HDF5_INCLUDE hdf5.h PATHS /usr/include/hdf5/openmpi
@@ -45,7 +48,7 @@ target_include_directories(shearzone_particles PUBLIC include
 target_link_libraries(shearzone_particles shearzone_dem_core
   shearzone_continuum ${SHEARZONE_HDF5_LIBRARY})
 set_source_files_properties(source/bench.cc PROPERTIES COMPILE_DEFINITIONS
-  "SHEARZONE_LAMMPS=\"${SHEARZONE_LAMMPS}\"")
+  "SHEARZONE_LAMMPS=\"${SHEARZONE_LAMMPS}\";SHEARZONE_MPIEXEC=\"${SHEARZONE_MPIEXEC}\"")
 deal_ii_setup_target(shearzone_particles)
 set_source_files_properties(source/cylinder.cc PROPERTIES COMPILE_DEFINITIONS
   "SHEARZONE_SCRIPT_DIR=\"${CMAKE_SOURCE_DIR}/scripts\"")

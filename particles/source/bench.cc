@@ -7,6 +7,7 @@
 
 #include <omp.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -118,20 +119,55 @@ namespace shearzone::particles
       return t;
     }
 
-    /// LAMMPS's loop time (s) of the exported system, or -1.
-    double lammps_seconds(const std::string &lmp, const std::string &dir)
+    /// "env -u NAME ..." for the Open MPI and PMIx variables this process
+    /// holds as an MPI singleton: a launcher started with them takes itself
+    /// for a child of this job and fails.
+    std::string without_mpi_environment()
     {
-      const std::string cmd = "cd '" + dir + "' && OMP_NUM_THREADS=1 '" + lmp +
-                              "' -in in.lammps -log log.lammps -screen none";
+      std::string cmd = "env";
+      for (char **e = environ; *e; ++e)
+        {
+          const std::string var = *e;
+          const std::string name = var.substr(0, var.find('='));
+          for (const char *prefix : {"OMPI_", "PMIX_", "ORTE_", "OPAL_", "PRTE_"})
+            if (name.rfind(prefix, 0) == 0 &&
+                name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                       "abcdefghijklmnopqrstuvwxyz0123456789_") ==
+                  std::string::npos)
+              cmd += " -u " + name;
+        }
+      return cmd;
+    }
+
+    /// LAMMPS's loop time (s) of the exported system, or -1: one process
+    /// when @p mpiexec is empty, else @p procs MPI processes (Open MPI's
+    /// default binding, one core each), checked in the log.
+    double lammps_seconds(const std::string &lmp, const std::string &dir,
+                          const std::string &mpiexec = "",
+                          const unsigned int procs = 1)
+    {
+      const std::string log_name =
+        "log" + (procs > 1 ? std::to_string(procs) : std::string()) +
+        ".lammps";
+      std::string launch = "'" + lmp + "'";
+      if (!mpiexec.empty())
+        // Open MPI refuses root without these; other users ignore them
+        launch = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '" +
+                 mpiexec + "' -np " + std::to_string(procs) + " " + launch;
+      const std::string cmd = "cd '" + dir + "' && " +
+                              without_mpi_environment() + " OMP_NUM_THREADS=1 " +
+                              launch + " -in in.lammps -log " + log_name +
+                              " -screen none > /dev/null 2>&1";
       if (std::system(cmd.c_str()) != 0)
         return -1.;
-      std::ifstream log(dir + "/log.lammps");
+      std::ifstream log(dir + "/" + log_name);
       std::string line;
-      const std::regex loop("Loop time of ([0-9.eE+-]+) on");
+      const std::regex loop("Loop time of ([0-9.eE+-]+) on ([0-9]+) procs");
       std::smatch m;
       double t = -1.;
       while (std::getline(log, line))
-        if (std::regex_search(line, m, loop))
+        if (std::regex_search(line, m, loop) &&
+            std::stoul(m[2]) == std::max(procs, 1u))
           t = std::stod(m[1]);
       return t;
     }
@@ -141,11 +177,13 @@ namespace shearzone::particles
   {
     std::vector<std::size_t> sizes{4000, 32000};
     std::uint64_t steps = 2000;
-    std::string lmp = SHEARZONE_LAMMPS, keep;
+    std::string lmp = SHEARZONE_LAMMPS, mpiexec = SHEARZONE_MPIEXEC, keep;
     bool one_thread = false, per_core = false;
     unsigned int repeat = 3;
     if (lmp.find("NOTFOUND") != std::string::npos)
       lmp.clear();
+    if (mpiexec.find("NOTFOUND") != std::string::npos)
+      mpiexec.clear();
     for (int a = 0; a < argc; ++a)
       {
         const std::string arg = argv[a];
@@ -246,7 +284,9 @@ namespace shearzone::particles
         // the machine may be shared: R rounds of (1 thread, 2 threads,
         // LAMMPS), one after the other, and the best of each is reported
         std::size_t mem1 = 0, mem2 = 0, mem_pinned = 0;
-        double t1 = 1e300, t2 = 1e300, tl = 1e300;
+        double t1 = 1e300, t2 = 1e300, tl = 1e300, tl2 = 1e300;
+        // LAMMPS's own 2-process run, the peer's figure for the speed-up
+        const bool lammps2 = !lmp.empty() && !mpiexec.empty() && !one_thread;
         std::vector<double> t_core(cores.size(), 1e300);
         std::string dir;
         if (!lmp.empty())
@@ -273,6 +313,13 @@ namespace shearzone::particles
                 std::cout << "  LAMMPS 1 process: " << t << " s loop time\n";
                 if (t > 0.)
                   tl = std::min(tl, t);
+              }
+            if (lammps2)
+              {
+                const double t = lammps_seconds(lmp, dir, mpiexec, 2);
+                std::cout << "  LAMMPS 2 processes: " << t << " s loop time\n";
+                if (t > 0.)
+                  tl2 = std::min(tl2, t);
               }
           }
         const double ps1 = n * steps / t1;
@@ -307,6 +354,16 @@ namespace shearzone::particles
           std::cout << n * steps / tl << ", ratio " << tl / t1 << "\n";
         else
           std::cout << "not run (lmp not found or failed)\n";
+        if (lammps2)
+          {
+            std::cout << "2-way speed-up: shearzone 2 threads "
+                      << std::setprecision(3) << t1 / t2
+                      << ", LAMMPS 2 processes ";
+            if (tl < 1e300 && tl2 < 1e300)
+              std::cout << tl / tl2 << "\n";
+            else
+              std::cout << "not run (mpirun or lmp failed)\n";
+          }
       }
     rusage ru;
     getrusage(RUSAGE_SELF, &ru);

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # shearzone bench dem: the dense sheared box at N = 4000 and 32000 in
 # shearzone (1 and 2 threads, and 1 thread pinned to each core) and in
-# LAMMPS (1 process), three rounds one after the other, best of each.
+# LAMMPS (1 process and 2 MPI processes), three rounds one after the other,
+# best of each.
 #   usage: results/dem-benchmark/run.sh
 set -euo pipefail
 cd "$(dirname "$0")/../.."
