@@ -84,6 +84,13 @@ if(SHEARZONE_LAMMPS)
   deal_ii_setup_target(test_dem_lammps)
   add_test(NAME verification.dem_lammps_cross_check
     COMMAND test_dem_lammps --gtest_filter=Lammps.*)
+  # `bench dem` end to end on a small box: both LAMMPS runs (1 process, and
+  # 2 MPI processes launched from the benchmark, itself an MPI singleton)
+  # give their figures.
+  add_test(NAME regression.dem_bench_command
+    COMMAND sh -c "\"$0\" bench dem --sizes 500 --steps 100 --repeat 1 > dem-bench-short.log && grep -qE '^particle-steps/s: shearzone [0-9.e+]+, LAMMPS [0-9.e+]+, ratio [0-9.]+$' dem-bench-short.log && grep -qE '^2-way speed-up: shearzone 2 threads [0-9.]+, LAMMPS 2 processes [0-9.]+$' dem-bench-short.log"
+            $<TARGET_FILE:shearzone>)
+  set_tests_properties(regression.dem_bench_command PROPERTIES PROCESSORS 2)
 endif()
 
 # Bad input, failure paths and the restart of `shearzone dem`.
