@@ -5,12 +5,8 @@
 # threads, LAMMPS on 1 and 2 MPI processes), and prints one line.
 #   usage: results/dem-benchmark/probe/latency.sh [SHEARZONE] [ROUNDS]
 set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-exe="${1:-$here/../../../build/bin/shearzone}"
-rounds="${2:-20}"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-g++ -O2 -pthread "$here/pingpong.cc" -o "$tmp/pingpong"
+default_rounds=20
+source "$(dirname "$0")/common.sh"
 echo "revision $("$exe" version); time, round trip, shearzone 1 and 2 threads (particle-steps/s), speed-ups (best of 2 each)"
 for r in $(seq "$rounds"); do
   rt="$("$tmp/pingpong" | grep -oE '[0-9]+ ns')"

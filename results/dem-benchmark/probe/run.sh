@@ -6,12 +6,8 @@
 # one pinned to each core), then the 2-thread benchmark.
 #   usage: results/dem-benchmark/probe/run.sh [SHEARZONE] [ROUNDS]
 set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-exe="${1:-$here/../../../build/bin/shearzone}"
-rounds="${2:-4}"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-g++ -O2 -pthread "$here/pingpong.cc" -o "$tmp/pingpong"
+default_rounds=4
+source "$(dirname "$0")/common.sh"
 g++ -O2 -fopenmp "$here/barrier.cc" -o "$tmp/barrier"
 "$tmp/pingpong"
 "$tmp/barrier"
