@@ -156,7 +156,10 @@ namespace shearzone::continuum
     DoFTools::make_sparsity_pattern(dofs, dsp, zero_constraints, false);
     if (!serial)
       SparsityTools::distribute_sparsity_pattern(dsp, owned, comm, relevant);
-    system_matrix.reinit(owned, owned, dsp, comm);
+    if (serial)
+      make_serial_matrix(dsp);
+    else
+      system_matrix.reinit(owned, owned, dsp, comm);
     system_rhs.reinit(owned, comm);
     direct_solver.reset();
     dual.clear();
@@ -170,6 +173,47 @@ namespace shearzone::continuum
         u_ghosted.reinit(owned, relevant, comm);
         u_ghosted = u;
       }
+  }
+
+  void AntiplaneSolver::make_serial_matrix(const DynamicSparsityPattern &dsp)
+  {
+    // deal.II's reinit hands PETSc the pattern row by row
+    // (MatMPIAIJSetPreallocationCSR inserts every entry through
+    // MatSetValues, then assembles); here PETSc takes the compressed rows
+    // as they are. The handle system_matrix wraps is kept and its contents
+    // replaced (MatHeaderReplace), so that deal.II's object stays valid.
+    const std::size_t n = dsp.n_rows();
+    SerialStorage next;
+    next.rows.resize(n + 1);
+    next.columns.resize(dsp.n_nonzero_elements());
+    std::size_t k = 0;
+    for (std::size_t row = 0; row < n; ++row)
+      {
+        next.rows[row] = k;
+        // the rows of a DynamicSparsityPattern are kept sorted
+        const std::size_t length = dsp.row_length(row);
+        for (std::size_t e = 0; e < length; ++e)
+          next.columns[k++] = dsp.column_number(row, e);
+      }
+    next.rows[n] = k;
+    next.values.assign(k, 0.);
+    next.off_rows.assign(n + 1, 0);
+    // PETSc reads these pointers even for an empty block
+    next.off_columns.assign(1, 0);
+    next.off_values.assign(1, 0.);
+    Mat A;
+    check_petsc(MatCreateMPIAIJWithSplitArrays(
+                  comm, n, n, n, n, next.rows.data(), next.columns.data(),
+                  next.values.data(), next.off_rows.data(),
+                  next.off_columns.data(), next.off_values.data(), &A),
+                "MatCreateMPIAIJWithSplitArrays");
+    // an entry outside the pattern is an error, as with deal.II's reinit
+    check_petsc(MatSetOption(A, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE),
+                "MatSetOption");
+    check_petsc(MatHeaderReplace(system_matrix.petsc_matrix(), &A),
+                "MatHeaderReplace");
+    // the former matrix's arrays are no longer referenced
+    std::swap(serial_storage, next);
   }
 
   void AntiplaneSolver::update_ghosts()

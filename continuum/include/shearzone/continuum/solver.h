@@ -34,6 +34,7 @@
 #include <deal.II/fe/mapping_q.h>
 
 #include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/generic_linear_algebra.h>
 
 #include <petscksp.h>
@@ -221,6 +222,9 @@ namespace shearzone::continuum
     /// relative @p tolerance (Nonlinear solver/Tolerance if negative).
     NewtonReport solve_newton(double eps, double tolerance = -1.);
 
+    /// The system matrix from the pattern on one process, without
+    /// entry-by-entry insertion.
+    void make_serial_matrix(const dealii::DynamicSparsityPattern &dsp);
     /// Refine the zone and buffer, coarsen the rest, transfer u; with
     /// @p uniform refine every cell instead.
     void adapt_mesh(unsigned int max_level,
@@ -327,6 +331,16 @@ namespace shearzone::continuum
     dealii::DoFHandler<2> dofs;
     dealii::IndexSet owned, relevant;
     dealii::AffineConstraints<double> value_constraints, zero_constraints;
+    /**
+     * On one process the matrix's arrays (its compressed rows, and the
+     * empty off-process block PETSc's MPIAIJ format has): PETSc uses them
+     * in place, so they are declared before system_matrix and outlive it.
+     */
+    struct SerialStorage
+    {
+      std::vector<PetscInt> rows, columns, off_rows, off_columns;
+      std::vector<PetscScalar> values, off_values;
+    } serial_storage;
     LA::MPI::SparseMatrix system_matrix;
     LA::MPI::Vector u, u_ghosted, system_rhs;
 
