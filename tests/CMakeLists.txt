@@ -13,7 +13,7 @@ target_compile_definitions(shearzone_tests PRIVATE
 deal_ii_setup_target(shearzone_tests)
 
 add_test(NAME unit.mesh COMMAND shearzone_tests --gtest_filter=Scenes/MeshForScene.*)
-add_test(NAME unit.newton_jacobian COMMAND shearzone_tests --gtest_filter=Newton.Jacobian*:Newton.DirectAssembly*)
+add_test(NAME unit.newton_jacobian COMMAND shearzone_tests --gtest_filter=Newton.Jacobian*:Newton.DirectAssembly*:Newton.SerialMatrix*)
 add_test(NAME unit.newton_variants COMMAND shearzone_tests --gtest_filter=Newton.PrimalAndPrimalDual*)
 add_test(NAME unit.newton_dual_transfer COMMAND shearzone_tests --gtest_filter=Newton.DualVariableCarried*)
 add_test(NAME verification.manufactured_solution

@@ -3,6 +3,10 @@
 // regularised operator converging at the rates of Q1 elements.
 #include <deal.II/base/function.h>
 
+#include <deal.II/dofs/dof_tools.h>
+
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+
 #include <gtest/gtest.h>
 #include <shearzone/continuum/solver.h>
 
@@ -238,6 +242,59 @@ TEST(Newton, DirectAssemblyEqualsDistributeLocalToGlobal)
   diff.add(-1., rhs[1]);
   EXPECT_LE(diff.linfty_norm(), 1e-13 * rhs[1].linfty_norm());
   EXPECT_GT(rhs[1].l2_norm(), 0.);
+}
+
+TEST(Newton, SerialMatrixHasDealIIsSparsityPattern)
+{
+  // on one process the matrix is created from the pattern's compressed
+  // rows in place: row by row the same columns as deal.II's pattern with
+  // hanging nodes and wall DOFs condensed, and no value before assembly
+  AntiplaneSolver s(parameters_from(rate_dependent), MPI_COMM_WORLD);
+  s.make_mesh();
+  s.refine_globally(1);
+  s.setup_system();
+  ASSERT_NO_FATAL_FAILURE(add_hanging_nodes(s));
+  ASSERT_EQ(Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 1u);
+  DynamicSparsityPattern dsp(s.n_dofs());
+  DoFTools::make_sparsity_pattern(s.dof_handler(), dsp, s.update_constraints(),
+                                  false);
+  ASSERT_GT(s.update_constraints().n_constraints(), 0u);
+  Mat A = s.jacobian().petsc_matrix();
+  PetscInt rows = 0, columns = 0;
+  ASSERT_EQ(MatGetSize(A, &rows, &columns), 0);
+  ASSERT_EQ(static_cast<std::size_t>(rows), dsp.n_rows());
+  ASSERT_EQ(static_cast<std::size_t>(columns), dsp.n_cols());
+  std::size_t mismatched_rows = 0, nonzero_values = 0;
+  for (PetscInt row = 0; row < rows; ++row)
+    {
+      PetscInt length = 0;
+      const PetscInt *cols = nullptr;
+      const PetscScalar *values = nullptr;
+      ASSERT_EQ(MatGetRow(A, row, &length, &cols, &values), 0);
+      std::vector<PetscInt> expected;
+      for (std::size_t e = 0; e < dsp.row_length(row); ++e)
+        expected.push_back(dsp.column_number(row, e));
+      if (std::vector<PetscInt>(cols, cols + length) != expected)
+        ++mismatched_rows;
+      for (PetscInt e = 0; e < length; ++e)
+        nonzero_values += values[e] != 0.;
+      ASSERT_EQ(MatRestoreRow(A, row, &length, &cols, &values), 0);
+    }
+  EXPECT_EQ(mismatched_rows, 0u);
+  EXPECT_EQ(nonzero_values, 0u);
+  // an entry outside the pattern is refused, not silently allocated
+  PetscPushErrorHandler(PetscIgnoreErrorHandler, nullptr);
+  PetscInt outside = -1;
+  for (PetscInt c = 0; c < columns && outside < 0; ++c)
+    if (!dsp.exists(0, c))
+      outside = c;
+  ASSERT_GE(outside, 0);
+  const PetscScalar one = 1.;
+  const PetscInt first_row = 0;
+  const PetscErrorCode refused =
+    MatSetValues(A, 1, &first_row, 1, &outside, &one, ADD_VALUES);
+  PetscPopErrorHandler();
+  EXPECT_NE(refused, 0);
 }
 
 TEST(Newton, PrimalAndPrimalDualReachTheSameMinimiser)
