@@ -67,9 +67,6 @@ subsection Mesh refinement
 end
 )";
 
-  /// Set u to random values (wall data kept) and check J v against central
-  /// differences of the residual, and the residual against central
-  /// differences of the energy.
   /// Refine the cells at the walls (u varies over them), not the
   /// interior: hanging nodes where the levels meet.
   void add_hanging_nodes(AntiplaneSolver &s)
@@ -79,18 +76,27 @@ end
               s.triangulation().n_vertices() / 20);
   }
 
+  /// The coarse mesh refined once and the system set up; with
+  /// @p hanging_nodes the wall cells refined once more.
+  void set_up(AntiplaneSolver &s, const bool hanging_nodes)
+  {
+    s.make_mesh();
+    s.refine_globally(1);
+    s.setup_system();
+    if (hanging_nodes)
+      ASSERT_NO_FATAL_FAILURE(add_hanging_nodes(s));
+  }
+
+  /// Set u to random values (wall data kept) and check J v against central
+  /// differences of the residual, and the residual against central
+  /// differences of the energy.
+
   void check_derivatives(const std::string &text,
                          const double eps,
                          const bool hanging_nodes = false)
   {
     AntiplaneSolver s(parameters_from(text), MPI_COMM_WORLD);
-    s.make_mesh();
-    s.refine_globally(1);
-    s.setup_system();
-    if (hanging_nodes)
-      {
-        ASSERT_NO_FATAL_FAILURE(add_hanging_nodes(s));
-      }
+    ASSERT_NO_FATAL_FAILURE(set_up(s, hanging_nodes));
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> U(-0.5, 0.5);
     LA::MPI::Vector &u = s.owned_solution();
@@ -199,10 +205,7 @@ TEST(Newton, DirectAssemblyEqualsDistributeLocalToGlobal)
   // side added straight into PETSc's arrays equal deal.II's condensation,
   // the diagonals of the constrained rows included
   AntiplaneSolver s(parameters_from(rate_dependent), MPI_COMM_WORLD);
-  s.make_mesh();
-  s.refine_globally(1);
-  s.setup_system();
-  ASSERT_NO_FATAL_FAILURE(add_hanging_nodes(s));
+  ASSERT_NO_FATAL_FAILURE(set_up(s, true));
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> U(-0.5, 0.5);
   LA::MPI::Vector &u = s.owned_solution();
@@ -250,10 +253,7 @@ TEST(Newton, SerialMatrixHasDealIIsSparsityPattern)
   // rows in place: row by row the same columns as deal.II's pattern with
   // hanging nodes and wall DOFs condensed, and no value before assembly
   AntiplaneSolver s(parameters_from(rate_dependent), MPI_COMM_WORLD);
-  s.make_mesh();
-  s.refine_globally(1);
-  s.setup_system();
-  ASSERT_NO_FATAL_FAILURE(add_hanging_nodes(s));
+  ASSERT_NO_FATAL_FAILURE(set_up(s, true));
   ASSERT_EQ(Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD), 1u);
   DynamicSparsityPattern dsp(s.n_dofs());
   DoFTools::make_sparsity_pattern(s.dof_handler(), dsp, s.update_constraints(),
