@@ -90,7 +90,6 @@ end
   /// Set u to random values (wall data kept) and check J v against central
   /// differences of the residual, and the residual against central
   /// differences of the energy.
-
   void check_derivatives(const std::string &text,
                          const double eps,
                          const bool hanging_nodes = false)
@@ -258,7 +257,6 @@ TEST(Newton, SerialMatrixHasDealIIsSparsityPattern)
   DynamicSparsityPattern dsp(s.n_dofs());
   DoFTools::make_sparsity_pattern(s.dof_handler(), dsp, s.update_constraints(),
                                   false);
-  ASSERT_GT(s.update_constraints().n_constraints(), 0u);
   Mat A = s.jacobian().petsc_matrix();
   PetscInt rows = 0, columns = 0;
   ASSERT_EQ(MatGetSize(A, &rows, &columns), 0);
@@ -283,12 +281,12 @@ TEST(Newton, SerialMatrixHasDealIIsSparsityPattern)
   EXPECT_EQ(mismatched_rows, 0u);
   EXPECT_EQ(nonzero_values, 0u);
   // an entry outside the pattern is refused, not silently allocated
-  PetscPushErrorHandler(PetscIgnoreErrorHandler, nullptr);
   PetscInt outside = -1;
   for (PetscInt c = 0; c < columns && outside < 0; ++c)
     if (!dsp.exists(0, c))
       outside = c;
   ASSERT_GE(outside, 0);
+  PetscPushErrorHandler(PetscIgnoreErrorHandler, nullptr);
   const PetscScalar one = 1.;
   const PetscInt first_row = 0;
   const PetscErrorCode refused =

@@ -225,6 +225,7 @@ namespace shearzone::continuum
     /// The system matrix from the pattern on one process, without
     /// entry-by-entry insertion.
     void make_serial_matrix(const dealii::DynamicSparsityPattern &dsp);
+
     /// Refine the zone and buffer, coarsen the rest, transfer u; with
     /// @p uniform refine every cell instead.
     void adapt_mesh(unsigned int max_level,
