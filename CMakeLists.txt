@@ -35,6 +35,46 @@ add_custom_target(revision_header
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/shearzone/revision.h
   COMMENT "git revision")
 
+# The installed data (plotting scripts, the bench's peer inputs) lie in
+# share/shearzone beside bin/; the build tree has the same layout, so that
+# the executable finds them relative to itself in both.
+set(SHEARZONE_DATA_DIR ${CMAKE_BINARY_DIR}/share/shearzone)
+file(GLOB shearzone_scripts CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scripts/*.py)
+file(GLOB shearzone_continuum_scenes CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/continuum/scenes/*.prm)
+file(GLOB shearzone_particle_scenes CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/particles/scenes/*.prm)
+set(shearzone_data_files)
+# shearzone_data(FILE DESTINATION): FILE into share/shearzone/DESTINATION
+# of the build tree and of the installation.
+function(shearzone_data file destination)
+  get_filename_component(name ${file} NAME)
+  set(target ${SHEARZONE_DATA_DIR}/${destination}/${name})
+  add_custom_command(OUTPUT ${target}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${file} ${target}
+    DEPENDS ${file})
+  set(shearzone_data_files ${shearzone_data_files} ${target} PARENT_SCOPE)
+  install(FILES ${file} DESTINATION share/shearzone/${destination})
+endfunction()
+foreach(f ${shearzone_scripts})
+  shearzone_data(${f} scripts)
+endforeach()
+foreach(f ${shearzone_continuum_scenes})
+  shearzone_data(${f} scenes/continuum)
+endforeach()
+foreach(f ${shearzone_particle_scenes})
+  shearzone_data(${f} scenes/particles)
+endforeach()
+shearzone_data(${CMAKE_SOURCE_DIR}/continuum/bench/freefem/antiplane_regularised.edp
+  bench)
+shearzone_data(${CMAKE_SOURCE_DIR}/continuum/bench/measure_p1.py bench)
+add_custom_target(shearzone_data ALL DEPENDS ${shearzone_data_files})
+
+# Dependencies point one way: common <- geometry, rheology <- continuum,
+# particles <- calibration <- app (README.md, "Layout").
+add_subdirectory(common)
+add_subdirectory(geometry)
+add_subdirectory(rheology)
 add_subdirectory(continuum)
 add_subdirectory(particles)
 add_subdirectory(calibration)

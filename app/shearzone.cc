@@ -1,51 +1,30 @@
-// shearzone: one executable with sub-commands.
+// shearzone: one executable with sub-commands, one command-line front-end.
 #include <deal.II/base/mpi.h>
 
 #include <shearzone/calibration/campaign.h>
+#include <shearzone/common/log.h>
+#include <shearzone/common/revision.h>
 #include <shearzone/continuum/run.h>
 #include <shearzone/particles/run.h>
 
+#include <CLI/CLI.hpp>
+
 #include <cstdlib>
-#include <cstring>
 #include <iostream>
 #include <string>
+#include <vector>
 
 namespace
 {
-  void usage()
-  {
-    std::cout
-      << "shearzone " << shearzone::continuum::revision() << "\n"
-      << "usage: shearzone COMMAND [ARGS]\n\n"
-      << "commands:\n"
-      << "  run FILE.prm    continuum solve of a split-cylinder scene\n"
-      << "  run --help      every parameter of `run`, with documentation\n"
-      << "  study refinement FILE.prm\n"
-      << "                  refinement study: errors and observed rates per\n"
-      << "                  refinement cycle (refinement.csv, .png)\n"
-      << "  bench continuum [SCENE.prm] [--output DIR] [--quick]\n"
-      << "                  error against run time and peak memory of the\n"
-      << "                  solver's strategies and the peers (bench.csv, .png)\n"
-      << "  dem FILE.prm    particle (DEM) run of a scene\n"
-      << "  dem --help      every parameter of `dem`, with documentation\n"
-      << "  bench dem [--sizes N1,N2] [--steps S]\n"
-      << "                  DEM speed in particle-steps/s, against LAMMPS\n"
-      << "  calibrate FILE.prm [--report] [--time-limit S]\n"
-      << "                  plane-shear calibration campaign: mu_eff(mu) and\n"
-      << "                  the mu(I) laws (points.csv, mu_eff.csv, plots)\n"
-      << "  calibrate --help\n"
-      << "                  every parameter of `calibrate`, with documentation\n"
-      << "  version         the git revision of this build\n";
-  }
+  using namespace shearzone;
 
   /**
    * A run started without mpirun is a single process: Open MPI's default
    * point-to-point layer would still initialise UCX and its network
-   * transports, measured at about 0.25 s of the start-up, and MPI_Init
-   * would start a supporting daemon (orted) that only MPI_Comm_spawn
-   * needs, measured at about 0.4 s (`shearzone version`: 0.90-0.94 s wall
-   * with it, 0.48-0.53 s without). Choose the plain ob1 layer and an
-   * isolated singleton then, unless the user set them.
+   * transports, and MPI_Init would start a supporting daemon (orted) that
+   * only MPI_Comm_spawn needs; both cost a large part of a short run's
+   * start-up. Choose the plain ob1 layer and an isolated singleton then,
+   * unless the user set them.
    */
   void configure_singleton_mpi()
   {
@@ -55,6 +34,34 @@ namespace
     setenv("OMPI_MCA_pml", "ob1", 0);
     setenv("OMPI_MCA_ess_singleton_isolated", "1", 0);
   }
+
+  /// The `--set` option of a command that reads a parameter file.
+  void add_set_option(CLI::App &command, std::vector<std::string> &overrides)
+  {
+    command
+      .add_option("--set", overrides,
+                  "Override one entry of the parameter file, applied after "
+                  "it and validated like it: SECTION/ENTRY=VALUE, nested "
+                  "subsections as A/B/ENTRY=VALUE (e.g. --set 'Geometry/"
+                  "Interface angle=45'). Repeatable; recorded in the "
+                  "output's parameters.prm.")
+      ->type_name("SECTION/ENTRY=VALUE")
+      ->expected(1)
+      ->take_all();
+  }
+
+  /// The help text's end: every parameter of a command.
+  std::function<std::string()> parameters_footer(std::string (*list)())
+  {
+    return [list]() {
+      return "\nParameters (defaults, documentation, ranges):\n\n" + list();
+    };
+  }
+
+  const char *const exit_codes =
+    "\nExit codes: 0 done, 2 bad input, 3 numerical failure (nothing written "
+    "as a result), 4 output failure, 5 interrupted (run the same command "
+    "again to continue).\n";
 } // namespace
 
 int main(int argc, char **argv)
@@ -62,50 +69,243 @@ int main(int argc, char **argv)
   configure_singleton_mpi();
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
-  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))
-    {
-      if (root)
-        usage();
-      return argc < 2 ? 2 : 0;
-    }
-  const std::string command = argv[1];
+  // what the terminal shows goes to each output directory's log.txt
+  const TerminalLog terminal_log;
+
+  CLI::App app{"shearzone: where granular materials fail. Refraction of "
+               "shear zones at material interfaces, by a continuum mu(I) "
+               "finite-element solver and a DEM of frictional spheres.",
+               "shearzone"};
+  app.set_version_flag("--version", revision(),
+                       "Print the git revision of this build and exit.");
+  app.require_subcommand(1);
+  app.footer(exit_codes);
+
+  // shearzone run
+  ParameterFileInput run_input;
+  CLI::App *run = app.add_subcommand(
+    "run", "Continuum solve of a split-cylinder scene: writes the output "
+           "directory of Output/Directory (summary.json, shear_rate.png, "
+           "fields, parameters.prm, log.txt).");
+  run->add_option("FILE", run_input.file, "The scene's parameter file.")
+    ->required();
+  add_set_option(*run, run_input.overrides);
+  run->footer(parameters_footer(&continuum::parameter_documentation));
+
+  // shearzone study refinement
+  ParameterFileInput study_input;
+  CLI::App *study = app.add_subcommand("study", "Studies of a scene.");
+  study->require_subcommand(1);
+  CLI::App *refinement = study->add_subcommand(
+    "refinement",
+    "Refinement study: runs the scene and writes, besides the run's output, "
+    "refinement.csv (one row per refinement cycle: errors of the "
+    "refraction point, of the zone's centre line on the interface, L1 "
+    "error of u against the exact two-valued field, dissipation error, "
+    "observed rates), refinement_rates.csv (least-squares rates over the "
+    "last half of the cycles) and refinement.png. The resolutions are the "
+    "cycles of subsection Mesh refinement; the eps schedule that of "
+    "subsection Nonlinear solver.");
+  refinement->add_option("FILE", study_input.file, "The scene's parameter file.")
+    ->required();
+  add_set_option(*refinement, study_input.overrides);
+  refinement->footer(parameters_footer(&continuum::parameter_documentation));
+
+  // shearzone bench continuum | dem
+  CLI::App *bench = app.add_subcommand("bench", "Benchmarks that print figures.");
+  bench->require_subcommand(1);
+  continuum::BenchOptions bench_continuum_options;
+  CLI::App *bench_continuum = bench->add_subcommand(
+    "continuum",
+    "Error against run time and peak memory of the solver's strategies and "
+    "of the peers found here (FreeFem++, Rheolef), one process each "
+    "(bench.csv, bench.png).");
+  bench_continuum
+    ->add_option("SCENE", bench_continuum_options.scene,
+                 "The scene (default: the installed default scene).");
+  bench_continuum->add_option("--output", bench_continuum_options.output,
+                              "The output directory.")
+    ->capture_default_str();
+  bench_continuum->add_flag("--quick", bench_continuum_options.quick,
+                            "Fewer cases (a test of the pipeline).");
+  add_set_option(*bench_continuum, bench_continuum_options.overrides);
+  particles::BenchDemOptions bench_dem_options;
+  CLI::App *bench_dem = bench->add_subcommand(
+    "dem",
+    "DEM speed in particle-steps/s of a dense sheared box, on one and two "
+    "threads, against LAMMPS on the same system when found.");
+  bench_dem->add_option("--sizes", bench_dem_options.sizes,
+                        "Sphere counts, comma-separated.")
+    ->capture_default_str()
+    ->delimiter(',');
+  bench_dem->add_option("--steps", bench_dem_options.steps,
+                        "Timed steps per run.")
+    ->capture_default_str();
+  bench_dem->add_option("--repeat", bench_dem_options.repeat,
+                        "Rounds, one after the other (the best of each is "
+                        "reported).")
+    ->capture_default_str();
+  bench_dem->add_option("--lammps", bench_dem_options.lammps,
+                        "The LAMMPS executable (default: the one found at "
+                        "configure time).");
+  bench_dem->add_option("--keep", bench_dem_options.keep,
+                        "Keep the LAMMPS inputs and logs in this directory.");
+  bench_dem->add_flag("--one-thread", bench_dem_options.one_thread,
+                      "Time one thread only.");
+  bench_dem->add_flag("--per-core", bench_dem_options.per_core,
+                      "Also time one thread pinned to each of the first two "
+                      "CPUs.");
+  bench_dem->add_option("--pair-kernel", bench_dem_options.pair_kernel,
+                        "The pair kernel.")
+    ->capture_default_str()
+    ->check(CLI::IsMember({"automatic", "generic", "avx2", "avx512"}));
+
+  // shearzone dem
+  ParameterFileInput dem_input;
+  CLI::App *dem = app.add_subcommand(
+    "dem", "Particle (DEM) run of a scene: writes the output directory of "
+           "Output/Directory (timeseries.csv, summary.json, snapshots, "
+           "parameters.prm, log.txt).");
+  dem->add_option("FILE", dem_input.file, "The scene's parameter file.")
+    ->required();
+  add_set_option(*dem, dem_input.overrides);
+  dem->footer(parameters_footer(&particles::parameter_documentation));
+
+  // shearzone calibrate
+  calibration::CalibrateOptions calibrate_options;
+  std::string evaluate_table;
+  double evaluate_mu = 0.;
+  std::vector<double> evaluate_I;
+  CLI::App *calibrate = app.add_subcommand(
+    "calibrate",
+    "Plane-shear calibration campaign: runs the points not yet finished "
+    "(continuing from checkpoints), then writes points.csv, checks.csv, "
+    "fits.csv, mu_eff.csv and the plots. With --evaluate, asks the "
+    "calibrated law of a table instead.");
+  calibrate->add_option("FILE", calibrate_options.input.file,
+                        "The campaign's parameter file.");
+  calibrate->add_flag("--report", calibrate_options.report_only,
+                      "Only write the tables from the points finished so "
+                      "far.");
+  calibrate
+    ->add_option("--time-limit", calibrate_options.time_limit,
+                 "Wall seconds, instead of the file's 'Time limit'.")
+    ->check(CLI::NonNegativeNumber);
+  add_set_option(*calibrate, calibrate_options.input.overrides);
+  CLI::Option *evaluate =
+    calibrate->add_option("--evaluate", evaluate_table,
+                          "The calibration table (mu_eff.csv) to ask: prints "
+                          "mu_eff(mu, I) of the law the table adopted for "
+                          "the material, with its standard error.");
+  CLI::Option *evaluate_mu_option =
+    calibrate->add_option("--mu", evaluate_mu,
+                          "With --evaluate: the material's microscopic "
+                          "friction.");
+  CLI::Option *evaluate_I_option =
+    calibrate
+      ->add_option("--inertial-number", evaluate_I,
+                   "With --evaluate: inertial numbers (comma-separated; 0: "
+                   "the quasi-static limit).")
+      ->delimiter(',');
+  evaluate_mu_option->needs(evaluate);
+  evaluate_I_option->needs(evaluate);
+  calibrate->footer(parameters_footer(&calibration::parameter_documentation));
+
+  CLI::App *version = app.add_subcommand(
+    "version", "Print the git revision of this build (as --version).");
+
+  // a usage error: the message, the command's usage line, where the help is
+  const auto usage_error = [&](const std::string &message,
+                               const CLI::App &command) {
+    if (root)
+      {
+        std::string name;
+        for (const CLI::App *c = &command; c; c = c->get_parent())
+          name = c->get_name() + (name.empty() ? "" : " " + name);
+        std::cerr << "shearzone: " << message << "\n"
+                  << CLI::Formatter().make_usage(&command, name)
+                  << "Run '" << name << " --help' for every option"
+                  << (command.get_option_no_throw("--set") ? " and parameter" : "")
+                  << ".\n";
+      }
+    return static_cast<int>(bad_input);
+  };
   try
     {
-      if (command == "run")
-        return shearzone::continuum::run_command(argc - 2, argv + 2,
-                                                 MPI_COMM_WORLD);
-      if (command == "study")
-        return shearzone::continuum::study_command(argc - 2, argv + 2,
-                                                   MPI_COMM_WORLD);
-      if (command == "dem")
-        return shearzone::particles::dem_command(argc - 2, argv + 2);
-      if (command == "calibrate")
-        return shearzone::calibration::calibrate_command(argc - 2, argv + 2);
-      if (command == "bench" && argc > 2 && !std::strcmp(argv[2], "dem"))
-        return shearzone::particles::bench_command(argc - 3, argv + 3);
-      if (command == "bench")
-        return shearzone::continuum::bench_command(argc - 2, argv + 2,
-                                                   MPI_COMM_WORLD);
-      if (command == "version")
-        {
-          if (root)
-            std::cout << shearzone::continuum::revision() << std::endl;
-          return 0;
-        }
-      if (root)
-        {
-          std::cerr << "shearzone: unknown command '" << command << "'\n";
-          usage();
-        }
-      return 2;
+      app.parse(argc, argv);
     }
-  catch (const std::exception &e)
+  catch (const CLI::CallForHelp &e)
     {
-      std::cerr << "shearzone " << command << ": error: " << e.what()
-                << std::endl;
-      // Other processes may be waiting in a collective call.
-      if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
-        MPI_Abort(MPI_COMM_WORLD, 1);
-      return 1;
+      if (root)
+        app.exit(e);
+      return success;
     }
+  catch (const CLI::CallForAllHelp &e)
+    {
+      if (root)
+        app.exit(e);
+      return success;
+    }
+  catch (const CLI::CallForVersion &)
+    {
+      if (root)
+        std::cout << revision() << std::endl;
+      return success;
+    }
+  catch (const CLI::ParseError &e)
+    {
+      // the usage of the command that was named, else of shearzone
+      CLI::App *named = &app;
+      for (CLI::App *c = &app;;)
+        {
+          const std::vector<CLI::App *> subs = c->get_subcommands();
+          if (subs.empty())
+            break;
+          named = c = subs.front();
+        }
+      return usage_error(e.what(), *named);
+    }
+
+  if (*version)
+    {
+      if (root)
+        std::cout << revision() << std::endl;
+      return success;
+    }
+  if (*run)
+    return continuum::run_command(run_input, MPI_COMM_WORLD);
+  if (*refinement)
+    return continuum::study_command(study_input, MPI_COMM_WORLD);
+  if (*bench_continuum)
+    return continuum::bench_command(bench_continuum_options, MPI_COMM_WORLD);
+  if (*bench_dem)
+    return report_errors("bench dem", MPI_COMM_WORLD, [&]() {
+      return particles::bench_command(bench_dem_options);
+    });
+  if (*dem)
+    return particles::dem_command(dem_input);
+  if (*calibrate)
+    {
+      if (*evaluate)
+        {
+          if (!calibrate_options.input.file.empty() ||
+              calibrate_options.report_only ||
+              calibrate_options.time_limit >= 0. ||
+              !calibrate_options.input.overrides.empty())
+            return usage_error("--evaluate takes no campaign FILE, --report, "
+                               "--time-limit or --set",
+                               *calibrate);
+          if (!*evaluate_mu_option || evaluate_I.empty())
+            return usage_error("--evaluate needs --mu M and "
+                               "--inertial-number I",
+                               *calibrate);
+          return calibration::evaluate_command(evaluate_table, evaluate_mu,
+                                               evaluate_I);
+        }
+      if (calibrate_options.input.file.empty())
+        return usage_error("FILE is required (or --evaluate TABLE)",
+                           *calibrate);
+      return calibration::calibrate_command(calibrate_options);
+    }
+  return usage_error("no command", app);
 }

@@ -1,9 +1,3 @@
-# Zone geometry, exact reference and the mu(I) law: no deal.II, shared with
-# the particle code.
-add_library(shearzone_geometry STATIC source/split_cylinder.cc
-  source/zone_profile.cc)
-target_include_directories(shearzone_geometry PUBLIC include)
-
 # The deal.II solver.
 add_library(shearzone_continuum STATIC
   source/parameters.cc
@@ -13,18 +7,10 @@ add_library(shearzone_continuum STATIC
   source/output.cc
   source/run.cc
   source/study.cc
-  source/bench.cc
-  source/process.cc)
-target_include_directories(shearzone_continuum PUBLIC include
-  ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(shearzone_continuum shearzone_geometry
-  nlohmann_json::nlohmann_json)
-add_dependencies(shearzone_continuum revision_header)
-set_source_files_properties(source/study.cc source/output.cc source/bench.cc
-  PROPERTIES COMPILE_DEFINITIONS
-  "SHEARZONE_PYTHON=\"${SHEARZONE_PYTHON}\";SHEARZONE_SCRIPT_DIR=\"${CMAKE_SOURCE_DIR}/scripts\";SHEARZONE_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
-set_property(SOURCE source/run.cc APPEND PROPERTY COMPILE_OPTIONS
-  -include shearzone/revision.h)
+  source/bench.cc)
+target_include_directories(shearzone_continuum PUBLIC include)
+target_link_libraries(shearzone_continuum shearzone_parameters
+  shearzone_geometry shearzone_rheology nlohmann_json::nlohmann_json)
 deal_ii_setup_target(shearzone_continuum)
 
 # The Rheolef ALG2 peer of `shearzone bench continuum` (continuum/bench/),
@@ -38,6 +24,7 @@ if(RHEOLEF_CONFIG)
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/rheolef/antiplane_alg2.cc
     COMMENT "Building the Rheolef peer antiplane_alg2")
   add_custom_target(rheolef_peer ALL DEPENDS ${alg2})
+  install(PROGRAMS ${alg2} DESTINATION bin)
 else()
   message(STATUS "Rheolef not found: the bench's ALG2 peer is not built")
 endif()

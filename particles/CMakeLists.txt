@@ -10,7 +10,7 @@ add_library(shearzone_dem_core STATIC
   source/coarse_grain.cc)
 target_include_directories(shearzone_dem_core PUBLIC include)
 target_link_libraries(shearzone_dem_core PUBLIC OpenMP::OpenMP_CXX
-  shearzone_geometry)
+  shearzone_common shearzone_geometry)
 # deal.II's cached variables leave CMAKE_CXX_FLAGS_RELEASE empty for targets
 # that do not use deal_ii_setup_target, so the optimisation is set here.
 # -ffp-contract=off: no FMA contraction, so that the pair kernel's AVX2 and
@@ -46,9 +46,7 @@ add_library(shearzone_particles STATIC
 target_include_directories(shearzone_particles PUBLIC include
   PRIVATE ${SHEARZONE_HDF5_INCLUDE})
 target_link_libraries(shearzone_particles shearzone_dem_core
-  shearzone_continuum ${SHEARZONE_HDF5_LIBRARY})
+  shearzone_parameters ${SHEARZONE_HDF5_LIBRARY})
 set_source_files_properties(source/bench.cc PROPERTIES COMPILE_DEFINITIONS
   "SHEARZONE_LAMMPS=\"${SHEARZONE_LAMMPS}\";SHEARZONE_MPIEXEC=\"${SHEARZONE_MPIEXEC}\"")
 deal_ii_setup_target(shearzone_particles)
-set_source_files_properties(source/cylinder.cc PROPERTIES COMPILE_DEFINITIONS
-  "SHEARZONE_SCRIPT_DIR=\"${CMAKE_SOURCE_DIR}/scripts\"")

@@ -1,11 +1,17 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <shearzone/calibration/campaign.h>
-#include <shearzone/continuum/files.h>
-#include <shearzone/continuum/parameters.h>
-#include <shearzone/continuum/run.h>
+#include <shearzone/rheology/calibration_table.h>
+#include <shearzone/common/files.h>
+#include <shearzone/common/parameters.h>
+#include <shearzone/common/command.h>
+#include <shearzone/common/csv.h>
+#include <shearzone/common/log.h>
+#include <shearzone/common/revision.h>
 #include <shearzone/particles/engine.h>
 #include <shearzone/particles/parameters.h>
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -22,7 +28,6 @@
 
 namespace shearzone::calibration
 {
-  using continuum::InputError;
   using dealii::ParameterHandler;
   namespace fs = std::filesystem;
 
@@ -212,11 +217,12 @@ namespace shearzone::calibration
   }
 
   CampaignParameters read_campaign(const std::string &file_or_text,
-                                   const bool is_text, std::string *complete)
+                                   const bool is_text, std::string *complete,
+                                   const std::vector<std::string> &overrides)
   {
     ParameterHandler prm;
     declare(prm);
-    continuum::parse_parameter_input(file_or_text, prm, is_text, "calibrate");
+    parse_parameter_input(file_or_text, prm, is_text, "calibrate", overrides);
     CampaignParameters c;
     prm.enter_subsection(point_section);
     c.point.particles = prm.get_integer("Particles");
@@ -234,7 +240,7 @@ namespace shearzone::calibration
     prm.leave_subsection();
     c.point.check(point_section);
     prm.enter_subsection(campaign_section);
-    c.directory = continuum::output_directory_name(prm.get("Directory"));
+    c.directory = output_directory_name(prm.get("Directory"));
     c.frictions = doubles(prm.get("Frictions"), "Frictions");
     c.inertial_numbers = doubles(prm.get("Inertial numbers"), "Inertial numbers");
     c.additional = additional_points(prm.get("Additional points"), c.point);
@@ -245,10 +251,10 @@ namespace shearzone::calibration
     c.time_limit = prm.get_double("Time limit");
     prm.leave_subsection();
     for (const double mu : c.frictions)
-      continuum::require_parameter(mu >= 0., campaign_section, "Frictions", mu,
+      require_parameter(mu >= 0., campaign_section, "Frictions", mu,
                                    "be >= 0");
     for (const double I : c.inertial_numbers)
-      continuum::require_parameter(I > 0. && I <= 1., campaign_section,
+      require_parameter(I > 0. && I <= 1., campaign_section,
                                    "Inertial numbers", I, "lie in (0, 1]");
     if (c.points().empty())
       throw InputError("The campaign has no points. Fix: set 'Frictions' and "
@@ -361,12 +367,10 @@ namespace shearzone::calibration
         }
     std::sort(fits.begin(), fits.end(),
               [](const auto &a, const auto &b) { return a.friction < b.friction; });
-    std::ostringstream fit_csv, table;
+    std::ostringstream fit_csv;
+    rheology::CalibrationTable table;
     fit_csv << "mu,form,c0,c0_err,c1,c1_err,theta,theta_err,chi2,dof,"
                "theta_at_bound,residuals\n";
-    table << "mu,mu_eff,mu_eff_err,mu_2,mu_2_err,I_0,I_0_err,mu_eff_form,"
-             "mu_s,mu_s_err,chi2_mu_i,power_mu_0,power_mu_0_err,power_a,"
-             "power_a_err,power_b,power_b_err,chi2_power,points,I_min,I_max\n";
     for (auto &f : fits)
       {
         std::sort(f.points.begin(), f.points.end(),
@@ -388,33 +392,40 @@ namespace shearzone::calibration
                       << l->residuals[k];
             fit_csv << '\n';
           }
-        // the quasi-static value: c_0 of the mu(I) law (the continuum's),
-        // unless the power law fits better by more than Delta chi^2 = 1
-        // (possible only with a degree of freedom)
-        // (possible only with a degree of freedom), or unless the mu(I)
-        // law's I_0 is unconstrained (at its bound: mu_s has no error bar)
+        // the adopted form: the mu(I) law, unless the power law fits
+        // better by more than Delta chi^2 = 1 (possible only with a degree
+        // of freedom), or unless the mu(I) law's I_0 is unconstrained (at
+        // its bound: mu_s has no error bar); its c_0 is the quasi-static
+        // mu_eff
         const bool power_better =
           (f.mu_i.dof > 0 && f.power.chi2 < f.mu_i.chi2 - 1.) ||
           (f.mu_i.theta_at_bound && !f.power.theta_at_bound);
-        const LawFit &best = power_better ? f.power : f.mu_i;
-        table << std::setprecision(8) << f.friction << ','
-              << best.parameters[0] << ',' << best.error(0) << ','
-              << f.mu_i.parameters[0] + f.mu_i.parameters[1] << ','
-              << f.mu_i.mu_2_error() << ',' << f.mu_i.parameters[2] << ','
-              << (f.mu_i.theta_at_bound ? HUGE_VAL : f.mu_i.error(2)) << ','
-              << (power_better ? "power law" : "mu(I)") << ','
-              << f.mu_i.parameters[0] << ',' << f.mu_i.error(0) << ','
-              << f.mu_i.chi2 << ',' << f.power.parameters[0] << ','
-              << f.power.error(0) << ',' << f.power.parameters[1] << ','
-              << f.power.error(1) << ',' << f.power.parameters[2] << ','
-              << f.power.error(2) << ',' << f.power.chi2 << ','
-              << f.points.size() << ',' << f.points.front().I << ','
-              << f.points.back().I << '\n';
+        rheology::CalibratedMaterial m;
+        m.mu = f.friction;
+        m.form = power_better ? LawForm::power_law : LawForm::mu_i;
+        m.mu_i = f.mu_i.mu_i();
+        m.mu_s_error = f.mu_i.error(0);
+        m.mu_2_error = f.mu_i.mu_2_error();
+        m.I_0_error = f.mu_i.theta_at_bound ? HUGE_VAL : f.mu_i.error(2);
+        m.chi2_mu_i = f.mu_i.chi2;
+        m.power.mu_0 = f.power.parameters[0];
+        m.power.a = f.power.parameters[1];
+        m.power.b = f.power.parameters[2];
+        m.mu_0_error = f.power.error(0);
+        m.a_error = f.power.error(1);
+        m.b_error = f.power.error(2);
+        m.chi2_power = f.power.chi2;
+        m.mu_i_covariance = f.mu_i.covariance;
+        m.power_covariance = f.power.covariance;
+        m.points = static_cast<int>(f.points.size());
+        m.I_min = f.points.front().I;
+        m.I_max = f.points.back().I;
+        table.materials.push_back(m);
       }
-    continuum::write_file_atomically(dir + "/points.csv", points.str());
-    continuum::write_file_atomically(dir + "/checks.csv", checks.str());
-    continuum::write_file_atomically(dir + "/fits.csv", fit_csv.str());
-    continuum::write_file_atomically(dir + "/mu_eff.csv", table.str());
+    write_file_atomically(dir + "/points.csv", points.str());
+    write_file_atomically(dir + "/checks.csv", checks.str());
+    write_file_atomically(dir + "/fits.csv", fit_csv.str());
+    table.write(dir + "/mu_eff.csv");
     std::cout << "calibrate: report in " << dir << ": " << done.size()
               << " points finished, " << pending << " pending, " << failed
               << " failed" << std::endl;
@@ -428,7 +439,7 @@ namespace shearzone::calibration
                   << " (mu(I): chi2 " << f.mu_i.chi2 << ", power law: chi2 "
                   << f.power.chi2 << ")" << std::endl;
     if (!done.empty())
-      continuum::draw_with_script(SHEARZONE_SCRIPT_DIR "/plot_calibration.py", dir);
+      draw_with_script("plot_calibration.py", dir);
     return fits;
   }
 
@@ -513,7 +524,7 @@ namespace shearzone::calibration
               try
                 {
                   fs::create_directories(pdir);
-                  continuum::write_file_atomically(pdir + "/failed.txt",
+                  write_file_atomically(pdir + "/failed.txt",
                                                    std::string(e.what()) + "\n");
                 }
               catch (const std::exception &)
@@ -550,80 +561,75 @@ namespace shearzone::calibration
       {
         std::cout << "calibrate: " << n_failed << " point(s) failed (see "
                   << "failed.txt in their directories)" << std::endl;
-        return continuum::numerical_failure;
+        return numerical_failure;
       }
     if (interrupted)
       {
         std::cout << "calibrate: interrupted; run the same command again to "
                      "continue from the checkpoints" << std::endl;
-        return 5;
+        return interrupted;
       }
-    return continuum::success;
+    return success;
   }
 
-  int calibrate_command(const int argc, char **argv)
+  std::string parameter_documentation()
   {
-    if (argc < 1 || std::string(argv[0]) == "--help" ||
-        std::string(argv[0]) == "-h")
-      {
-        std::cout
-          << "usage: shearzone calibrate FILE.prm [--report] [--time-limit S]\n\n"
-             "Runs the plane-shear points of the campaign that are not yet\n"
-             "finished (continuing from checkpoints), then writes points.csv,\n"
-             "checks.csv, fits.csv, mu_eff.csv and the plots. --report only\n"
-             "writes the tables from the points finished so far. --time-limit\n"
-             "overrides the file's 'Time limit' (wall seconds). Exit codes:\n"
-             "0 done, 2 bad input, 3 a point failed, 4 output failure, 5\n"
-             "interrupted (signal or time limit; run again to continue).\n\n"
-             "Parameters (defaults, documentation, ranges):\n\n";
-        ParameterHandler prm;
-        declare(prm);
-        prm.print_parameters(std::cout, ParameterHandler::PRM);
-        return argc < 1 ? continuum::bad_input : continuum::success;
-      }
-    try
-      {
-        std::string complete;
-        CampaignParameters prm = read_campaign(argv[0], false, &complete);
-        bool report_only = false;
-        for (int k = 1; k < argc; ++k)
-          {
-            const std::string a = argv[k];
-            if (a == "--report")
-              report_only = true;
-            else if (a == "--time-limit" && k + 1 < argc)
-              {
-                char *end = nullptr;
-                prm.time_limit = std::strtod(argv[++k], &end);
-                if (*end != '\0' || !(prm.time_limit >= 0.))
-                  throw InputError("--time-limit takes seconds >= 0, got '" +
-                                   std::string(argv[k]) + "'.");
-              }
-            else
-              throw InputError("unknown argument '" + a + "'. Fix: shearzone "
-                               "calibrate FILE.prm [--report] [--time-limit "
-                               "SECONDS].");
-          }
-        fs::create_directories(prm.directory);
-        if (report_only)
-          {
-            write_report(prm);
-            return continuum::success;
-          }
-        continuum::write_file_atomically(prm.directory + "/parameters.prm",
-                                         complete);
-        return run_campaign(prm);
-      }
-    catch (const InputError &e)
-      {
-        std::cerr << "shearzone calibrate: bad input: " << e.what() << std::endl;
-        return continuum::bad_input;
-      }
-    catch (const continuum::OutputError &e)
-      {
-        std::cerr << "shearzone calibrate: output failure: " << e.what()
-                  << std::endl;
-        return continuum::output_failure;
-      }
+    std::ostringstream text;
+    ParameterHandler prm;
+    declare(prm);
+    prm.print_parameters(text, ParameterHandler::PRM);
+    return text.str();
+  }
+
+  int evaluate_command(const std::string &table_file, const double mu,
+                       const std::vector<double> &inertial_numbers)
+  {
+    return report_errors("calibrate --evaluate", MPI_COMM_SELF, [&]() {
+      for (const double I : inertial_numbers)
+        if (!(I >= 0.) || !std::isfinite(I))
+          throw InputError("--inertial-number " + CsvWriter::format(I) +
+                           " is not allowed: it must be a finite number >= 0 "
+                           "(0: the quasi-static limit).");
+      const rheology::CalibrationTable table =
+        rheology::CalibrationTable::read(table_file);
+      const rheology::CalibratedMaterial &m =
+        table.find(mu, "--mu " + CsvWriter::format(mu));
+      std::cout << "# " << table_file << ", mu = " << CsvWriter::format(m.mu)
+                << ": adopted form " << rheology::form_name(m.form) << ", "
+                << m.points << " points at I = " << CsvWriter::format(m.I_min)
+                << " .. " << CsvWriter::format(m.I_max) << "\n";
+      CsvWriter csv({"mu", "inertial_number", "mu_eff", "standard_error",
+                     "form", "extrapolated"});
+      for (const double I : inertial_numbers)
+        csv.add_row({m.mu, I, m.evaluate(I), m.standard_error(I),
+                     std::string(rheology::form_name(m.form)),
+                     static_cast<long long>(I > 0. && (I < m.I_min ||
+                                                       I > m.I_max))});
+      std::cout << csv.text() << std::flush;
+      return static_cast<int>(success);
+    });
+  }
+
+  int calibrate_command(const CalibrateOptions &options)
+  {
+    return report_errors("calibrate", MPI_COMM_SELF, [&]() -> int {
+      std::string complete;
+      CampaignParameters prm =
+        read_campaign(options.input.file, false, &complete,
+                      options.input.overrides);
+      if (options.time_limit >= 0.)
+        prm.time_limit = options.time_limit;
+      fs::create_directories(prm.directory);
+      // the campaign's directory is not staged (its points are resumed in
+      // place): its log grows by one part per command
+      LogFile log(prm.directory + "/log.txt", true);
+      if (options.report_only)
+        {
+          write_report(prm);
+          return success;
+        }
+      write_file_atomically(prm.directory + "/parameters.prm", complete);
+      return run_campaign(prm);
+    });
   }
 } // namespace shearzone::calibration

@@ -1,8 +1,10 @@
 #include <shearzone/calibration/plane_shear.h>
 #include <shearzone/calibration/statistics.h>
-#include <shearzone/continuum/files.h>
-#include <shearzone/continuum/parameters.h>
-#include <shearzone/continuum/run.h>
+#include <shearzone/common/files.h>
+#include <shearzone/common/hash.h>
+#include <shearzone/common/parameters.h>
+#include <shearzone/common/command.h>
+#include <shearzone/common/revision.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run.h>
 #include <shearzone/particles/scene.h>
@@ -20,8 +22,6 @@
 
 namespace shearzone::calibration
 {
-  using continuum::InputError;
-  using continuum::OutputError;
   namespace fs = std::filesystem;
   using Clock = std::chrono::steady_clock;
 
@@ -37,14 +37,6 @@ namespace shearzone::calibration
       std::ostringstream o;
       o << std::setprecision(6) << v;
       return o.str();
-    }
-
-    std::uint64_t fnv1a(const std::string &s)
-    {
-      std::uint64_t h = 1469598103934665603ull;
-      for (const unsigned char c : s)
-        h = (h ^ c) * 1099511628211ull;
-      return h;
     }
 
     std::string hex(const std::uint64_t h)
@@ -182,7 +174,6 @@ namespace shearzone::calibration
 
   void PlaneShearParameters::check(const std::string &section) const
   {
-    using continuum::require_parameter;
     require_parameter(friction >= 0., section, "Friction", friction, "be >= 0");
     require_parameter(inertial_number > 0. && inertial_number <= 1., section,
                       "Inertial number", inertial_number, "lie in (0, 1]");
@@ -275,6 +266,18 @@ namespace shearzone::calibration
                        r.drift_z < 3. &&
                        r.averaged_strain >= prm.minimum_strain;
     return r;
+  }
+
+  void write_result(const PlaneShearParameters &prm, const std::string &dir,
+                    const PlaneShearResult &result)
+  {
+    nlohmann::json j;
+    j["revision"] = revision();
+    j["name"] = prm.name();
+    j["result_hash"] = hex(prm.result_hash());
+    j["parameters"] = parameters_json(prm);
+    j["result"] = result_json(result);
+    write_file_atomically(dir + "/result.json", j.dump(2) + "\n");
   }
 
   bool read_result(const PlaneShearParameters &prm, const std::string &dir,
@@ -393,7 +396,7 @@ namespace shearzone::calibration
         csv << q.strain << ',' << q.shear_stress << ',' << q.normal_stress
             << ',' << q.shear_stress / q.normal_stress << ','
             << q.volume_fraction << ',' << q.coordination << '\n';
-      continuum::write_file_atomically(dir + "/samples.csv", csv.str());
+      write_file_atomically(dir + "/samples.csv", csv.str());
     };
     const double n = static_cast<double>(engine.particles().size());
     const double dt = engine.parameters().time_step;
@@ -532,13 +535,7 @@ namespace shearzone::calibration
     result.particle_steps_per_second =
       (engine.steps() - steps_before) * n / std::max(1e-9, elapsed());
     save();
-    nlohmann::json j;
-    j["revision"] = continuum::revision();
-    j["name"] = prm.name();
-    j["result_hash"] = hex(prm.result_hash());
-    j["parameters"] = parameters_json(prm);
-    j["result"] = result_json(result);
-    continuum::write_file_atomically(dir + "/result.json", j.dump(2) + "\n");
+    write_result(prm, dir, result);
     std::ostringstream o;
     o << tag << "mu_eff = " << std::setprecision(4) << result.mu_eff << " +- "
       << std::setprecision(2) << result.mu_eff_error << " over strain "

@@ -1,8 +1,8 @@
 // `shearzone bench continuum`: error against run time and peak memory for
 // the solver's strategies and for independent peers on the same scene.
-#include <shearzone/continuum/files.h>
+#include <shearzone/common/files.h>
 #include <shearzone/continuum/parameters.h>
-#include <shearzone/continuum/process.h>
+#include <shearzone/common/process.h>
 #include <shearzone/continuum/run.h>
 
 #include <unistd.h>
@@ -212,16 +212,16 @@ namespace shearzone::continuum
       const std::vector<std::string> scene = {
         "-alpha",  num(params.geometry.interface_angle_deg),
         "-offset", num(params.geometry.interface_offset / params.geometry.radius),
-        "-mu1",    num(params.material[0].law.mu_s),
-        "-mu2",    num(params.material[1].law.mu_s)};
+        "-mu1",    num(params.material[0].law.static_friction()),
+        "-mu2",    num(params.material[1].law.static_friction())};
       const auto with_scene = [&](std::vector<std::string> a) {
         a.insert(a.end(), scene.begin(), scene.end());
         return a;
       };
 
       const std::string freefem = find_in_path("FreeFem++-nw");
-      const std::string edp = std::string(SHEARZONE_SOURCE_DIR) +
-                              "/continuum/bench/freefem/antiplane_regularised.edp";
+      const std::string edp =
+        data_directory() + "/bench/antiplane_regularised.edp";
       if (freefem.empty())
         notes.push_back("FreeFem++ peer skipped: FreeFem++-nw not found "
                         "(apt-get install freefem++)");
@@ -329,11 +329,9 @@ namespace shearzone::continuum
                      ", see " + dir + "/log.txt)";
           return r;
         }
-      const char *env = std::getenv("SHEARZONE_PYTHON");
-      const std::string python = env ? env : SHEARZONE_PYTHON;
+      const std::string python = python_interpreter();
       if (!run_process({python,
-                        std::string(SHEARZONE_SOURCE_DIR) +
-                          "/continuum/bench/measure_p1.py",
+                        data_directory() + "/bench/measure_p1.py",
                         run_dir,
                         exact_file},
                        dir + "/measure.txt")
@@ -410,38 +408,15 @@ namespace shearzone::continuum
     }
   } // namespace
 
-  int bench_command(int argc, char **argv, MPI_Comm comm)
+  int bench_command(const BenchOptions &options, MPI_Comm comm)
   {
     int n_processes = 1;
     MPI_Comm_size(comm, &n_processes);
-    std::string scene_file =
-      std::string(SHEARZONE_SOURCE_DIR) + "/continuum/scenes/default.prm";
-    std::string output = "output/bench-continuum";
-    bool quick = false;
-    const std::string usage =
-      "usage: shearzone bench continuum [SCENE.prm] [--output DIR] "
-      "[--quick]\n";
-    if (argc < 1 || std::string(argv[0]) != "continuum")
-      {
-        std::cerr << usage;
-        return bad_input;
-      }
-    for (int i = 1; i < argc; ++i)
-      {
-        const std::string a = argv[i];
-        if (a == "--output" && i + 1 < argc)
-          output = argv[++i];
-        else if (a == "--quick")
-          quick = true;
-        else if (!a.empty() && a[0] != '-')
-          scene_file = a;
-        else
-          {
-            std::cerr << "shearzone bench: unknown option '" << a << "'\n"
-                      << usage;
-            return bad_input;
-          }
-      }
+    const std::string scene_file =
+      options.scene.empty() ? data_directory() + "/scenes/continuum/default.prm" :
+                              options.scene;
+    const std::string &output = options.output;
+    const bool quick = options.quick;
     if (n_processes != 1)
       {
         std::cerr << "shearzone bench: run it as one process (each case is "
@@ -449,12 +424,18 @@ namespace shearzone::continuum
         return bad_input;
       }
 
-    try
-      {
-        const std::string scene = read_text(scene_file);
+    return report_errors("bench continuum", comm, [&]() -> int {
+        std::string scene = read_text(scene_file);
         dealii::ParameterHandler prm;
         RunParameters params;
-        read_parameters(scene, prm, params, true);
+        read_parameters(scene, prm, params, true, options.overrides);
+        if (!options.overrides.empty())
+          {
+            // the cases run the scene with the overrides in it
+            std::ostringstream text;
+            prm.print_parameters(text, dealii::ParameterHandler::PRM);
+            scene = text.str();
+          }
         StagedDirectory dir(output, MPI_COMM_SELF);
         std::vector<BenchCase> cases = own_cases(quick);
         std::vector<std::string> notes;
@@ -478,9 +459,9 @@ namespace shearzone::continuum
                      "largest shear rate on the last mesh, the peers' own "
                      "definition)"
                   << std::endl;
-        std::string csv = "# shearzone bench continuum, revision " +
-                          revision() + ", scene " + scene_file + "\n" +
-                          "solver,setting,cells,dofs,wall_seconds,"
+        write_file_atomically(dir.path() + "/revision.txt", revision() + "\n");
+        write_file_atomically(dir.path() + "/scene.prm", scene);
+        std::string csv = "solver,setting,cells,dofs,wall_seconds,"
                           "solver_seconds,cpu_seconds,peak_memory_mib";
         for (const std::string &k : error_keys)
           csv += ",error_" + k;
@@ -525,21 +506,10 @@ namespace shearzone::continuum
         std::cout << "\ntotal " << std::fixed << std::setprecision(1)
                   << elapsed << " s" << std::defaultfloat << std::endl;
         write_file_atomically(dir.path() + "/bench.csv", csv);
-        draw_with_script(SHEARZONE_SCRIPT_DIR "/plot_bench.py", dir.path());
+        draw_with_script("plot_bench.py", dir.path());
         dir.commit();
         std::cout << "wrote " << output << "/bench.csv and bench.png\n";
         return success;
-      }
-    catch (const InputError &e)
-      {
-        std::cerr << "shearzone bench: bad input: " << e.what() << std::endl;
-        return bad_input;
-      }
-    catch (const OutputError &e)
-      {
-        std::cerr << "shearzone bench: the output could not be written: "
-                  << e.what() << std::endl;
-        return output_failure;
-      }
+    });
   }
 } // namespace shearzone::continuum

@@ -6,7 +6,6 @@
 #include <deal.II/numerics/data_postprocessor.h>
 
 #include <shearzone/continuum/output.h>
-#include <shearzone/continuum/process.h>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -23,113 +22,6 @@ namespace shearzone::continuum
 {
   using namespace dealii;
   namespace fs = std::filesystem;
-
-  namespace
-  {
-    /// Make a rename or a new file in @p dir durable.
-    void sync_directory(const std::string &dir)
-    {
-      const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-      if (fd >= 0)
-        {
-          ::fsync(fd);
-          ::close(fd);
-        }
-    }
-  } // namespace
-
-  StagedDirectory::StagedDirectory(const std::string &directory, MPI_Comm comm)
-    : final_dir(output_directory_name(directory))
-    , staging(final_dir + ".partial")
-    , comm(comm)
-  {
-    std::string error;
-    if (Utilities::MPI::this_mpi_process(comm) == 0)
-      {
-        std::error_code ec;
-        fs::remove_all(staging, ec);
-        if (!ec)
-          fs::create_directories(staging, ec);
-        if (ec)
-          error = "Cannot create the output directory '" + staging +
-                  "': " + ec.message() + ". Fix: Output/Directory.";
-      }
-    error = Utilities::MPI::broadcast(comm, error, 0);
-    if (!error.empty())
-      throw OutputError(error);
-  }
-
-  void StagedDirectory::commit()
-  {
-    MPI_Barrier(comm);
-    std::string error;
-    if (Utilities::MPI::this_mpi_process(comm) == 0)
-      {
-        std::error_code ec;
-        const std::string previous = final_dir + ".previous";
-        if (fs::exists(final_dir))
-          {
-            fs::remove_all(previous, ec);
-            if (!ec)
-              fs::rename(final_dir, previous, ec);
-            if (ec)
-              error = "Cannot keep the earlier '" + final_dir + "' as '" +
-                      previous + "': " + ec.message();
-          }
-        if (error.empty())
-          {
-            fs::rename(staging, final_dir, ec);
-            if (ec)
-              error = "Cannot rename '" + staging + "' to '" + final_dir +
-                      "': " + ec.message();
-            else
-              sync_directory(fs::path(final_dir).parent_path().empty() ?
-                               "." :
-                               fs::path(final_dir).parent_path().string());
-          }
-      }
-    error = Utilities::MPI::broadcast(comm, error, 0);
-    if (!error.empty())
-      throw OutputError(error);
-  }
-
-  std::string output_directory_name(const std::string &directory)
-  {
-    std::string d = fs::path(directory).lexically_normal().string();
-    while (d.size() > 1 && d.back() == '/')
-      d.pop_back();
-    const std::string last = fs::path(d).filename().string();
-    if (d.empty() || d == "/" || last == "." || last == "..")
-      throw InputError(
-        "Parameter 'Directory' in subsection 'Output' must name a directory "
-        "of its own, not '" +
-        directory +
-        "' (which is the current, a parent or the root directory). Fix: "
-        "set Directory = output/my-run.");
-    return d;
-  }
-
-  void write_file_atomically(const std::string &file, const std::string &text)
-  {
-    const std::string tmp = file + ".tmp";
-    FILE *out = std::fopen(tmp.c_str(), "wb");
-    bool ok = out != nullptr;
-    if (ok)
-      {
-        ok = std::fwrite(text.data(), 1, text.size(), out) == text.size();
-        ok = (std::fflush(out) == 0) && ok;
-        ok = (::fsync(::fileno(out)) == 0) && ok;
-        ok = (std::fclose(out) == 0) && ok;
-      }
-    std::error_code ec;
-    if (ok)
-      fs::rename(tmp, file, ec);
-    if (!ok || ec)
-      {
-        fs::remove(tmp, ec);
-        throw OutputError("Cannot write '" + file + "'");
-      }
-  }
 
   namespace
   {
@@ -162,7 +54,7 @@ namespace shearzone::continuum
           material(i) = cell->material_id();
           friction(i) = solver.potential(cell->material_id() == 2 ? 2 : 1)
                           .friction_law()
-                          .mu_s;
+                          .static_friction();
           level(i) = cell->level();
           rank(i) = me;
         }
@@ -225,26 +117,8 @@ namespace shearzone::continuum
     write_file_atomically(dir + "/cells.csv", out.str());
   }
 
-  bool draw_with_script(const std::string &script, const std::string &dir)
-  {
-    const char *env = std::getenv("SHEARZONE_PYTHON");
-    const std::string python = env ? env : SHEARZONE_PYTHON;
-    const std::string log = dir + "/plot.log";
-    if (!run_process({python, script, dir}, log).ok())
-      {
-        std::cerr << "warning: " << python << " " << script << " " << dir
-                  << " failed (see " << log
-                  << "); the picture is missing, the data are complete."
-                  << std::endl;
-        return false;
-      }
-    std::error_code ec;
-    fs::remove(log, ec);
-    return true;
-  }
-
   bool draw_shear_rate_image(const std::string &dir)
   {
-    return draw_with_script(SHEARZONE_SCRIPT_DIR "/plot_shear_rate.py", dir);
+    return draw_with_script("plot_shear_rate.py", dir);
   }
 } // namespace shearzone::continuum

@@ -2,6 +2,7 @@
 
 #include <shearzone/continuum/output.h>
 #include <shearzone/continuum/parameters.h>
+#include <shearzone/rheology/calibration_table.h>
 
 #include <cmath>
 #include <fstream>
@@ -66,16 +67,16 @@ namespace shearzone::continuum
                       "0.38",
                       Double(),
                       "Quasi-static effective friction mu_s (dimensionless), "
-                      "> 0. Material 1 is the one holding the cut point A.");
+                      "0 < mu_s <= 10. Material 1 is the one holding the cut point A.");
     prm.declare_entry("Friction increment",
                       "0.26",
                       Double(),
-                      "mu_2 - mu_s of the mu(I) law (dimensionless), >= 0; "
+                      "mu_2 - mu_s of the mu(I) law (dimensionless), in [0, 10]; "
                       "used only when Rheology/Model = mu(I).");
     prm.declare_entry("Reference inertial number",
                       "0.279",
                       Double(),
-                      "I_0 of the mu(I) law (dimensionless), > 0.");
+                      "I_0 of the mu(I) law (dimensionless), in (0, 1000].");
     prm.declare_entry("Calibrated material",
                       "",
                       Anything(),
@@ -83,7 +84,9 @@ namespace shearzone::continuum
                       "microscopic friction: 'mu = 0.5'. Its frictions then "
                       "come from the table of subsection Calibration "
                       "(quasi-static: mu_s = the table's mu_eff; mu(I): the "
-                      "table's mu_s, mu_2, I_0), and Static friction, "
+                      "law the table adopted for that material, the mu(I) "
+                      "law or the power law mu_0 + a I^b), and Static "
+                      "friction, "
                       "Friction increment and Reference inertial number "
                       "must be left unset. Empty: the frictions below.");
     prm.declare_entry("Grain diameter", "1e-3", Double(), "d (m), > 0.");
@@ -96,9 +99,11 @@ namespace shearzone::continuum
   void MaterialParameters::parse(ParameterHandler &prm, const std::string &s)
   {
     prm.enter_subsection(s);
-    law.mu_s = prm.get_double("Static friction");
-    law.mu_2 = law.mu_s + prm.get_double("Friction increment");
-    law.I_0 = prm.get_double("Reference inertial number");
+    rheology::MuI mu_i;
+    mu_i.mu_s = prm.get_double("Static friction");
+    mu_i.mu_2 = mu_i.mu_s + prm.get_double("Friction increment");
+    mu_i.I_0 = prm.get_double("Reference inertial number");
+    law = mu_i;
     grain_diameter = prm.get_double("Grain diameter");
     grain_density = prm.get_double("Grain density");
     calibrated = prm.get("Calibrated material");
@@ -119,97 +124,65 @@ namespace shearzone::continuum
                                              const bool quasi_static,
                                              const std::string &section)
   {
-    // the name: "mu = M" (spaces optional)
-    std::string name;
-    for (const char c : calibrated)
-      if (c != ' ')
-        name += c;
-    char *end = nullptr;
-    const double mu = name.rfind("mu=", 0) == 0 ?
-                        std::strtod(name.c_str() + 3, &end) :
-                        std::nan("");
-    if (!std::isfinite(mu) || !end || *end != '\0')
-      throw InputError("Parameter 'Calibrated material' in subsection '" +
-                       section + "' is '" + calibrated + "'. Fix: name a "
-                       "material by its microscopic friction, as 'mu = 0.5'.");
-    std::ifstream in(table);
-    if (!in)
-      throw InputError("The calibration table '" + table + "' (subsection "
-                       "'Calibration', 'Table') cannot be read, and '" +
-                       section + "' names the calibrated material '" +
-                       calibrated + "'. Fix: run `shearzone calibrate "
-                       "results/calibration/campaign.prm` or point 'Table' "
-                       "to a mu_eff.csv.");
-    std::string line;
-    std::getline(in, line);
-    const auto split = [](const std::string &l) {
-      std::vector<std::string> out;
-      std::stringstream ss(l);
-      std::string item;
-      while (std::getline(ss, item, ','))
-        out.push_back(item);
-      return out;
-    };
-    const std::vector<std::string> header = split(line);
-    const auto column = [&](const std::string &key) {
-      for (std::size_t k = 0; k < header.size(); ++k)
-        if (header[k] == key)
-          return k;
-      throw InputError("The calibration table '" + table + "' has no column '" +
-                       key + "'. Fix: use the mu_eff.csv that `shearzone "
-                       "calibrate` writes.");
-    };
-    const std::size_t c_mu = column("mu"), c_eff = column("mu_eff"),
-                      c_s = column("mu_s"), c_2 = column("mu_2"),
-                      c_0 = column("I_0");
-    std::vector<double> known;
-    while (std::getline(in, line))
+    const double mu = rheology::parse_calibrated_name(calibrated, section);
+    const rheology::CalibrationTable t =
+      rheology::CalibrationTable::read(table);
+    const rheology::CalibratedMaterial &row =
+      t.find(mu, "'Calibrated material' in subsection '" + section + "'");
+    if (quasi_static)
       {
-        const std::vector<std::string> row = split(line);
-        if (row.size() < header.size())
-          continue;
-        const double m = std::atof(row[c_mu].c_str());
-        known.push_back(m);
-        if (std::fabs(m - mu) > 1e-9 * (1. + mu))
-          continue;
-        if (quasi_static)
-          {
-            law.mu_s = std::atof(row[c_eff].c_str());
-            law.mu_2 = law.mu_s;
-          }
-        else
-          {
-            law.mu_s = std::atof(row[c_s].c_str());
-            law.mu_2 = std::atof(row[c_2].c_str());
-            law.I_0 = std::atof(row[c_0].c_str());
-            if (!std::isfinite(law.I_0) || law.I_0 > 1e2)
-              throw InputError("The calibration table '" + table + "' has no "
-                               "constrained I_0 for '" + calibrated + "' (" +
-                               row[c_0] + "): the measured points do not fix "
-                               "the mu(I) law. Fix: Rheology/Model = "
-                               "quasi-static, or calibrate at more inertial "
-                               "numbers.");
-          }
+        rheology::MuI mu_i = law.mu_i;
+        mu_i.mu_s = row.mu_eff();
+        mu_i.mu_2 = mu_i.mu_s;
+        law = mu_i;
         return;
       }
-    std::ostringstream list;
-    for (const double m : known)
-      list << (list.tellp() > 0 ? ", " : "") << m;
-    throw InputError("The calibration table '" + table + "' has no row for '" +
-                     calibrated + "' (subsection '" + section + "'); it has mu "
-                     "= " + list.str() + ". Fix: name one of these, or add the "
-                     "friction to the campaign.");
+    if (row.form == rheology::LawForm::mu_i &&
+        (!std::isfinite(row.mu_i.I_0) || !std::isfinite(row.I_0_error) ||
+         row.mu_i.I_0 > 1e2))
+      throw InputError("The calibration table '" + table + "' has no "
+                       "constrained I_0 for '" + calibrated + "' (I_0 = " +
+                       std::to_string(row.mu_i.I_0) + "): the measured "
+                       "points do not fix the mu(I) law. Fix: Rheology/Model "
+                       "= quasi-static, or calibrate at more inertial "
+                       "numbers.");
+    law = row.law();
   }
 
   void MaterialParameters::check(const std::string &s) const
   {
-    require_parameter(law.mu_s > 0., s, "Static friction", law.mu_s, "be > 0");
-    require_parameter(law.mu_2 >= law.mu_s,
-            s,
-            "Friction increment",
-            law.mu_2 - law.mu_s,
-            "be >= 0");
-    require_parameter(law.I_0 > 0., s, "Reference inertial number", law.I_0, "be > 0");
+    // effective frictions of granular materials lie below 1; the bound
+    // keeps the solver's scales (p mu V R) meaningful
+    const double max_friction = 10.;
+    if (law.form == rheology::LawForm::power_law)
+      {
+        const rheology::PowerLaw &pl = law.power;
+        const std::string from =
+          " (the calibrated power law of '" + calibrated + "')";
+        require_parameter(pl.mu_0 > 0. && pl.mu_0 <= max_friction, s,
+                          "Calibrated material", pl.mu_0,
+                          "give mu_0 in (0, 10]" + from);
+        require_parameter(pl.a >= 0. && pl.a <= max_friction, s,
+                          "Calibrated material", pl.a,
+                          "give a in [0, 10]" + from);
+        require_parameter(pl.b > 0. && pl.b <= 10., s, "Calibrated material",
+                          pl.b, "give b in (0, 10]" + from);
+      }
+    else
+      {
+        const rheology::MuI &mi = law.mu_i;
+        require_parameter(mi.mu_s > 0. && mi.mu_s <= max_friction, s,
+                          "Static friction", mi.mu_s, "lie in (0, 10]");
+        require_parameter(mi.mu_2 >= mi.mu_s &&
+                            mi.mu_2 - mi.mu_s <= max_friction,
+                          s,
+                          "Friction increment",
+                          mi.mu_2 - mi.mu_s,
+                          "lie in [0, 10]");
+        require_parameter(mi.I_0 > 0. && mi.I_0 <= 1e3, s,
+                          "Reference inertial number", mi.I_0,
+                          "lie in (0, 1000]");
+      }
     require_parameter(grain_diameter > 0., s, "Grain diameter", grain_diameter,
             "be > 0 (m)");
     require_parameter(grain_density > 0., s, "Grain density", grain_density,
@@ -224,7 +197,8 @@ namespace shearzone::continuum
                       Selection("quasi-static|mu(I)"),
                       "quasi-static: mu = mu_s, independent of the shear "
                       "rate; mu(I): mu_s + (mu_2 - mu_s)/(I_0/I + 1) with "
-                      "I = gamma_dot d / sqrt(p / rho_s).");
+                      "I = gamma_dot d / sqrt(p / rho_s) (a calibrated "
+                      "material: its adopted law of I).");
     prm.leave_subsection();
     prm.enter_subsection("Loading");
     prm.declare_entry("Pressure", "1000", Double(), "Pressure p (Pa), > 0.");
@@ -566,76 +540,14 @@ namespace shearzone::continuum
     return rheology::DissipationPotential(mat.law, k);
   }
 
-  void require_parameter(const bool ok,
-                         const std::string &section,
-                         const std::string &entry,
-                         const double value,
-                         const std::string &allowed)
-  {
-    if (ok && std::isfinite(value))
-      return;
-    std::ostringstream msg;
-    msg << "Parameter '" << entry << "' in subsection '" << section
-        << "' has the value " << value << ", which is not allowed: it must "
-        << allowed << ". Fix the entry 'set " << entry
-        << " = ...' in 'subsection " << section << "'.";
-    throw InputError(msg.str());
-  }
-
-  void parse_parameter_input(const std::string &file_or_text,
-                             ParameterHandler &prm,
-                             const bool is_text,
-                             const std::string &command)
-  {
-    try
-      {
-        if (is_text)
-          prm.parse_input_from_string(file_or_text, "", false);
-        else
-          {
-            std::ifstream in(file_or_text);
-            if (!in)
-              throw InputError("Cannot open the parameter file '" +
-                               file_or_text + "'. Fix: give an existing file.");
-            prm.parse_input(in, file_or_text, "", false);
-          }
-      }
-    catch (const dealii::ExceptionBase &e)
-      {
-        std::ostringstream info;
-        e.print_info(info);
-        // Quote the offending line, which deal.II names only by number.
-        const std::string text = info.str();
-        const auto pos = text.find("Line <");
-        if (pos != std::string::npos)
-          {
-            const unsigned int line = std::atoi(text.c_str() + pos + 6);
-            std::istringstream all(is_text ? file_or_text : "");
-            std::ifstream file;
-            if (!is_text)
-              file.open(file_or_text);
-            std::istream &in = is_text ? static_cast<std::istream &>(all) :
-                                         static_cast<std::istream &>(file);
-            std::string l;
-            for (unsigned int k = 0; k < line && std::getline(in, l); ++k)
-              ;
-            info << "    The line reads: '" << l << "'\n";
-          }
-        throw InputError("Error in the parameter file '" +
-                         (is_text ? std::string("<text>") : file_or_text) +
-                         "':\n" + info.str() +
-                         "Fix the entry named above; `shearzone " + command +
-                         " --help` lists every parameter with its range.");
-      }
-  }
-
   void read_parameters(const std::string &file_or_text,
                        ParameterHandler &prm,
                        RunParameters &params,
-                       const bool is_text)
+                       const bool is_text,
+                       const std::vector<std::string> &overrides)
   {
     RunParameters::declare(prm);
-    parse_parameter_input(file_or_text, prm, is_text, "run");
+    parse_parameter_input(file_or_text, prm, is_text, "run", overrides);
     params.parse(prm);
     params.check();
   }

@@ -6,17 +6,14 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <sstream>
 
 namespace shearzone::continuum
 {
   using namespace dealii;
   using nlohmann::json;
-
-  std::string revision()
-  {
-    return SHEARZONE_REVISION;
-  }
 
   namespace
   {
@@ -118,7 +115,8 @@ namespace shearzone::continuum
   {
     const RunParameters &p = solver.parameters();
     const auto &g = solver.geometry();
-    const double mu1 = p.material[0].law.mu_s, mu2 = p.material[1].law.mu_s;
+    const double mu1 = p.material[0].law.static_friction(),
+                 mu2 = p.material[1].law.static_friction();
     const geometry::ExactPath &exact = solver.exact_reference();
     const CycleRecord &last = cycles.back();
     const double R = g.radius();
@@ -196,29 +194,46 @@ namespace shearzone::continuum
                  MPI_Comm comm,
                  const bool is_text,
                  const bool write_output,
-                 const ExtraOutput &extra)
+                 const ExtraOutput &extra,
+                 const std::vector<std::string> &overrides)
   {
     Timer timer(comm, true);
     ParameterHandler prm;
     RunParameters params;
-    read_parameters(file_or_text, prm, params, is_text);
+    read_parameters(file_or_text, prm, params, is_text, overrides);
 
-    AntiplaneSolver solver(params, comm);
+    // The solver is destroyed inside the handler of a failure, not while
+    // the exception unwinds: its TimerOutput would otherwise warn about an
+    // uncaught exception before the failure's own message.
+    auto owned_solver = std::make_unique<AntiplaneSolver>(params, comm);
+    AntiplaneSolver &solver = *owned_solver;
     solver.pcout << "shearzone run: alpha = "
                  << params.geometry.interface_angle_deg
                  << " deg, offset = " << params.geometry.interface_offset
-                 << ", mu_s = " << params.material[0].law.mu_s << " / "
-                 << params.material[1].law.mu_s << ", "
+                 << ", mu_s = " << params.material[0].law.static_friction()
+                 << " / " << params.material[1].law.static_friction() << ", "
                  << Utilities::MPI::n_mpi_processes(comm) << " process(es)"
                  << std::endl;
-    const std::vector<CycleRecord> cycles = solver.run();
+    std::vector<CycleRecord> cycles;
+    try
+      {
+        cycles = solver.run();
+      }
+    catch (...)
+      {
+        owned_solver.reset();
+        throw;
+      }
     const double seconds = timer.wall_time();
     json summary = make_summary(solver, cycles, seconds);
 
+    // kept to the end, so that its log.txt has the closing lines as well
+    std::optional<StagedDirectory> staged;
     if (write_output)
       {
         const OutputParameters &out = params.output;
-        StagedDirectory dir(out.directory, comm);
+        staged.emplace(out.directory, comm);
+        StagedDirectory &dir = *staged;
         {
           // collective writes: agree on success before going on
           std::string local_error;
@@ -317,58 +332,28 @@ namespace shearzone::continuum
     return summary;
   }
 
-  int run_command(int argc, char **argv, MPI_Comm comm)
+  std::string parameter_documentation()
   {
-    const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
-    if (argc < 1 || std::string(argv[0]) == "--help" ||
-        std::string(argv[0]) == "-h")
-      {
-        if (root)
-          {
-            std::cout << "usage: shearzone run FILE.prm\n\n"
-                         "Parameters (defaults, documentation, ranges):\n\n";
-            ParameterHandler prm;
-            RunParameters::declare(prm);
-            prm.print_parameters(std::cout, ParameterHandler::PRM);
-          }
-        return argc < 1 ? bad_input : success;
-      }
-    return run_reporting_errors("run", argv[0], comm);
+    std::ostringstream text;
+    ParameterHandler prm;
+    RunParameters::declare(prm);
+    prm.print_parameters(text, ParameterHandler::PRM);
+    return text.str();
+  }
+
+  int run_command(const ParameterFileInput &input, MPI_Comm comm)
+  {
+    return run_reporting_errors("run", input, comm);
   }
 
   int run_reporting_errors(const std::string &command,
-                           const std::string &file,
+                           const ParameterFileInput &input,
                            MPI_Comm comm,
                            const ExtraOutput &extra)
   {
-    const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
-    try
-      {
-        run_scene(file, comm, false, true, extra);
-        return success;
-      }
-    catch (const InputError &e)
-      {
-        if (root)
-          std::cerr << "shearzone " << command << ": bad input: " << e.what()
-                    << std::endl;
-        return bad_input;
-      }
-    catch (const NumericalFailure &e)
-      {
-        if (root)
-          std::cerr << "shearzone " << command
-                    << ": numerical failure, no result written: " << e.what()
-                    << std::endl;
-        return numerical_failure;
-      }
-    catch (const OutputError &e)
-      {
-        if (root)
-          std::cerr << "shearzone " << command
-                    << ": the output could not be written: " << e.what()
-                    << std::endl;
-        return output_failure;
-      }
+    return report_errors(command, comm, [&]() {
+      run_scene(input.file, comm, false, true, extra, input.overrides);
+      return static_cast<int>(success);
+    });
   }
 } // namespace shearzone::continuum

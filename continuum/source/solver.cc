@@ -83,8 +83,8 @@ namespace shearzone::continuum
            p.geometry.interface_angle_deg * M_PI / 180.,
            p.geometry.interface_offset)
     , exact(geometry::exact_path(geom,
-                                 p.material[0].law.mu_s,
-                                 p.material[1].law.mu_s))
+                                 p.material[0].law.static_friction(),
+                                 p.material[1].law.static_friction()))
     , phi{p.potential(0), p.potential(1)}
     , rate_scale(p.loading.wall_speed / p.geometry.radius)
     , tria(comm,
@@ -797,8 +797,9 @@ namespace shearzone::continuum
     const double tol = tolerance > 0. ? tolerance : sp.tolerance;
     // the largest friction the law can reach
     const auto largest = [](const rheology::DissipationPotential &law) {
-      return law.rate_independent() ? law.friction_law().mu_s :
-                                      law.friction_law().mu_2;
+      return law.rate_independent() ?
+               law.friction_law().static_friction() :
+               law.friction_law().dense_flow_friction();
     };
     const double mu_max = std::max(largest(phi[0]), largest(phi[1]));
     const double scale = params.loading.pressure * mu_max *

@@ -120,28 +120,10 @@ namespace shearzone::continuum
     return out.str();
   }
 
-  int study_command(int argc, char **argv, MPI_Comm comm)
+  int study_command(const ParameterFileInput &input, MPI_Comm comm)
   {
-    const bool root = dealii::Utilities::MPI::this_mpi_process(comm) == 0;
-    if (argc < 2 || std::string(argv[0]) != "refinement")
-      {
-        if (root)
-          std::cerr
-            << "usage: shearzone study refinement FILE.prm\n\n"
-               "Runs the scene of FILE.prm and writes, besides the run's "
-               "output, refinement.csv (one row per refinement cycle:\n"
-               "errors of the refraction point, of the zone's centre line "
-               "on the interface, L1 error of u against the exact\n"
-               "two-valued field, dissipation error, observed rates),\n"
-               "refinement_rates.csv (least-squares rates over the last "
-               "half of the cycles) and refinement.png. The resolutions are the cycles of\n"
-               "subsection Mesh refinement (Strategy = adaptive or uniform, "
-               "Adaptive cycles); the eps schedule is that of\n"
-               "subsection Nonlinear solver.\n";
-        return bad_input;
-      }
     return run_reporting_errors(
-      "study refinement", argv[1], comm,
+      "study refinement", input, comm,
       [](const std::string &dir, const json &summary) {
         const std::string table = refinement_table(summary),
                           rates = fitted_rates(summary);
@@ -150,7 +132,7 @@ namespace shearzone::continuum
         std::cout << "refinement study:\n"
                   << table << "fitted rates:\n"
                   << rates;
-        draw_with_script(SHEARZONE_SCRIPT_DIR "/plot_refinement.py", dir);
+        draw_with_script("plot_refinement.py", dir);
       });
   }
 } // namespace shearzone::continuum

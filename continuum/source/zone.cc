@@ -294,7 +294,7 @@ namespace shearzone::continuum
     // and on meshes before the asymptotic range it can be small by
     // coincidence after a large one (the centre line alternating or
     // stalling between cycles): in 4 of 109 scenes drawn at random from
-    // issue 3's family, stopping on the change alone left the angles 0.059
+    // the accuracy study's scene family (results/continuum-accuracy), stopping on the change alone left the angles 0.059
     // to 0.166 deg off. Where the centre line converges below first order
     // the extrapolation under-corrects by about the same amount every
     // cycle, so its change stays small while its error does not: with

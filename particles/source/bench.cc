@@ -1,5 +1,7 @@
-#include <shearzone/continuum/output.h>
-#include <shearzone/continuum/run.h>
+#include <shearzone/common/files.h>
+#include <shearzone/common/process.h>
+#include <shearzone/common/command.h>
+#include <shearzone/common/revision.h>
 #include <shearzone/particles/affinity.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run.h>
@@ -119,26 +121,6 @@ namespace shearzone::particles
       return t;
     }
 
-    /// "env -u NAME ..." for the Open MPI and PMIx variables this process
-    /// holds as an MPI singleton: a launcher started with them takes itself
-    /// for a child of this job and fails.
-    std::string without_mpi_environment()
-    {
-      std::string cmd = "env";
-      for (char **e = environ; *e; ++e)
-        {
-          const std::string var = *e;
-          const std::string name = var.substr(0, var.find('='));
-          for (const char *prefix : {"OMPI_", "PMIX_", "ORTE_", "OPAL_", "PRTE_"})
-            if (name.rfind(prefix, 0) == 0 &&
-                name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                       "abcdefghijklmnopqrstuvwxyz0123456789_") ==
-                  std::string::npos)
-              cmd += " -u " + name;
-        }
-      return cmd;
-    }
-
     /// LAMMPS's loop time (s) of the exported system, or -1: one process
     /// when @p mpiexec is empty, else @p procs MPI processes (Open MPI's
     /// default binding, one core each), checked in the log.
@@ -149,16 +131,20 @@ namespace shearzone::particles
       const std::string log_name =
         "log" + (procs > 1 ? std::to_string(procs) : std::string()) +
         ".lammps";
-      std::string launch = "'" + lmp + "'";
+      std::vector<std::string> argv;
       if (!mpiexec.empty())
-        // Open MPI refuses root without these; other users ignore them
-        launch = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '" +
-                 mpiexec + "' -np " + std::to_string(procs) + " " + launch;
-      const std::string cmd = "cd '" + dir + "' && " +
-                              without_mpi_environment() + " OMP_NUM_THREADS=1 " +
-                              launch + " -in in.lammps -log " + log_name +
-                              " -screen none > /dev/null 2>&1";
-      if (std::system(cmd.c_str()) != 0)
+        argv = {mpiexec, "-np", std::to_string(procs)};
+      argv.insert(argv.end(),
+                  {lmp, "-in", "in.lammps", "-log", log_name, "-screen", "none"});
+      ProcessOptions options;
+      // this process is an MPI singleton: a launcher started with its
+      // Open MPI and PMIx variables takes itself for a child of this job
+      options.unset_prefixes = {"OMPI_", "PMIX_", "ORTE_", "OPAL_", "PRTE_"};
+      // Open MPI refuses root without these; other users ignore them
+      options.set = {"OMPI_ALLOW_RUN_AS_ROOT=1",
+                     "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1", "OMP_NUM_THREADS=1"};
+      options.working_directory = dir;
+      if (!run_process(argv, dir + "/screen.txt", options).ok())
         return -1.;
       std::ifstream log(dir + "/" + log_name);
       std::string line;
@@ -173,82 +159,49 @@ namespace shearzone::particles
     }
   } // namespace
 
-  int bench_command(const int argc, char **argv)
+  int bench_command(const BenchDemOptions &options)
   {
-    std::vector<std::size_t> sizes{4000, 32000};
-    std::uint64_t steps = 2000;
-    std::string lmp = SHEARZONE_LAMMPS, mpiexec = SHEARZONE_MPIEXEC, keep;
-    bool one_thread = false, per_core = false;
-    unsigned int repeat = 3;
+    const std::vector<std::size_t> &sizes = options.sizes;
+    const std::uint64_t steps = options.steps;
+    std::string lmp = options.lammps.empty() ? SHEARZONE_LAMMPS : options.lammps,
+                mpiexec = SHEARZONE_MPIEXEC;
+    const std::string &keep = options.keep;
+    const bool one_thread = options.one_thread;
+    bool per_core = options.per_core;
+    const unsigned int repeat = options.repeat;
     if (lmp.find("NOTFOUND") != std::string::npos)
       lmp.clear();
     if (mpiexec.find("NOTFOUND") != std::string::npos)
       mpiexec.clear();
-    for (int a = 0; a < argc; ++a)
-      {
-        const std::string arg = argv[a];
-        if (arg == "--sizes" && a + 1 < argc)
+    if (sizes.empty() || steps == 0 || repeat == 0)
+      throw InputError("bench dem: --sizes, --steps and --repeat take "
+                       "numbers > 0. Fix: e.g. --sizes 4000,32000 --steps "
+                       "2000 --repeat 3.");
+    {
+      PairKernel k = PairKernel::automatic;
+      bool known = false;
+      for (const PairKernel c :
+           {PairKernel::automatic, PairKernel::generic, PairKernel::avx2,
+            PairKernel::avx512})
+        if (options.pair_kernel == pair_kernel_name(c))
           {
-            sizes.clear();
-            std::stringstream in(argv[++a]);
-            std::string item;
-            while (std::getline(in, item, ','))
-              sizes.push_back(std::stoul(item));
+            k = c;
+            known = true;
           }
-        else if (arg == "--steps" && a + 1 < argc)
-          steps = std::stoull(argv[++a]);
-        else if (arg == "--lammps" && a + 1 < argc)
-          lmp = argv[++a];
-        else if (arg == "--repeat" && a + 1 < argc)
-          repeat = std::stoul(argv[++a]);
-        else if (arg == "--one-thread")
-          one_thread = true;
-        else if (arg == "--per-core")
-          per_core = true;
-        else if (arg == "--keep" && a + 1 < argc)
-          keep = argv[++a];
-        else if (arg == "--pair-kernel" && a + 1 < argc)
-          {
-            const std::string name = argv[++a];
-            PairKernel k = PairKernel::automatic;
-            bool known = false;
-            for (const PairKernel c :
-                 {PairKernel::automatic, PairKernel::generic, PairKernel::avx2,
-                  PairKernel::avx512})
-              if (name == pair_kernel_name(c))
-                {
-                  k = c;
-                  known = true;
-                }
-            if (!known)
-              {
-                std::cerr << "bench dem: --pair-kernel '" << name
-                          << "' is not one of automatic, generic, avx2, "
-                             "avx512\n";
-                return continuum::bad_input;
-              }
-            try
-              {
-                set_pair_kernel(k);
-              }
-            catch (const SetupError &e)
-              {
-                std::cerr << "bench dem: " << e.what() << "\n";
-                return continuum::bad_input;
-              }
-          }
-        else if (arg == "dem")
-          continue;
-        else
-          {
-            std::cerr << "usage: shearzone bench dem [--sizes N1,N2] "
-                         "[--steps S] [--repeat R] [--lammps PATH] [--keep DIR] "
-                         "[--one-thread] [--per-core] [--pair-kernel "
-                         "automatic|generic|avx2|avx512]\n";
-            return continuum::bad_input;
-          }
-      }
-    std::cout << "bench dem: revision " << continuum::revision() << ", "
+      if (!known)
+        throw InputError("bench dem: --pair-kernel '" + options.pair_kernel +
+                         "' is not one of automatic, generic, avx2, avx512.");
+      try
+        {
+          set_pair_kernel(k);
+        }
+      catch (const SetupError &e)
+        {
+          throw InputError(std::string("bench dem: --pair-kernel: ") +
+                           e.what());
+        }
+    }
+    std::cout << "bench dem: revision " << revision() << ", "
               << steps << " timed steps per run, pair kernel "
               << pair_kernel_name(pair_kernel()) << " (widest here: "
               << pair_kernel_name(best_pair_kernel()) << ")\n";
@@ -375,6 +328,6 @@ namespace shearzone::particles
     std::error_code ec;
     if (keep.empty())
       fs::remove_all(tmp, ec);
-    return continuum::success;
+    return success;
   }
 } // namespace shearzone::particles

@@ -1,6 +1,7 @@
-#include <shearzone/continuum/files.h>
-#include <shearzone/continuum/parameters.h>
-#include <shearzone/continuum/run.h>
+#include <shearzone/common/files.h>
+#include <shearzone/common/parameters.h>
+#include <shearzone/common/command.h>
+#include <shearzone/common/revision.h>
 #include <shearzone/particles/cylinder.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run.h>
@@ -18,7 +19,6 @@
 
 namespace shearzone::particles
 {
-  using continuum::InputError;
 
   double wall_radius(const Engine &engine, const CylinderFrame &frame)
   {
@@ -173,9 +173,9 @@ namespace shearzone::particles
           "in subsection 'Pressure control' at most " +
           std::to_string(g / gain) + " 1/s, or a smaller 'Time step'.");
     }
-    continuum::StagedDirectory out(prm.output.directory, MPI_COMM_SELF);
+    StagedDirectory out(prm.output.directory, MPI_COMM_SELF);
     const std::string dir = out.path();
-    continuum::write_file_atomically(dir + "/parameters.prm", complete);
+    write_file_atomically(dir + "/parameters.prm", complete);
     write_snapshot(engine, dir + "/snapshot_start.h5");
     std::cout << "dem: split cylinder, " << engine.particles().n_free()
               << " spheres, " << engine.particles().size() - n_free
@@ -196,7 +196,7 @@ namespace shearzone::particles
     const std::uint64_t hash = prm.physics_hash();
     const std::string checkpoint =
       prm.output.checkpoint_file.empty() ?
-        continuum::output_directory_name(prm.output.directory) + ".checkpoint" :
+        output_directory_name(prm.output.directory) + ".checkpoint" :
         prm.output.checkpoint_file;
     bool shearing = false;
     double t_compressed = 0., t_start = 0., extent = 0.;
@@ -252,17 +252,26 @@ namespace shearzone::particles
     };
     const std::string &compressed = cp.compressed_state;
     bool compressed_before = false;
-    if (!prm.output.restart_file.empty())
-      restore(prm.output.restart_file, hash);
-    else if (!compressed.empty() && std::filesystem::exists(compressed))
+    try
       {
-        restore(compressed, prm.compression_hash());
-        if (!shearing)
-          throw InputError("The compressed state '" + compressed +
-                           "' was not written at the end of a compression. "
-                           "Fix: remove it, or name another file in 'Split "
-                           "cylinder/Compressed state'.");
-        compressed_before = true;
+        if (!prm.output.restart_file.empty())
+          restore(prm.output.restart_file, hash);
+        else if (!compressed.empty() && std::filesystem::exists(compressed))
+          {
+            restore(compressed, prm.compression_hash());
+            if (!shearing)
+              throw InputError("The compressed state '" + compressed +
+                               "' was not written at the end of a "
+                               "compression. Fix: remove it, or name another "
+                               "file in 'Split cylinder/Compressed state'.");
+            compressed_before = true;
+          }
+      }
+    catch (const InputError &)
+      {
+        // refused input leaves no output directory behind
+        out.discard();
+        throw;
       }
     const auto save_to = [&](const std::string &file, const std::uint64_t file_hash) {
       nlohmann::json j;
@@ -484,7 +493,7 @@ namespace shearzone::particles
         i1.push_back(per_block[k].zone_inertial1);
         i2.push_back(per_block[k].zone_inertial2);
       }
-    continuum::write_file_atomically(dir + "/angles.csv", angles.str());
+    write_file_atomically(dir + "/angles.csv", angles.str());
     {
       const Grid2 u = total.velocity(), rate = shear_rate(u),
                   phi = total.volume_fraction();
@@ -506,7 +515,7 @@ namespace shearzone::particles
               << (u.valid[k] && rate.valid[k] ? 1 : 0)
               << '\n';
           }
-      continuum::write_file_atomically(dir + "/fields.csv", f.str());
+      write_file_atomically(dir + "/fields.csv", f.str());
       // the same fields for ParaView, in the units of fields.csv
       const auto scaled = [](Grid2 g, const double factor) {
         for (double &x : g.value)
@@ -522,7 +531,7 @@ namespace shearzone::particles
                          {"friction", st.friction}},
                         dir, "fields", r_mean);
     }
-    continuum::write_file_atomically(dir + "/timeseries.csv", series.str());
+    write_file_atomically(dir + "/timeseries.csv", series.str());
     {
       // the spheres at the end, with their mean axial velocity over the
       // window (the paper's Fig. 1b marks the slow ones)
@@ -535,7 +544,7 @@ namespace shearzone::particles
           << (q.x[i].y - frame.cy) / r_mean << ',' << q.radius[i] / r_mean
           << ',' << q.material[i] << ',' << q.group[i] << ','
           << vz_sum[q.id[i]] / n_samples / V << '\n';
-      continuum::write_file_atomically(dir + "/spheres.csv", f.str());
+      write_file_atomically(dir + "/spheres.csv", f.str());
     }
     write_snapshot(engine, dir + "/snapshot_end.h5");
     write_xdmf({{"snapshot_start.h5", 0., engine.particles().size()},
@@ -543,7 +552,7 @@ namespace shearzone::particles
                dir + "/snapshots.xdmf");
 
     nlohmann::json j;
-    j["revision"] = continuum::revision();
+    j["revision"] = revision();
     j["spheres"] = engine.particles().n_free();
     j["wall_spheres"] = engine.particles().size() - engine.particles().n_free();
     j["R_over_Rmin"] = r_mean / pp.min_radius;
@@ -613,15 +622,15 @@ namespace shearzone::particles
     j["interface_angle_deg"] = cp.interface_angle;
     j["interface_offset_over_R"] = cp.interface_offset;
     j["frictions"] = prm.contact.law.friction;
-    continuum::write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
-    continuum::draw_with_script(SHEARZONE_SCRIPT_DIR "/plot_cylinder.py", dir);
+    write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
+    draw_with_script("plot_cylinder.py", dir);
     out.commit();
     std::cout << "dem: phi1 = " << all.phi1 << " +- " << block_mean(b1).second
               << " deg, phi2 = " << all.phi2 << " +- " << block_mean(b2).second
               << " deg (centre line " << all.centre_phi1 << ", "
               << all.centre_phi2 << "), I_zone = " << j["I_zone"].get<double>()
               << ", " << elapsed() << " s; output in "
-              << continuum::output_directory_name(prm.output.directory)
+              << output_directory_name(prm.output.directory)
               << std::endl;
   }
 } // namespace shearzone::particles

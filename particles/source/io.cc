@@ -1,5 +1,6 @@
-#include <shearzone/continuum/output.h>
-#include <shearzone/continuum/parameters.h>
+#include <shearzone/common/files.h>
+#include <shearzone/common/hash.h>
+#include <shearzone/common/parameters.h>
 #include <shearzone/particles/io.h>
 
 #include <hdf5.h>
@@ -14,8 +15,6 @@
 
 namespace shearzone::particles
 {
-  using continuum::InputError;
-  using continuum::OutputError;
   namespace fs = std::filesystem;
 
   namespace
@@ -47,14 +46,6 @@ namespace shearzone::particles
       if (a >= 0)
         H5Aclose(a);
       H5Sclose(space);
-    }
-
-    std::uint64_t fnv1a(const char *data, const std::size_t n,
-                        std::uint64_t h = 1469598103934665603ull)
-    {
-      for (std::size_t i = 0; i < n; ++i)
-        h = (h ^ static_cast<unsigned char>(data[i])) * 1099511628211ull;
-      return h;
     }
 
     /// Close the HDF5 file @p h written as @p tmp and rename it to @p file;
@@ -151,7 +142,7 @@ namespace shearzone::particles
         x << "   </Grid>\n";
       }
     x << "  </Grid>\n </Domain>\n</Xdmf>\n";
-    continuum::write_file_atomically(file, x.str());
+    write_file_atomically(file, x.str());
   }
 
   void write_grid_fields(const std::vector<GridField> &fields,
@@ -208,7 +199,7 @@ namespace shearzone::particles
         << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
         << stem << ".h5:/" << f.name << "</DataItem>\n   </Attribute>\n";
     x << "  </Grid>\n </Domain>\n</Xdmf>\n";
-    continuum::write_file_atomically(dir + "/" + stem + ".xdmf", x.str());
+    write_file_atomically(dir + "/" + stem + ".xdmf", x.str());
   }
 
   void write_checkpoint(const Engine &engine,
@@ -229,8 +220,8 @@ namespace shearzone::particles
     out += payload;
     put(static_cast<std::uint64_t>(driver_state.size()));
     out += driver_state;
-    put(fnv1a(out.data(), out.size()));
-    continuum::write_file_atomically(file, out);
+    put(fnv1a_bytes(out.data(), out.size()));
+    write_file_atomically(file, out);
   }
 
   std::string read_checkpoint(Engine &engine,
@@ -253,7 +244,7 @@ namespace shearzone::particles
                             "magic number or too short)." + fix);
     std::uint64_t stored;
     std::memcpy(&stored, data.data() + data.size() - 8, 8);
-    if (stored != fnv1a(data.data(), data.size() - 8))
+    if (stored != fnv1a_bytes(data.data(), data.size() - 8))
       throw CheckpointError("The checkpoint '" + file +
                             "' is corrupt (checksum mismatch)." + fix);
     std::size_t pos = 8;
@@ -375,7 +366,7 @@ namespace shearzone::particles
       d << p.id[i] + 1 << ' ' << p.v[i].x << ' ' << p.v[i].y << ' '
         << p.v[i].z << ' ' << p.w[i].x << ' ' << p.w[i].y << ' ' << p.w[i].z
         << '\n';
-    continuum::write_file_atomically(dir + "/system.data", d.str());
+    write_file_atomically(dir + "/system.data", d.str());
 
     std::ostringstream s;
     s << std::setprecision(17);
@@ -403,6 +394,6 @@ namespace shearzone::particles
       << " dump.txt id x y z vx vy vz omegax omegay omegaz fx fy fz\n"
       << "dump_modify state sort id format float %.17g\n"
       << "run " << steps << "\n";
-    continuum::write_file_atomically(dir + "/in.lammps", s.str());
+    write_file_atomically(dir + "/in.lammps", s.str());
   }
 } // namespace shearzone::particles

@@ -1,6 +1,7 @@
 #include <deal.II/base/exceptions.h>
 
-#include <shearzone/continuum/parameters.h>
+#include <shearzone/common/hash.h>
+#include <shearzone/common/parameters.h>
 #include <shearzone/particles/parameters.h>
 
 #include <cmath>
@@ -10,7 +11,6 @@
 
 namespace shearzone::particles
 {
-  using continuum::InputError;
   using dealii::ParameterHandler;
   using dealii::Patterns::Anything;
   using dealii::Patterns::Bool;
@@ -26,7 +26,7 @@ namespace shearzone::particles
                  const std::string &entry, const double value,
                  const std::string &allowed)
     {
-      continuum::require_parameter(ok, section, entry, value, allowed);
+      require_parameter(ok, section, entry, value, allowed);
     }
 
     std::vector<double> doubles(const std::string &text,
@@ -541,18 +541,16 @@ namespace shearzone::particles
         << cylinder.averaging_displacement << ' ' << cylinder.sample_interval
         << ' ' << cylinder.kernel_width << ' ' << cylinder.grid_spacing << ' '
         << cylinder.blocks;
-    std::uint64_t h = 1469598103934665603ull;
-    for (const unsigned char ch : s.str())
-      h = (h ^ ch) * 1099511628211ull;
-    return h;
+    return fnv1a(s.str());
   }
 
   DemParameters read_parameters(const std::string &file_or_text,
-                                const bool is_text, std::string *complete)
+                                const bool is_text, std::string *complete,
+                                const std::vector<std::string> &overrides)
   {
     ParameterHandler prm;
     DemParameters::declare(prm);
-    continuum::parse_parameter_input(file_or_text, prm, is_text, "dem");
+    parse_parameter_input(file_or_text, prm, is_text, "dem", overrides);
     DemParameters p;
     p.parse(prm);
     if (complete)

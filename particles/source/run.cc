@@ -1,6 +1,7 @@
-#include <shearzone/continuum/output.h>
-#include <shearzone/continuum/parameters.h>
-#include <shearzone/continuum/run.h>
+#include <shearzone/common/files.h>
+#include <shearzone/common/parameters.h>
+#include <shearzone/common/command.h>
+#include <shearzone/common/revision.h>
 #include <shearzone/particles/cylinder.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run.h>
@@ -21,8 +22,6 @@
 
 namespace shearzone::particles
 {
-  using continuum::InputError;
-  using continuum::OutputError;
   namespace fs = std::filesystem;
   using Clock = std::chrono::steady_clock;
 
@@ -78,10 +77,12 @@ namespace shearzone::particles
     return o.str();
   }
 
-  void run_dem(const std::string &file_or_text, const bool is_text)
+  void run_dem(const std::string &file_or_text, const bool is_text,
+               const std::vector<std::string> &overrides)
   {
     std::string complete;
-    const DemParameters prm = read_parameters(file_or_text, is_text, &complete);
+    const DemParameters prm =
+      read_parameters(file_or_text, is_text, &complete, overrides);
     if (prm.box.walls == "split cylinder")
       {
         run_split_cylinder(prm, complete);
@@ -95,7 +96,7 @@ namespace shearzone::particles
     std::vector<SnapshotRecord> snapshots;
     const std::string checkpoint =
       prm.output.checkpoint_file.empty() ?
-        continuum::output_directory_name(prm.output.directory) + ".checkpoint" :
+        output_directory_name(prm.output.directory) + ".checkpoint" :
         prm.output.checkpoint_file;
     if (!prm.output.restart_file.empty())
       {
@@ -111,9 +112,9 @@ namespace shearzone::particles
                   << "' at t = " << engine.time() << " s, step "
                   << engine.steps() << std::endl;
       }
-    continuum::StagedDirectory out(prm.output.directory, MPI_COMM_SELF);
+    StagedDirectory out(prm.output.directory, MPI_COMM_SELF);
     const std::string dir = out.path();
-    continuum::write_file_atomically(dir + "/parameters.prm", complete);
+    write_file_atomically(dir + "/parameters.prm", complete);
     const double dt = engine.parameters().time_step;
     const std::uint64_t last_step = static_cast<std::uint64_t>(
       std::llround(prm.run.end_time / dt));
@@ -185,11 +186,11 @@ namespace shearzone::particles
     if (last_step % prm.output.sample_interval != 0)
       series += series_row(engine);
     snapshot();
-    continuum::write_file_atomically(dir + "/timeseries.csv", series);
+    write_file_atomically(dir + "/timeseries.csv", series);
     const double wall = since(t0);
     const Measurement m = engine.measure();
     nlohmann::json j;
-    j["revision"] = continuum::revision();
+    j["revision"] = revision();
     j["spheres"] = engine.particles().size();
     j["free_spheres"] = engine.particles().n_free();
     j["time_step"] = dt;
@@ -207,46 +208,27 @@ namespace shearzone::particles
     j["final"]["volume_fraction"] = m.volume_fraction;
     j["final"]["kinetic_energy"] = m.kinetic_energy;
     j["final"]["contacts"] = m.n_contacts;
-    continuum::write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
+    write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
     out.commit();
     std::cout << "dem: done in " << format_seconds(wall) << ", output in "
-              << continuum::output_directory_name(prm.output.directory)
+              << output_directory_name(prm.output.directory)
               << std::endl;
   }
 
-  int dem_command(const int argc, char **argv)
+  std::string parameter_documentation()
   {
-    if (argc < 1 || std::string(argv[0]) == "--help" ||
-        std::string(argv[0]) == "-h")
-      {
-        std::cout << "usage: shearzone dem FILE.prm\n\n"
-                     "Parameters (defaults, documentation, ranges):\n\n";
-        dealii::ParameterHandler prm;
-        DemParameters::declare(prm);
-        prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
-        return argc < 1 ? continuum::bad_input : continuum::success;
-      }
-    try
-      {
-        run_dem(argv[0]);
-        return continuum::success;
-      }
-    catch (const InputError &e)
-      {
-        std::cerr << "shearzone dem: bad input: " << e.what() << std::endl;
-        return continuum::bad_input;
-      }
-    catch (const NumericalBlowUp &e)
-      {
-        std::cerr << "shearzone dem: numerical failure: " << e.what()
-                  << std::endl;
-        return continuum::numerical_failure;
-      }
-    catch (const OutputError &e)
-      {
-        std::cerr << "shearzone dem: output failure: " << e.what()
-                  << std::endl;
-        return continuum::output_failure;
-      }
+    std::ostringstream text;
+    dealii::ParameterHandler prm;
+    DemParameters::declare(prm);
+    prm.print_parameters(text, dealii::ParameterHandler::PRM);
+    return text.str();
+  }
+
+  int dem_command(const ParameterFileInput &input)
+  {
+    return report_errors("dem", MPI_COMM_SELF, [&]() {
+      run_dem(input.file, false, input.overrides);
+      return static_cast<int>(success);
+    });
   }
 } // namespace shearzone::particles

@@ -1,4 +1,4 @@
-#include <shearzone/continuum/parameters.h>
+#include <shearzone/common/parameters.h>
 #include <shearzone/particles/scene.h>
 
 #include <algorithm>
@@ -8,7 +8,6 @@
 
 namespace shearzone::particles
 {
-  using continuum::InputError;
 
   std::vector<Vec3> random_placement(
     const Box &box, const Vec3 &lo, const Vec3 &hi,

@@ -51,7 +51,7 @@ def main(d):
                   f["chi2_power"]))
     # the refraction ratio the calibrated laws predict, against I
     def law(mu):
-        return friction_law(tab, mu)
+        return friction_law(os.path.join(d, "mu_eff.csv"), mu)
     grid = [0.0, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1]
     lines = []
     for name, (m1, m2) in (("A", (0.0, 0.5)), ("C", (0.1, 0.5))):

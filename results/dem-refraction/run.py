@@ -222,9 +222,7 @@ def print_table(rows):
 
 
 def report(a, runs):
-    table_path = "results/calibration/mu_eff.csv"
-    table = list(csv.DictReader(open(table_path))) if os.path.exists(
-        table_path) else []
+    table = "results/calibration/mu_eff.csv"
     rows = []
     for system, alpha, name in runs:
         path = os.path.join(a.output, "runs", name, "summary.json")

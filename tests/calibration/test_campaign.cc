@@ -1,11 +1,9 @@
-// The plane-shear point and the campaign of `shearzone calibrate` (issue
-// 5): a tiny run reaches a steady state with a finite error bar; an
+// The plane-shear point and the campaign of `shearzone calibrate`: a tiny run reaches a steady state with a finite error bar; an
 // interrupted campaign finishes without recomputing finished points and
 // continues a half-finished one bitwise; bad input is refused.
 #include <gtest/gtest.h>
 
 #include <shearzone/calibration/campaign.h>
-#include <shearzone/continuum/parameters.h>
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -155,7 +153,7 @@ TEST(Campaign, ResumeNeitherRecomputesNorRestarts)
 
 TEST(Campaign, BadInput)
 {
-  using shearzone::continuum::InputError;
+  using shearzone::InputError;
   const std::string head = "subsection Campaign\n  set Directory = calibration-bad\n";
   const auto fails = [&](const std::string &body, const std::string &word) {
     try
@@ -197,79 +195,9 @@ TEST(Campaign, MismatchedCheckpointRefused)
       run_point(other, dir, quiet(), r);
       ADD_FAILURE() << "a mismatched checkpoint was accepted";
     }
-  catch (const shearzone::continuum::InputError &e)
+  catch (const shearzone::InputError &e)
     {
       EXPECT_NE(std::string(e.what()).find("hash"), std::string::npos)
         << e.what();
     }
-}
-
-int main(int argc, char **argv)
-{
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}
-
-// The continuum takes a calibrated material's frictions from the table.
-TEST(Table, ContinuumReadsCalibratedMaterials)
-{
-  using shearzone::continuum::InputError;
-  using shearzone::continuum::RunParameters;
-  {
-    std::ofstream t("calibration-table.csv");
-    t << "mu,mu_eff,mu_eff_err,mu_2,mu_2_err,I_0,I_0_err,mu_eff_form,mu_s,"
-         "mu_s_err\n"
-         "0,0.105,0.002,0.9,0.1,0.5,0.2,power law,0.11,0.003\n"
-         "0.5,0.37,0.003,0.62,0.02,0.3,0.05,mu(I),0.37,0.003\n"
-         "1,0.41,0.003,0.7,0.02,inf,inf,mu(I),0.41,0.003\n";
-  }
-  const auto text = [](const std::string &model, const std::string &m1,
-                       const std::string &extra = "") {
-    return "subsection Calibration\n  set Table = calibration-table.csv\nend\n"
-           "subsection Material 1\n  set Calibrated material = " + m1 + "\n" +
-           extra + "end\n"
-           "subsection Material 2\n  set Calibrated material = mu = 0.5\nend\n"
-           "subsection Rheology\n  set Model = " + model + "\nend\n";
-  };
-  {
-    dealii::ParameterHandler prm;
-    RunParameters p;
-    shearzone::continuum::read_parameters(text("quasi-static", "mu = 0"), prm,
-                                          p, true);
-    EXPECT_EQ(p.material[0].law.mu_s, 0.105);
-    EXPECT_EQ(p.material[1].law.mu_s, 0.37);
-  }
-  {
-    dealii::ParameterHandler prm;
-    RunParameters p;
-    shearzone::continuum::read_parameters(text("mu(I)", "mu=0"), prm, p, true);
-    EXPECT_EQ(p.material[0].law.mu_s, 0.11);
-    EXPECT_EQ(p.material[0].law.mu_2, 0.9);
-    EXPECT_EQ(p.material[0].law.I_0, 0.5);
-    EXPECT_EQ(p.material[1].law.mu_2, 0.62);
-  }
-  const auto refused = [&](const std::string &t, const std::string &word) {
-    dealii::ParameterHandler prm;
-    RunParameters p;
-    try
-      {
-        shearzone::continuum::read_parameters(t, prm, p, true);
-      }
-    catch (const InputError &e)
-      {
-        EXPECT_NE(std::string(e.what()).find(word), std::string::npos)
-          << e.what();
-        return;
-      }
-    ADD_FAILURE() << "accepted:\n" << t;
-  };
-  refused(text("quasi-static", "mu = 0.3"), "no row");
-  refused(text("quasi-static", "sand"), "'mu = 0.5'");
-  refused(text("quasi-static", "mu = 0", "  set Static friction = 0.2\n"),
-          "also sets 'Static friction'");
-  refused(text("mu(I)", "mu = 1"), "no constrained I_0");
-  std::string missing = text("quasi-static", "mu = 0");
-  missing.replace(missing.find("calibration-table.csv"), 21, "no-such-table.csv");
-  refused(missing, "cannot be read");
 }

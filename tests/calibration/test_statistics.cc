@@ -1,4 +1,4 @@
-// Statistics and fits of the calibration (issue 5), against series and
+// Statistics and fits of the calibration, against series and
 // data with known answers.
 #include <gtest/gtest.h>
 

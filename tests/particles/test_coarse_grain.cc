@@ -1,4 +1,4 @@
-// Coarse-graining of the split cylinder's cross-section (issue 6): the
+// Coarse-graining of the split cylinder's cross-section: the
 // kernel reproduces analytic velocity fields carried by synthetic
 // particles, and the shared zone measurement returns imposed angles from a
 // synthetic field.

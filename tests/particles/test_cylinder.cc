@@ -1,10 +1,10 @@
-// The split cylinder of `shearzone dem` (issue 6): a tiny cylinder is
+// The split cylinder of `shearzone dem`: a tiny cylinder is
 // compressed to its pressure by the wall's radial servo and sheared by the
 // wall halves; the coarse-grained velocity goes from -V/2 below to +V/2
 // above with the zone between, and the angles are measured.
 #include <gtest/gtest.h>
 
-#include <shearzone/continuum/parameters.h>
+#include <shearzone/common/errors.h>
 #include <shearzone/particles/run.h>
 
 #include <deal.II/base/mpi.h>
@@ -164,7 +164,7 @@ TEST(SplitCylinder, TinyCylinderShears)
       shearzone::particles::run_dem(stiffer.str(), true);
       ADD_FAILURE() << "a compressed state of other physics was accepted";
     }
-  catch (const shearzone::continuum::InputError &e)
+  catch (const shearzone::InputError &e)
     {
       EXPECT_NE(std::string(e.what()).find("dem-cylinder-tiny.compressed"),
                 std::string::npos)
@@ -181,7 +181,7 @@ TEST(SplitCylinder, BadInput)
       {
         shearzone::particles::run_dem(base + extra, true);
       }
-    catch (const shearzone::continuum::InputError &e)
+    catch (const shearzone::InputError &e)
       {
         EXPECT_NE(std::string(e.what()).find(word), std::string::npos)
           << e.what();
@@ -200,11 +200,4 @@ TEST(SplitCylinder, BadInput)
   refused("subsection Pressure control\n  set Pressure = 100\n"
           "  set Servo rate = 1e7\nend\n",
           "Servo rate");
-}
-
-int main(int argc, char **argv)
-{
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
 }

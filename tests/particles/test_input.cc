@@ -2,7 +2,7 @@
 // parameters, a time step above the stability limit, initial overlaps,
 // corrupt or mismatched checkpoints, NaN and exploding energy; and the
 // restart through a checkpoint file, compared bitwise.
-#include <shearzone/continuum/parameters.h>
+#include <shearzone/common/parameters.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run.h>
 #include <shearzone/particles/scene.h>
@@ -14,7 +14,7 @@
 #include <limits>
 
 using namespace shearzone::particles;
-using shearzone::continuum::InputError;
+using shearzone::InputError;
 namespace fs = std::filesystem;
 
 namespace

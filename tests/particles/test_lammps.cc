@@ -1,6 +1,7 @@
 // Cross-check against LAMMPS (pair gran/hooke/history, fix nve/sphere): the
 // same exported packing is run in both codes and the final positions,
 // velocities, angular velocities and forces are compared sphere by sphere.
+#include <shearzone/common/process.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/scene.h>
 
@@ -105,10 +106,17 @@ namespace
       (fs::temp_directory_path() /
        ("shearzone-lammps-" + std::to_string(getpid()) + (shear ? "-le" : "")))
         .string();
+    const std::string lmp = SHEARZONE_LAMMPS;
+    ASSERT_EQ(lmp.find("NOTFOUND"), std::string::npos)
+      << "LAMMPS (`lmp`) was not found at configure time: install it "
+         "(Debian: lammps) and configure again; this cross-check must run";
     write_lammps(e, dir, steps);
-    const std::string cmd = "cd '" + dir + "' && '" SHEARZONE_LAMMPS
-                            "' -in in.lammps -log log.lammps -screen none";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    shearzone::ProcessOptions in_dir;
+    in_dir.working_directory = dir;
+    const shearzone::ProcessResult r = shearzone::run_process(
+      {lmp, "-in", "in.lammps", "-log", "log.lammps", "-screen", "none"},
+      dir + "/screen.txt", in_dir);
+    ASSERT_TRUE(r.ok()) << lmp << " in " << dir << ": exit " << r.exit_code;
     e.run(steps);
     const auto rows = read_dump(dir + "/dump.txt");
     std::error_code ec;
@@ -148,11 +156,12 @@ namespace
       return;
     EXPECT_GT(m.n_contacts, p.size() / 2); // a contact network
     // the two codes sum the pair forces in different orders, so they
-    // differ by round-off, amplified by the dynamics over the run
-    EXPECT_LT(dx, 1e-12);
-    EXPECT_LT(dv / vscale, 1e-9);
-    EXPECT_LT(dw / wscale, 1e-9);
-    EXPECT_LT(df / fscale, 1e-9);
+    // differ by round-off, amplified by the dynamics over the run (a few
+    // 1e-12 relative; particles/README.md)
+    EXPECT_LT(dx, 1e-14);
+    EXPECT_LT(dv / vscale, 5e-11);
+    EXPECT_LT(dw / wscale, 5e-11);
+    EXPECT_LT(df / fscale, 5e-11);
   }
 } // namespace
 

@@ -9,6 +9,7 @@
 
 #include <shearzone/calibration/fit.h>
 #include <shearzone/calibration/plane_shear.h>
+#include <shearzone/common/command.h>
 
 #include <string>
 #include <vector>
@@ -49,10 +50,11 @@ namespace shearzone::calibration
     bool is_check(const PlaneShearParameters &p) const;
   };
 
-  /// Read a campaign parameter file (or text); throws continuum::InputError.
+  /// Read a campaign parameter file (or text); throws InputError.
   CampaignParameters read_campaign(const std::string &file_or_text,
                                    bool is_text = false,
-                                   std::string *complete = nullptr);
+                                   std::string *complete = nullptr,
+                                   const std::vector<std::string> &overrides = {});
 
   /// Fits of one friction.
   struct FrictionFits
@@ -80,6 +82,35 @@ namespace shearzone::calibration
    */
   int run_campaign(const CampaignParameters &prm);
 
-  /// `shearzone calibrate FILE.prm [--report]` (or `--help`).
-  int calibrate_command(int argc, char **argv);
+  /// The options of `shearzone calibrate FILE.prm`.
+  struct CalibrateOptions
+  {
+    /// the campaign file and its `--set` overrides
+    ParameterFileInput input;
+    /// only write the report from the points finished so far
+    bool report_only = false;
+    /// the time limit (wall seconds) instead of the file's; < 0: the
+    /// file's
+    double time_limit = -1.;
+  };
+
+  /**
+   * `shearzone calibrate FILE.prm [--report] [--time-limit S] [--set ...]`:
+   * run the campaign's missing points, then the report. Returns an
+   * ExitCode (interrupted: run the same command again to continue).
+   */
+  int calibrate_command(const CalibrateOptions &options);
+
+  /**
+   * `shearzone calibrate --evaluate TABLE --mu M --inertial-number I...`:
+   * print, as CSV, the calibrated law of the table's material of
+   * microscopic friction M at each I (0: the quasi-static mu_eff) with its
+   * standard error and whether I lies outside the measured points.
+   * Returns an ExitCode.
+   */
+  int evaluate_command(const std::string &table, double mu,
+                       const std::vector<double> &inertial_numbers);
+
+  /// Every parameter of `calibrate`, with its documentation and default.
+  std::string parameter_documentation();
 } // namespace shearzone::calibration

@@ -32,16 +32,8 @@ namespace shearzone::calibration
     double error = 0.;
   };
 
-  /// The laws that can be fitted.
-  enum class LawForm
-  {
-    /// mu = mu_s + (mu_2 - mu_s) / (I_0 / I + 1) (Jop, Forterre,
-    /// Pouliquen 2006): c_0 = mu_s, c_1 = mu_2 - mu_s, theta = I_0
-    mu_i,
-    /// mu = mu_0 + a I^b (the power law of frictionless packings, Salerno
-    /// et al. 2018): c_0 = mu_0, c_1 = a, theta = b
-    power_law
-  };
+  /// The laws that can be fitted (the forms of rheology::FrictionLaw).
+  using rheology::LawForm;
 
   /// A fitted law.
   struct LawFit

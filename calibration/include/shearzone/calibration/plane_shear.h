@@ -61,7 +61,7 @@ namespace shearzone::calibration
     std::uint64_t physics_hash() const;
     /// Hash of everything, including the stopping rule (finished results).
     std::uint64_t result_hash() const;
-    /// Check the ranges; throws continuum::InputError naming @p section.
+    /// Check the ranges; throws InputError naming @p section.
     void check(const std::string &section) const;
   };
 
@@ -157,13 +157,18 @@ namespace shearzone::calibration
    * it exists and matches, otherwise start from a random placement. Writes
    * DIR/samples.csv and DIR/result.json (atomically) when the stopping rule
    * is met, and keeps the final checkpoint so that a stricter rule can
-   * continue the run. Throws particles::NumericalBlowUp, continuum::
-   * InputError (bad set-up, mismatched checkpoint) and continuum::
+   * continue the run. Throws particles::NumericalBlowUp, 
+   * InputError (bad set-up, mismatched checkpoint) and 
    * OutputError.
    */
   PointStatus run_point(const PlaneShearParameters &prm,
                         const std::string &dir, const PointControl &control,
                         PlaneShearResult &result);
+
+  /// Write the result of a finished point into DIR/result.json (with the
+  /// parameters, their result_hash() and the revision); throws OutputError.
+  void write_result(const PlaneShearParameters &prm, const std::string &dir,
+                    const PlaneShearResult &result);
 
   /// The result of a finished point in @p dir if it was computed with
   /// parameters of the same result_hash(); false otherwise.

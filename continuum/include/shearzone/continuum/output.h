@@ -5,7 +5,7 @@
  * PNG, atomic text files, and the staging of the whole directory.
  */
 
-#include <shearzone/continuum/files.h>
+#include <shearzone/common/files.h>
 #include <shearzone/continuum/solver.h>
 
 #include <string>

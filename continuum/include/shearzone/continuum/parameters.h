@@ -8,23 +8,14 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <shearzone/common/parameters.h>
 #include <shearzone/rheology/mu_i.h>
 
-#include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace shearzone::continuum
 {
-  /**
-   * Bad input: a malformed file, an unknown parameter, or a value out of its
-   * range. The message names the parameter, its value and the allowed range.
-   */
-  class InputError : public std::runtime_error
-  {
-  public:
-    using std::runtime_error::runtime_error;
-  };
-
   /// subsection Geometry
   struct GeometryParameters
   {
@@ -43,8 +34,9 @@ namespace shearzone::continuum
   /// subsection Material 1, subsection Material 2
   struct MaterialParameters
   {
-    /// the mu(I) law of the material
-    rheology::MuI law;
+    /// the friction law of the material: the mu(I) law of the entries, or
+    /// a calibrated material's adopted form (mu(I) or power law)
+    rheology::FrictionLaw law;
     /// grain diameter d (m)
     double grain_diameter = 1e-3;
     /// grain density rho_s (kg/m^3)
@@ -57,10 +49,12 @@ namespace shearzone::continuum
     void parse(dealii::ParameterHandler &prm, const std::string &section);
     /**
      * Take the law from the calibration table @p table (mu_eff.csv of
-     * `shearzone calibrate`): the row of the microscopic friction named by
-     * @p calibrated; with @p quasi_static mu_s = the table's quasi-static
-     * mu_eff, otherwise the table's mu(I) law (mu_s, mu_2, I_0). Throws
-     * InputError naming @p section if the table or the row is missing.
+     * `shearzone calibrate`, read by rheology::CalibrationTable): the row
+     * of the microscopic friction named by @p calibrated; with
+     * @p quasi_static mu_s = the table's quasi-static mu_eff, otherwise the
+     * form the table adopted for that material (the mu(I) law, or the
+     * power law mu_0 + a I^b). Throws InputError naming @p section if the
+     * table or the row is missing or the law is not constrained.
      */
     void apply_calibration(const std::string &table, bool quasi_static,
                            const std::string &section);
@@ -194,33 +188,14 @@ namespace shearzone::continuum
   };
 
   /**
-   * Throw InputError unless @p ok and @p value is finite: the message names
-   * the entry, its subsection, the value, what is @p allowed, and the fix.
-   */
-  void require_parameter(bool ok,
-                         const std::string &section,
-                         const std::string &entry,
-                         double value,
-                         const std::string &allowed);
-
-  /**
-   * Parse a parameter file (or, if @p is_text, the text itself) into @p prm,
-   * whose entries are declared. A malformed line, an unknown entry or a
-   * value outside its pattern throws InputError quoting the line and
-   * pointing to `shearzone COMMAND --help`.
-   */
-  void parse_parameter_input(const std::string &file_or_text,
-                             dealii::ParameterHandler &prm,
-                             bool is_text,
-                             const std::string &command);
-
-  /**
-   * Parse a parameter file (or, if @p is_text, the text itself) into
-   * @p params, with @p prm holding every declared entry afterwards.
-   * Throws InputError naming the problem; nothing is computed or written.
+   * Parse a parameter file (or, if @p is_text, the text itself) and the
+   * `--set` @p overrides into @p params, with @p prm holding every
+   * declared entry afterwards. Throws InputError naming the problem;
+   * nothing is computed or written.
    */
   void read_parameters(const std::string &file_or_text,
                        dealii::ParameterHandler &prm,
                        RunParameters &params,
-                       bool is_text = false);
+                       bool is_text = false,
+                       const std::vector<std::string> &overrides = {});
 } // namespace shearzone::continuum

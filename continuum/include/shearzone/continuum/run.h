@@ -7,6 +7,8 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <shearzone/common/command.h>
+#include <shearzone/common/revision.h>
 #include <shearzone/continuum/solver.h>
 
 #include <nlohmann/json.hpp>
@@ -16,15 +18,6 @@
 
 namespace shearzone::continuum
 {
-  /// Exit codes of `shearzone run`.
-  enum ExitCode : int
-  {
-    success = 0,
-    bad_input = 2,
-    numerical_failure = 3,
-    output_failure = 4
-  };
-
   /// Key of the differences from the exact reference in summary.json:
   /// "errors" for the quasi-static model, of which the reference is the
   /// exact limit, else "deviation_from_quasi_static_limit".
@@ -45,22 +38,24 @@ namespace shearzone::continuum
 
   /**
    * Run the scene of a parameter file (or parameter text, if @p is_text) on
-   * @p comm. Writes the output directory unless @p write_output is false,
-   * with @p extra adding its files before the directory is committed.
-   * Returns the summary; throws InputError or NumericalFailure.
+   * @p comm, with the `--set` @p overrides applied after it. Writes the
+   * output directory unless @p write_output is false, with @p extra adding
+   * its files before the directory is committed. Returns the summary;
+   * throws InputError, NumericalFailure or OutputError.
    */
   nlohmann::json run_scene(const std::string &file_or_text,
                            MPI_Comm comm,
                            bool is_text = false,
                            bool write_output = true,
-                           const ExtraOutput &extra = {});
+                           const ExtraOutput &extra = {},
+                           const std::vector<std::string> &overrides = {});
 
   /**
    * `shearzone study refinement FILE.prm`: the run of FILE.prm, with one
    * row per refinement cycle in refinement.csv (errors against the exact
-   * reference and observed rates) and refinement.png.
+   * reference and observed rates) and refinement.png. Returns an ExitCode.
    */
-  int study_command(int argc, char **argv, MPI_Comm comm);
+  int study_command(const ParameterFileInput &input, MPI_Comm comm);
 
   /**
    * The content of refinement.csv for a run's summary: one row per cycle
@@ -91,25 +86,39 @@ namespace shearzone::continuum
   double bench_time_to_go(const std::vector<std::string> &families,
                           const std::vector<double> &seconds);
 
+  /// The options of `shearzone bench continuum`.
+  struct BenchOptions
+  {
+    /// the scene; empty: the installed default scene
+    std::string scene;
+    /// the output directory
+    std::string output = "output/bench-continuum";
+    /// fewer cases (tests)
+    bool quick = false;
+    /// `--set` overrides of the scene
+    std::vector<std::string> overrides;
+  };
+
   /**
    * `shearzone bench continuum [SCENE.prm] [--output DIR] [--quick]`: runs
    * the scene with each of the solver's strategies (and the peers found on
    * this machine), one process at a time, and prints and writes (bench.csv,
    * bench.png) the errors against wall time, CPU time and peak memory.
+   * Returns an ExitCode.
    */
-  int bench_command(int argc, char **argv, MPI_Comm comm);
+  int bench_command(const BenchOptions &options, MPI_Comm comm);
 
-  /// The command-line entry: returns an ExitCode.
-  int run_command(int argc, char **argv, MPI_Comm comm);
+  /// `shearzone run FILE.prm [--set ...]`: returns an ExitCode.
+  int run_command(const ParameterFileInput &input, MPI_Comm comm);
 
-  /// Run a parameter file with @p extra outputs; report bad input and
-  /// numerical failure on the first process, as `shearzone COMMAND`.
-  /// Returns an ExitCode.
+  /// Every parameter of `run`, with its documentation and default (the
+  /// text `shearzone run --help` ends with).
+  std::string parameter_documentation();
+
+  /// Run a parameter file with @p extra outputs; report errors on the
+  /// first process, as `shearzone COMMAND`. Returns an ExitCode.
   int run_reporting_errors(const std::string &command,
-                           const std::string &file,
+                           const ParameterFileInput &input,
                            MPI_Comm comm,
                            const ExtraOutput &extra = {});
-
-  /// The git revision the executable was built from.
-  std::string revision();
 } // namespace shearzone::continuum

@@ -39,6 +39,7 @@
 
 #include <petscksp.h>
 
+#include <shearzone/common/errors.h>
 #include <shearzone/continuum/parameters.h>
 #include <shearzone/geometry/split_cylinder.h>
 
@@ -52,15 +53,10 @@ namespace shearzone::continuum
 {
   namespace LA = dealii::LinearAlgebraPETSc;
 
-  /**
-   * Numerical failure (Newton did not converge, the line search stalled, a
-   * NaN appeared). Reported as a failed run, never written as a result.
-   */
-  class NumericalFailure : public std::runtime_error
-  {
-  public:
-    using std::runtime_error::runtime_error;
-  };
+  /// Numerical failure (Newton did not converge, the line search stalled,
+  /// a NaN appeared): shearzone::NumericalFailure, reported as a failed
+  /// run, never written as a result.
+  using shearzone::NumericalFailure;
 
   /// A refraction point on the interface and the angles seen from it.
   struct RefractionEstimate

@@ -1,7 +1,7 @@
 #pragma once
 /**
  * @file coarse_grain.h
- * Coarse-grained fields of the split cylinder's cross-section (issue 6):
+ * Coarse-grained fields of the split cylinder's cross-section:
  * the axial velocity averaged along the axis and over time with a Gaussian
  * kernel in the (x, y) plane, the volume fraction, the shear-rate field
  * |grad u| from them, and the paper's zone measurement applied to the

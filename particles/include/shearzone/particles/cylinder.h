@@ -1,7 +1,7 @@
 #pragma once
 /**
  * @file cylinder.h
- * The split-cylinder scene of `shearzone dem` (issue 6): a cylinder along
+ * The split-cylinder scene of `shearzone dem`: a cylinder along
  * z, periodic in z, filled with spheres of two materials on either side of
  * a tilted plane, its wall of frozen spheres on a radial pressure servo and
  * moving in two halves along the axis; the coarse-grained axial velocity,

@@ -13,6 +13,7 @@
  * threads.
  */
 
+#include <shearzone/common/errors.h>
 #include <shearzone/particles/balance.h>
 #include <shearzone/particles/box.h>
 #include <shearzone/particles/contact.h>
@@ -29,10 +30,10 @@ namespace shearzone::particles
 {
   /// The run cannot go on: NaN or exploding kinetic energy; the message
   /// says where and what to change.
-  class NumericalBlowUp : public std::runtime_error
+  class NumericalBlowUp : public NumericalFailure
   {
   public:
-    using std::runtime_error::runtime_error;
+    using NumericalFailure::NumericalFailure;
   };
 
   /// Bad engine set-up (time step, box, overlaps); the message names the

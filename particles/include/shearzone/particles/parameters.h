@@ -183,7 +183,7 @@ namespace shearzone::particles
 
     /// Declare every subsection.
     static void declare(dealii::ParameterHandler &prm);
-    /// Parse and check; throws continuum::InputError.
+    /// Parse and check; throws InputError.
     void parse(dealii::ParameterHandler &prm);
     /// Check the combinations of the subsections.
     void check() const;
@@ -208,7 +208,7 @@ namespace shearzone::particles
   };
 
   /**
-   * The numbers of a comma-separated list; throws continuum::InputError
+   * The numbers of a comma-separated list; throws InputError
    * naming @p entry of @p section and the item that is not a number.
    */
   std::vector<double> parse_number_list(const std::string &text,
@@ -217,10 +217,11 @@ namespace shearzone::particles
 
   /**
    * Read a parameter file (or, if @p is_text, parameter text) into
-   * DemParameters. Throws continuum::InputError naming the line, the entry
+   * DemParameters. Throws InputError naming the line, the entry
    * and the fix for a malformed file or an unknown entry.
    */
   DemParameters read_parameters(const std::string &file_or_text,
                                 bool is_text = false,
-                                std::string *complete = nullptr);
+                                std::string *complete = nullptr,
+                                const std::vector<std::string> &overrides = {});
 } // namespace shearzone::particles

@@ -5,17 +5,48 @@
  * `shearzone bench dem`.
  */
 
+#include <shearzone/common/command.h>
+
+#include <cstddef>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace shearzone::particles
 {
   /**
-   * `shearzone dem FILE.prm` (or `--help`): run a DEM scene and write its
+   * `shearzone dem FILE.prm [--set ...]`: run a DEM scene and write its
    * output directory (parameters.prm, timeseries.csv, summary.json, HDF5
-   * snapshots with snapshots.xdmf, optional lammps/). Returns the exit code:
-   * 0 success, 2 bad input, 3 numerical failure, 4 output failure.
+   * snapshots with snapshots.xdmf, log.txt, optional lammps/). Returns the
+   * exit code: 0 success, 2 bad input, 3 numerical failure, 4 output
+   * failure.
    */
-  int dem_command(int argc, char **argv);
+  int dem_command(const ParameterFileInput &input);
+
+  /// Every parameter of `dem`, with its documentation and default (the
+  /// text `shearzone dem --help` ends with).
+  std::string parameter_documentation();
+
+  /// The options of `shearzone bench dem`.
+  struct BenchDemOptions
+  {
+    /// sphere counts
+    std::vector<std::size_t> sizes{4000, 32000};
+    /// timed steps per run
+    std::uint64_t steps = 2000;
+    /// rounds
+    unsigned int repeat = 3;
+    /// the LAMMPS executable (empty: the one found at configure time)
+    std::string lammps;
+    /// keep the LAMMPS inputs in this directory (empty: a temporary one)
+    std::string keep;
+    /// time one thread only
+    bool one_thread = false;
+    /// also time one thread pinned to each of the first two CPUs
+    bool per_core = false;
+    /// the pair kernel: automatic, generic, avx2 or avx512
+    std::string pair_kernel = "automatic";
+  };
 
   /**
    * `shearzone bench dem [--sizes N1,N2,...] [--steps S] [--repeat R]
@@ -32,7 +63,7 @@ namespace shearzone::particles
    * not be equally fast, and the unpinned 1-thread run may land on
    * either).
    */
-  int bench_command(int argc, char **argv);
+  int bench_command(const BenchDemOptions &options);
 
   /// A duration for progress lines: "42 s", "3.5 min" or "2.1 h".
   std::string format_seconds(double seconds);
@@ -42,5 +73,6 @@ namespace shearzone::particles
    * the output directory; throws the errors of the engine, input and
    * output. Used by dem_command() and the tests.
    */
-  void run_dem(const std::string &file_or_text, bool is_text = false);
+  void run_dem(const std::string &file_or_text, bool is_text = false,
+               const std::vector<std::string> &overrides = {});
 } // namespace shearzone::particles

@@ -48,6 +48,6 @@ namespace shearzone::particles
   Engine make_engine(const DemParameters &prm);
 
   /// make_engine() and Engine::setup(), a SetupError turned into the
-  /// continuum::InputError of bad input.
+  /// InputError of bad input.
   Engine make_set_up_engine(const DemParameters &prm);
 } // namespace shearzone::particles

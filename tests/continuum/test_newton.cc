@@ -17,6 +17,7 @@
 #include <random>
 
 using namespace dealii;
+using namespace shearzone;
 using namespace shearzone::continuum;
 
 namespace

@@ -2,18 +2,21 @@
 /**
  * @file process.h
  * Child processes without a shell, with their resource use: the plotting
- * scripts and the runs of `shearzone bench`.
+ * scripts, the runs of `shearzone bench`, LAMMPS. The one way the project
+ * starts a program: each argument reaches the child as it is, never
+ * through a shell.
  */
 
 #include <string>
 #include <vector>
 
-namespace shearzone::continuum
+namespace shearzone
 {
   /// How a child process ended and what it used.
   struct ProcessResult
   {
-    /// exit status; -1 if it could not be started, 128 + n if killed by
+    /// exit status; -1 if it could not be started (127 when GNU time
+    /// started it and the program was not found), 128 + n if killed by
     /// signal n
     int exit_code = -1;
     /// wall time from start to exit (s)
@@ -36,4 +39,23 @@ namespace shearzone::continuum
    */
   ProcessResult run_process(const std::vector<std::string> &argv,
                             const std::string &log);
-} // namespace shearzone::continuum
+
+  /// How a child's environment differs from the caller's.
+  struct ProcessOptions
+  {
+    /// remove the variables whose names start with one of these (e.g.
+    /// "OMPI_" and "PMIX_", which a program that is itself an MPI
+    /// singleton must strip before it starts mpirun)
+    std::vector<std::string> unset_prefixes;
+    /// set these, "NAME=VALUE" (after the removal)
+    std::vector<std::string> set;
+    /// the child's current directory, if not empty (@p log stays relative
+    /// to the caller's)
+    std::string working_directory;
+  };
+
+  /// run_process() with a changed environment.
+  ProcessResult run_process(const std::vector<std::string> &argv,
+                            const std::string &log,
+                            const ProcessOptions &options);
+} // namespace shearzone

@@ -1,5 +1,5 @@
 // Child processes with their resource use (wait4).
-#include <shearzone/continuum/process.h>
+#include <shearzone/common/process.h>
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -18,7 +18,7 @@
 
 extern char **environ;
 
-namespace shearzone::continuum
+namespace shearzone
 {
   namespace
   {
@@ -32,6 +32,23 @@ namespace shearzone::continuum
   ProcessResult run_process(const std::vector<std::string> &argv_in,
                             const std::string &log)
   {
+    return run_process(argv_in, log, ProcessOptions());
+  }
+
+  ProcessResult run_process(const std::vector<std::string> &argv_in,
+                            const std::string &log_in,
+                            const ProcessOptions &options)
+  {
+    const std::string &working_directory = options.working_directory;
+    // the log and GNU time's file are opened by the child after it changed
+    // directory: make them absolute first
+    std::string log = log_in;
+    if (!working_directory.empty() && !log.empty() && log[0] != '/')
+      {
+        char cwd[4096];
+        if (::getcwd(cwd, sizeof cwd))
+          log = std::string(cwd) + "/" + log;
+      }
     ProcessResult result;
     const bool with_time = access(gnu_time, X_OK) == 0;
     const std::string memory_file = log + ".maxrss";
@@ -49,10 +66,37 @@ namespace shearzone::continuum
       argv.push_back(a.data());
     argv.push_back(nullptr);
 
+    std::vector<std::string> env_text;
+    for (char **e = environ; *e; ++e)
+      {
+        const std::string v = *e;
+        bool keep = true;
+        for (const std::string &p : options.unset_prefixes)
+          keep = keep && v.compare(0, p.size(), p) != 0;
+        const std::string name = v.substr(0, v.find('='));
+        for (const std::string &o : options.set)
+          keep = keep && o.substr(0, o.find('=')) != name;
+        if (keep)
+          env_text.push_back(v);
+      }
+    env_text.insert(env_text.end(), options.set.begin(), options.set.end());
+    std::vector<char *> envp;
+    for (std::string &v : env_text)
+      envp.push_back(v.data());
+    envp.push_back(nullptr);
+#if defined(__GLIBC__) && (__GLIBC__ > 2 || __GLIBC_MINOR__ >= 29)
+    if (!working_directory.empty())
+      posix_spawn_file_actions_addchdir_np(&actions,
+                                           working_directory.c_str());
+#else
+    if (!working_directory.empty())
+      return result;
+#endif
+
     const auto start = std::chrono::steady_clock::now();
     pid_t pid = 0;
     const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(),
-                                environ);
+                                envp.data());
     posix_spawn_file_actions_destroy(&actions);
     if (rc != 0)
       return result;
@@ -90,4 +134,4 @@ namespace shearzone::continuum
       }
     return result;
   }
-} // namespace shearzone::continuum
+} // namespace shearzone

@@ -14,6 +14,7 @@
 #include <map>
 #include <sstream>
 
+using namespace shearzone;
 using namespace shearzone::continuum;
 namespace fs = std::filesystem;
 
@@ -125,7 +126,7 @@ TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
   RunParameters p;
   read_parameters(dir + "/parameters.prm", prm, p);
   EXPECT_DOUBLE_EQ(p.geometry.interface_angle_deg, 30.);
-  EXPECT_DOUBLE_EQ(p.material[1].law.mu_s, 0.37);
+  EXPECT_DOUBLE_EQ(p.material[1].law.static_friction(), 0.37);
 }
 
 TEST(SceneFiles, EveryContinuumSceneFileIsValidInput)
@@ -156,21 +157,21 @@ TEST(SceneFiles, EveryContinuumSceneFileIsValidInput)
   EXPECT_GE(n, 4u);
 }
 
-TEST(Regression, DefaultQ3SceneIsWithinAThousandthOfADegree)
+TEST(Regression, DefaultQ3SceneIsWithinHalfAThousandthOfADegree)
 {
   if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
     GTEST_SKIP() << "serial test";
-  // the bench's claim against FreeFem++'s finest level (0.0010 deg):
-  // measured 0.00017 / -0.00031 deg and 4.9e-6 R at 0f7fd9f; the default
-  // Q2 at the same 6 cycles is 0.0026 / -0.0048 deg off
+  // README.md's figures: about 0.0003 deg and 5e-6 R from the exact
+  // answer (0.00017 / -0.00032 deg and 5.0e-6 R); the default Q2 at the
+  // same 6 cycles is 0.0026 / -0.0048 deg off
   const auto s = run_scene(
     read_file(SHEARZONE_SOURCE_DIR "/continuum/scenes/default_q3.prm") +
       "\nsubsection Output\n  set Verbosity = 0\nend\n",
     MPI_COMM_WORLD, true, false);
   EXPECT_EQ(s["refraction_point_estimate"], "centre line");
-  EXPECT_NEAR(s["errors"]["phi1_deg"].get<double>(), 0., 1e-3);
-  EXPECT_NEAR(s["errors"]["phi2_deg"].get<double>(), 0., 1e-3);
-  EXPECT_LT(s["errors"]["refraction_point_over_R"].get<double>(), 3e-5);
+  EXPECT_NEAR(s["errors"]["phi1_deg"].get<double>(), 0., 5e-4);
+  EXPECT_NEAR(s["errors"]["phi2_deg"].get<double>(), 0., 5e-4);
+  EXPECT_LT(s["errors"]["refraction_point_over_R"].get<double>(), 1e-5);
 }
 
 namespace
@@ -339,14 +340,14 @@ TEST(Mpi, TwoProcessesGiveTheAnglesOfOne)
   // every process solves the same scene alone, too
   const auto serial = run_scene(text, MPI_COMM_SELF, true, false);
   EXPECT_EQ(serial["processes"].get<unsigned int>(), 1u);
-  // The meshes may differ by a few cells where p4est cannot coarsen a
-  // family split between processes.
-  EXPECT_NEAR(parallel["cells"].get<double>() / serial["cells"].get<double>(),
-              1., 0.01);
+  // The same mesh and the same answer, to the round-off of the parallel
+  // linear algebra (about 1e-9 deg; it varies from run to run).
+  EXPECT_EQ(parallel["cells"].get<unsigned int>(),
+            serial["cells"].get<unsigned int>());
   EXPECT_NEAR(parallel["phi1_deg"].get<double>(),
-              serial["phi1_deg"].get<double>(), 0.01);
+              serial["phi1_deg"].get<double>(), 1e-6);
   EXPECT_NEAR(parallel["phi2_deg"].get<double>(),
-              serial["phi2_deg"].get<double>(), 0.01);
+              serial["phi2_deg"].get<double>(), 1e-6);
 }
 
 struct BadCase
@@ -562,8 +563,8 @@ TEST(Regression, HeldOutSceneNotStoppedOnACoincidentallySmallChange)
 {
   if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
     GTEST_SKIP() << "serial test";
-  // A scene drawn at random from issue 3's family (results/continuum-
-  // accuracy/heldout.py, seed 1): its extrapolated angles changed by 0.015
+  // A scene drawn at random from the accuracy study's family
+  // (results/continuum-accuracy/heldout.py, seed 1): its extrapolated angles changed by 0.015
   // deg from cycle 3 to 4 after 0.40 deg the cycle before, and stopping on
   // that change alone reported phi2 0.166 deg and the point 2.0e-3 R off.
   const auto s = run_scene(default_scene() + R"(
@@ -588,7 +589,7 @@ end
   EXPECT_LT(angle_change(c, 4), 0.05);
   EXPECT_GT(std::abs(c[4]["errors"]["phi2_deg"].get<double>()), 0.05);
   // the guarded estimate asks for more cycles, and the answer is within the
-  // bar of issue 3
+  // 0.05 deg accuracy target
   EXPECT_GT(c.size(), 5u);
   EXPECT_LE(std::abs(s["errors"]["phi1_deg"].get<double>()), 0.05);
   EXPECT_LE(std::abs(s["errors"]["phi2_deg"].get<double>()), 0.05);
