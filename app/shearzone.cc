@@ -58,6 +58,25 @@ namespace
     };
   }
 
+  /**
+   * A sub-command of @p parent that reads a parameter file: its FILE
+   * (required), --set, and the help text ending with every parameter of
+   * @p parameters.
+   */
+  CLI::App *add_parameter_file_command(CLI::App &parent,
+                                       const std::string &name,
+                                       const std::string &description,
+                                       ParameterFileInput &input,
+                                       std::string (*parameters)())
+  {
+    CLI::App *command = parent.add_subcommand(name, description);
+    command->add_option("FILE", input.file, "The scene's parameter file.")
+      ->required();
+    add_set_option(*command, input.overrides);
+    command->footer(parameters_footer(parameters));
+    return command;
+  }
+
   const char *const exit_codes =
     "\nExit codes: 0 done, 2 bad input, 3 numerical failure (nothing written "
     "as a result), 4 output failure, 5 interrupted (run the same command "
@@ -83,21 +102,19 @@ int main(int argc, char **argv)
 
   // shearzone run
   ParameterFileInput run_input;
-  CLI::App *run = app.add_subcommand(
-    "run", "Continuum solve of a split-cylinder scene: writes the output "
-           "directory of Output/Directory (summary.json, shear_rate.png, "
-           "fields, parameters.prm, log.txt).");
-  run->add_option("FILE", run_input.file, "The scene's parameter file.")
-    ->required();
-  add_set_option(*run, run_input.overrides);
-  run->footer(parameters_footer(&continuum::parameter_documentation));
+  CLI::App *run = add_parameter_file_command(
+    app, "run",
+    "Continuum solve of a split-cylinder scene: writes the output directory "
+    "of Output/Directory (summary.json, shear_rate.png, fields, "
+    "parameters.prm, log.txt).",
+    run_input, &continuum::parameter_documentation);
 
   // shearzone study refinement
   ParameterFileInput study_input;
   CLI::App *study = app.add_subcommand("study", "Studies of a scene.");
   study->require_subcommand(1);
-  CLI::App *refinement = study->add_subcommand(
-    "refinement",
+  CLI::App *refinement = add_parameter_file_command(
+    *study, "refinement",
     "Refinement study: runs the scene and writes, besides the run's output, "
     "refinement.csv (one row per refinement cycle: errors of the "
     "refraction point, of the zone's centre line on the interface, L1 "
@@ -105,11 +122,8 @@ int main(int argc, char **argv)
     "observed rates), refinement_rates.csv (least-squares rates over the "
     "last half of the cycles) and refinement.png. The resolutions are the "
     "cycles of subsection Mesh refinement; the eps schedule that of "
-    "subsection Nonlinear solver.");
-  refinement->add_option("FILE", study_input.file, "The scene's parameter file.")
-    ->required();
-  add_set_option(*refinement, study_input.overrides);
-  refinement->footer(parameters_footer(&continuum::parameter_documentation));
+    "subsection Nonlinear solver.",
+    study_input, &continuum::parameter_documentation);
 
   // shearzone bench continuum | dem
   CLI::App *bench = app.add_subcommand("bench", "Benchmarks that print figures.");
@@ -162,14 +176,12 @@ int main(int argc, char **argv)
 
   // shearzone dem
   ParameterFileInput dem_input;
-  CLI::App *dem = app.add_subcommand(
-    "dem", "Particle (DEM) run of a scene: writes the output directory of "
-           "Output/Directory (timeseries.csv, summary.json, snapshots, "
-           "parameters.prm, log.txt).");
-  dem->add_option("FILE", dem_input.file, "The scene's parameter file.")
-    ->required();
-  add_set_option(*dem, dem_input.overrides);
-  dem->footer(parameters_footer(&particles::parameter_documentation));
+  CLI::App *dem = add_parameter_file_command(
+    app, "dem",
+    "Particle (DEM) run of a scene: writes the output directory of "
+    "Output/Directory (timeseries.csv, summary.json, snapshots, "
+    "parameters.prm, log.txt).",
+    dem_input, &particles::parameter_documentation);
 
   // shearzone calibrate
   calibration::CalibrateOptions calibrate_options;

@@ -106,6 +106,10 @@ add_test(NAME app.command_line
           $<TARGET_FILE:shearzone> ${CMAKE_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/command-line)
 set_tests_properties(app.command_line PROPERTIES PROCESSORS 2)
+# The modules' dependencies point one way (includes and links).
+add_test(NAME app.layout
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/app/test_layout.py
+          ${CMAKE_SOURCE_DIR})
 # The installation: `cmake --install` into a temporary prefix gives a binary
 # that finds its scripts relative to itself (its default run writes the PNG).
 add_test(NAME app.install
