@@ -43,8 +43,9 @@ add_library(shearzone_particles STATIC
   source/run.cc
   source/cylinder.cc
   source/bench.cc)
+# (HDF5 public: the tests read the snapshots back with its C API)
 target_include_directories(shearzone_particles PUBLIC include
-  PRIVATE ${SHEARZONE_HDF5_INCLUDE})
+  ${SHEARZONE_HDF5_INCLUDE})
 target_link_libraries(shearzone_particles shearzone_dem_core
   shearzone_parameters ${SHEARZONE_HDF5_LIBRARY})
 set_source_files_properties(source/bench.cc PROPERTIES COMPILE_DEFINITIONS

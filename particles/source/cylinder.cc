@@ -173,10 +173,18 @@ namespace shearzone::particles
           "in subsection 'Pressure control' at most " +
           std::to_string(g / gain) + " 1/s, or a smaller 'Time step'.");
     }
-    StagedDirectory out(prm.output.directory, MPI_COMM_SELF);
+    // a restart continues in the interrupted run's DIR.partial (its
+    // snapshot_start.h5 and log kept); a fresh run starts it empty
+    const bool restarted = !prm.output.restart_file.empty();
+    const bool had_partial =
+      restarted &&
+      std::filesystem::is_directory(
+        output_directory_name(prm.output.directory) + ".partial");
+    StagedDirectory out(prm.output.directory, MPI_COMM_SELF, restarted);
     const std::string dir = out.path();
-    write_file_atomically(dir + "/parameters.prm", complete);
-    write_snapshot(engine, dir + "/snapshot_start.h5");
+    // the initial placement (the engine before a checkpoint is read)
+    if (!had_partial || !std::filesystem::exists(dir + "/snapshot_start.h5"))
+      write_snapshot(engine, dir + "/snapshot_start.h5");
     std::cout << "dem: split cylinder, " << engine.particles().n_free()
               << " spheres, " << engine.particles().size() - n_free
               << " wall spheres, radius " << frame.radius / pp.min_radius
@@ -269,10 +277,29 @@ namespace shearzone::particles
       }
     catch (const InputError &)
       {
-        // refused input leaves no output directory behind
-        out.discard();
+        // refused input leaves no output directory behind (but an
+        // interrupted run's, to be restarted from an intact checkpoint)
+        if (!had_partial)
+          out.discard();
         throw;
       }
+    write_file_atomically(dir + "/parameters.prm", complete);
+    {
+      // what the interrupted run left that this one writes anew
+      std::error_code ec;
+      for (const char *f : {"summary.json", "angles.csv", "fields.csv",
+                            "fields.h5", "fields.xdmf", "spheres.csv",
+                            "snapshot_end.h5", "snapshots.xdmf"})
+        std::filesystem::remove(dir + "/" + f, ec);
+    }
+    // the series so far (a checkpoint's), then each row as it is sampled
+    SeriesFile series_file;
+    series_file.open(dir + "/timeseries.csv", series.str());
+    const auto sample = [&](std::ostringstream &row) {
+      const std::string text = row.str();
+      series << text;
+      series_file.append(text);
+    };
     const auto save_to = [&](const std::string &file, const std::uint64_t file_hash) {
       nlohmann::json j;
       j["shearing"] = shearing;
@@ -324,8 +351,13 @@ namespace shearzone::particles
                           << std::endl;
               }
             if (engine.steps() % prm.output.sample_interval == 0)
-              series << engine.time() << ",compress,0," << sigma / p << ','
-                     << radius / pp.min_radius << ',' << ke << '\n';
+              {
+                std::ostringstream row;
+                row << std::setprecision(8) << engine.time()
+                    << ",compress,0," << sigma / p << ','
+                    << radius / pp.min_radius << ',' << ke << '\n';
+                sample(row);
+              }
             if (engine.time() > 1. / g && std::fabs(sigma / p - 1.) < 0.02 &&
                 ke < ke_limit)
               {
@@ -395,9 +427,14 @@ namespace shearzone::particles
         sigma = radial_servo(engine, frame, cp.length, p, g, radius);
         const double disp = (engine.time() - t_start) * V / d;
         if (engine.steps() % prm.output.sample_interval == 0)
-          series << engine.time() << ",shear," << disp << ',' << sigma / p
-                 << ',' << radius / pp.min_radius << ','
-                 << engine.measure().kinetic_energy << '\n';
+          {
+            std::ostringstream row;
+            row << std::setprecision(8) << engine.time() << ",shear,"
+                << disp << ',' << sigma / p << ','
+                << radius / pp.min_radius << ','
+                << engine.measure().kinetic_energy << '\n';
+            sample(row);
+          }
         if (engine.time() >= t_avg && engine.steps() % cp.sample_interval == 0)
           {
             const Particles &q = engine.particles();
@@ -531,7 +568,7 @@ namespace shearzone::particles
                          {"friction", st.friction}},
                         dir, "fields", r_mean);
     }
-    write_file_atomically(dir + "/timeseries.csv", series.str());
+    series_file.close();
     {
       // the spheres at the end, with their mean axial velocity over the
       // window (the paper's Fig. 1b marks the slow ones)

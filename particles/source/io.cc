@@ -4,6 +4,9 @@
 #include <shearzone/particles/io.h>
 
 #include <hdf5.h>
+#include <unistd.h>
+
+#include <algorithm>
 
 #include <cmath>
 #include <cstdio>
@@ -12,6 +15,7 @@
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <type_traits>
 
 namespace shearzone::particles
 {
@@ -19,20 +23,50 @@ namespace shearzone::particles
 
   namespace
   {
-    /// Write an N x columns dataset of doubles (columns 1: a vector).
-    void dataset(const hid_t file, const char *name, const double *data,
-                 const std::size_t n, const std::size_t columns, bool &ok)
+    /// Attach the string attribute "units" = @p units to @p object.
+    void units_attribute(const hid_t object, const char *units, bool &ok)
     {
+      const hid_t type = H5Tcopy(H5T_C_S1);
+      H5Tset_size(type, std::strlen(units));
+      H5Tset_strpad(type, H5T_STR_NULLTERM);
+      const hid_t space = H5Screate(H5S_SCALAR);
+      const hid_t a = H5Acreate2(object, "units", type, space, H5P_DEFAULT,
+                                 H5P_DEFAULT);
+      ok = ok && a >= 0 && H5Awrite(a, type, units) >= 0;
+      if (a >= 0)
+        H5Aclose(a);
+      H5Sclose(space);
+      H5Tclose(type);
+    }
+
+    /// Write an N x columns dataset (columns 1: a vector) of @p data, of
+    /// memory type @p type (float64 or int64 in the file), with its units.
+    template <typename T>
+    void typed_dataset(const hid_t file, const char *name, const T *data,
+                       const std::size_t n, const std::size_t columns,
+                       const char *units, bool &ok)
+    {
+      const hid_t type = std::is_floating_point_v<T> ? H5T_NATIVE_DOUBLE :
+                                                       H5T_NATIVE_INT64;
       const hsize_t dims[2] = {n, columns};
       const hid_t space = H5Screate_simple(columns == 1 ? 1 : 2, dims, nullptr);
-      const hid_t set = H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space,
-                                   H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      const hid_t set = H5Dcreate2(file, name, type, space, H5P_DEFAULT,
+                                   H5P_DEFAULT, H5P_DEFAULT);
       ok = ok && set >= 0 &&
-           H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
-                    data) >= 0;
+           H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0;
       if (set >= 0)
-        H5Dclose(set);
+        {
+          units_attribute(set, units, ok);
+          H5Dclose(set);
+        }
       H5Sclose(space);
+    }
+
+    void dataset(const hid_t file, const char *name, const double *data,
+                 const std::size_t n, const std::size_t columns,
+                 const char *units, bool &ok)
+    {
+      typed_dataset(file, name, data, n, columns, units, ok);
     }
 
     void attribute(const hid_t file, const char *name, const double *data,
@@ -80,24 +114,24 @@ namespace shearzone::particles
     if (f < 0)
       throw OutputError("Cannot create the snapshot '" + tmp + "'");
     bool ok = true;
-    const auto vec = [&](const char *name, const std::vector<Vec3> &a) {
-      dataset(f, name, &a[0].x, n, 3, ok);
+    const auto vec = [&](const char *name, const std::vector<Vec3> &a,
+                         const char *units) {
+      dataset(f, name, n > 0 ? &a[0].x : nullptr, n, 3, units, ok);
     };
-    vec("position", p.x);
-    vec("velocity", p.v);
-    vec("angular_velocity", p.w);
-    vec("force", p.f);
-    dataset(f, "radius", p.radius.data(), n, 1, ok);
-    std::vector<double> tmpd(n);
-    for (std::size_t i = 0; i < n; ++i)
-      tmpd[i] = static_cast<double>(p.id[i]);
-    dataset(f, "id", tmpd.data(), n, 1, ok);
-    for (std::size_t i = 0; i < n; ++i)
-      tmpd[i] = p.material[i];
-    dataset(f, "material", tmpd.data(), n, 1, ok);
-    for (std::size_t i = 0; i < n; ++i)
-      tmpd[i] = p.group[i];
-    dataset(f, "group", tmpd.data(), n, 1, ok);
+    vec("position", p.x, "m");
+    vec("velocity", p.v, "m/s");
+    vec("angular_velocity", p.w, "1/s");
+    vec("force", p.f, "N");
+    dataset(f, "radius", p.radius.data(), n, 1, "m", ok);
+    std::vector<std::int64_t> ints(n);
+    const auto integers = [&](const char *name, const auto &a) {
+      for (std::size_t i = 0; i < n; ++i)
+        ints[i] = static_cast<std::int64_t>(a[i]);
+      typed_dataset(f, name, ints.data(), n, 1, "1", ok);
+    };
+    integers("id", p.id);
+    integers("material", p.material);
+    integers("group", p.group);
     const double t = engine.time();
     attribute(f, "time", &t, 1, ok);
     const double box[4] = {engine.box().length.x, engine.box().length.y,
@@ -118,10 +152,13 @@ namespace shearzone::particles
     for (const auto &s : snapshots)
       {
         const auto item = [&](const std::string &name, const int cols) {
+          const bool integer =
+            name == "id" || name == "material" || name == "group";
           std::ostringstream o;
           o << "     <DataItem Dimensions=\"" << s.n
-            << (cols > 1 ? " 3" : "")
-            << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
+            << (cols > 1 ? " 3" : "") << "\" NumberType=\""
+            << (integer ? "Int" : "Float")
+            << "\" Precision=\"8\" Format=\"HDF\">"
             << s.file << ":/" << name << "</DataItem>\n";
           return o.str();
         };
@@ -143,6 +180,110 @@ namespace shearzone::particles
       }
     x << "  </Grid>\n </Domain>\n</Xdmf>\n";
     write_file_atomically(file, x.str());
+  }
+
+  std::vector<SnapshotRecord> earlier_snapshots(const std::string &dir,
+                                                const std::uint64_t before_step,
+                                                const bool remove_later)
+  {
+    std::vector<std::pair<std::uint64_t, SnapshotRecord>> found;
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+      return {};
+    for (const auto &entry : fs::directory_iterator(dir, ec))
+      {
+        const std::string name = entry.path().filename().string();
+        // snapshot_NNNNNNNNN.h5
+        if (name.size() != 21 || name.compare(0, 9, "snapshot_") != 0 ||
+            name.compare(18, 3, ".h5") != 0 ||
+            name.find_first_not_of("0123456789", 9) != 18)
+          continue;
+        const std::uint64_t step = std::stoull(name.substr(9, 9));
+        bool keep = step < before_step;
+        SnapshotRecord r{name, 0., 0};
+        if (keep)
+          {
+            // its time and size, as the interrupted run recorded them
+            H5E_BEGIN_TRY
+              {
+                const hid_t f = H5Fopen(entry.path().c_str(), H5F_ACC_RDONLY,
+                                        H5P_DEFAULT);
+                keep = f >= 0;
+                if (keep)
+                  {
+                    const hid_t a = H5Aopen(f, "time", H5P_DEFAULT);
+                    keep = a >= 0 &&
+                           H5Aread(a, H5T_NATIVE_DOUBLE, &r.time) >= 0;
+                    if (a >= 0)
+                      H5Aclose(a);
+                    const hid_t set = H5Dopen2(f, "radius", H5P_DEFAULT);
+                    if (set >= 0)
+                      {
+                        const hid_t space = H5Dget_space(set);
+                        hsize_t dims[1] = {0};
+                        keep = keep &&
+                               H5Sget_simple_extent_ndims(space) == 1 &&
+                               H5Sget_simple_extent_dims(space, dims,
+                                                         nullptr) == 1;
+                        r.n = dims[0];
+                        H5Sclose(space);
+                        H5Dclose(set);
+                      }
+                    else
+                      keep = false;
+                    H5Fclose(f);
+                  }
+              }
+            H5E_END_TRY;
+          }
+        if (keep)
+          found.emplace_back(step, r);
+        else if (remove_later)
+          fs::remove(entry.path(), ec);
+      }
+    std::sort(found.begin(), found.end(),
+              [](const auto &a, const auto &b) { return a.first < b.first; });
+    std::vector<SnapshotRecord> records;
+    for (const auto &f : found)
+      records.push_back(f.second);
+    return records;
+  }
+
+  SeriesFile::~SeriesFile()
+  {
+    if (out)
+      std::fclose(out);
+  }
+
+  void SeriesFile::open(const std::string &file, const std::string &text)
+  {
+    if (out)
+      std::fclose(out);
+    name = file;
+    out = std::fopen(file.c_str(), "wb");
+    if (!out)
+      throw OutputError("Cannot create the time series '" + file + "'");
+    append(text);
+  }
+
+  void SeriesFile::append(const std::string &row)
+  {
+    if (!out ||
+        std::fwrite(row.data(), 1, row.size(), out) != row.size() ||
+        std::fflush(out) != 0)
+      throw OutputError("Cannot write the time series '" + name + "'");
+  }
+
+  void SeriesFile::close()
+  {
+    if (!out)
+      return;
+    bool ok = std::fflush(out) == 0;
+    ok = (::fsync(::fileno(out)) == 0) && ok;
+    ok = (std::fclose(out) == 0) && ok;
+    out = nullptr;
+    if (!ok)
+      throw OutputError("Cannot write the time series '" + name + "'");
   }
 
   void write_grid_fields(const std::vector<GridField> &fields,
@@ -171,7 +312,8 @@ namespace shearzone::particles
         for (std::size_t k = 0; k < v.size(); ++k)
           if (!f.grid.valid[k])
             v[k] = std::nan("");
-        dataset(h, f.name.c_str(), v.data(), g.ny, g.nx, ok);
+        // the fields are scaled to dimensionless ratios (fields.csv)
+        dataset(h, f.name.c_str(), v.data(), g.ny, g.nx, "1", ok);
       }
     const double origin[2] = {g.x0 / unit, g.y0 / unit}, spacing = g.h / unit;
     attribute(h, "origin_xy", origin, 2, ok);

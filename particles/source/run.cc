@@ -112,9 +112,38 @@ namespace shearzone::particles
                   << "' at t = " << engine.time() << " s, step "
                   << engine.steps() << std::endl;
       }
-    StagedDirectory out(prm.output.directory, MPI_COMM_SELF);
+    // a restart keeps the snapshots before the checkpoint: those of the
+    // interrupted run's DIR.partial, or, if it finished (at an earlier
+    // End time), those of DIR, copied
+    const bool restarted = !prm.output.restart_file.empty();
+    const std::string final_dir = output_directory_name(prm.output.directory);
+    StagedDirectory out(prm.output.directory, MPI_COMM_SELF, restarted);
     const std::string dir = out.path();
+    if (restarted)
+      {
+        std::vector<SnapshotRecord> earlier =
+          earlier_snapshots(dir, engine.steps());
+        if (earlier.empty())
+          {
+            earlier = earlier_snapshots(final_dir, engine.steps(), false);
+            for (const auto &s : earlier)
+              fs::copy_file(final_dir + "/" + s.file, dir + "/" + s.file,
+                            fs::copy_options::overwrite_existing);
+          }
+        snapshots = earlier;
+        // what the interrupted run left that this one writes anew
+        std::error_code ec;
+        fs::remove(dir + "/summary.json", ec);
+      }
     write_file_atomically(dir + "/parameters.prm", complete);
+    // the series so far, then each row as it is sampled
+    SeriesFile series_file;
+    series_file.open(dir + "/timeseries.csv", series);
+    const auto sample = [&]() {
+      const std::string row = series_row(engine);
+      series += row;
+      series_file.append(row);
+    };
     const double dt = engine.parameters().time_step;
     const std::uint64_t last_step = static_cast<std::uint64_t>(
       std::llround(prm.run.end_time / dt));
@@ -132,7 +161,7 @@ namespace shearzone::particles
     };
     snapshot();
     if (engine.steps() == 0)
-      series += series_row(engine);
+      sample();
     std::cout << "dem: " << engine.particles().n_free() << " spheres ("
               << engine.particles().size() - engine.particles().n_free()
               << " frozen), time step " << dt << " s (stability limit "
@@ -159,7 +188,7 @@ namespace shearzone::particles
         engine.run(next_stop(engine.steps()) - engine.steps());
         const std::uint64_t s = engine.steps();
         if (s % prm.output.sample_interval == 0)
-          series += series_row(engine);
+          sample();
         if (prm.output.snapshot_interval > 0 &&
             s % prm.output.snapshot_interval == 0 && s != last_step)
           snapshot();
@@ -184,9 +213,9 @@ namespace shearzone::particles
           }
       }
     if (last_step % prm.output.sample_interval != 0)
-      series += series_row(engine);
+      sample();
     snapshot();
-    write_file_atomically(dir + "/timeseries.csv", series);
+    series_file.close();
     const double wall = since(t0);
     const Measurement m = engine.measure();
     nlohmann::json j;

@@ -9,6 +9,7 @@
 #include <shearzone/particles/engine.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -23,9 +24,11 @@ namespace shearzone::particles
 
   /**
    * Write the spheres of @p engine to the HDF5 file @p file (written as
-   * FILE.tmp, then renamed): datasets position, velocity, angular_velocity
-   * (N x 3, m, m/s, 1/s), force (N x 3, N), radius (m), id, material,
-   * group, and attributes time (s) and box (m). Throws OutputError.
+   * FILE.tmp, then renamed): float64 datasets position, velocity,
+   * angular_velocity (N x 3, m, m/s, 1/s), force (N x 3, N), radius (N,
+   * m); int64 datasets id, material, group (N, 1); each with a string
+   * attribute "units". File attributes time (s) and box_and_offset (L_x,
+   * L_y, L_z, Lees-Edwards offset; m). Throws OutputError.
    */
   void write_snapshot(const Engine &engine, const std::string &file);
 
@@ -44,6 +47,42 @@ namespace shearzone::particles
   void write_xdmf(const std::vector<SnapshotRecord> &snapshots,
                   const std::string &file);
 
+  /**
+   * The snapshots snapshot_NNNNNNNNN.h5 of @p dir with a step below
+   * @p before_step, in the order of their steps, each with the time and
+   * sphere count read from it (those of a run interrupted after them).
+   * Files of later steps and unreadable ones are removed from @p dir
+   * (@p remove_later). A missing @p dir gives none.
+   */
+  std::vector<SnapshotRecord> earlier_snapshots(const std::string &dir,
+                                                std::uint64_t before_step,
+                                                bool remove_later = true);
+
+  /**
+   * A CSV time series written as the run goes: open() writes the text so
+   * far (the header, or a checkpoint's series), append() adds a row; each
+   * is flushed, so that an interrupted run leaves the rows up to then.
+   * Throws OutputError.
+   */
+  class SeriesFile
+  {
+  public:
+    SeriesFile() = default;
+    SeriesFile(const SeriesFile &) = delete;
+    SeriesFile &operator=(const SeriesFile &) = delete;
+    ~SeriesFile();
+    /// Create (truncate) @p file and write @p text.
+    void open(const std::string &file, const std::string &text);
+    /// Append @p row (newline included) and flush.
+    void append(const std::string &row);
+    /// Flush, fsync and close.
+    void close();
+
+  private:
+    std::FILE *out = nullptr;
+    std::string name;
+  };
+
   /// A named field on a grid, for write_grid_fields().
   struct GridField
   {
@@ -55,7 +94,8 @@ namespace shearzone::particles
 
   /**
    * Write coarse-grained fields on one node grid to the HDF5 file
-   * @p dir/@p stem.h5 (datasets ny x nx, NaN where a field is invalid;
+   * @p dir/@p stem.h5 (float64 datasets ny x nx with units "1": the
+   * fields are dimensionless ratios; NaN where a field is invalid;
    * attributes origin and spacing, scaled by 1 / @p unit) and the XDMF
    * file @p dir/@p stem.xdmf (a 2DCoRectMesh) so that ParaView opens
    * them; both atomically. Throws OutputError, std::invalid_argument if
