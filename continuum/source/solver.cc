@@ -14,6 +14,7 @@
 
 #include <deal.II/numerics/vector_tools.h>
 
+#include <shearzone/continuum/driver.h>
 #include <shearzone/continuum/mesh.h>
 #include <shearzone/continuum/solver.h>
 
@@ -334,256 +335,307 @@ namespace shearzone::continuum
       }
   }
 
+  AntiplaneSolver::CellScratch::CellScratch(const unsigned int n,
+                                            const unsigned int nq)
+    : matrix(n, n)
+    , rhs(n)
+    , local(n)
+    , dof_indices(n)
+    , grads(nq)
+  {}
+
+  Mat AntiplaneSolver::sequential_block()
+  {
+    Mat A = system_matrix.petsc_matrix(), block = A;
+    PetscBool is_mpi = PETSC_FALSE;
+    check_petsc(PetscObjectTypeCompare(reinterpret_cast<PetscObject>(A),
+                                       MATMPIAIJ, &is_mpi),
+                "PetscObjectTypeCompare");
+    if (is_mpi)
+      {
+        Mat off;
+        const PetscInt *colmap;
+        check_petsc(MatMPIAIJGetSeqAIJ(A, &block, &off, &colmap),
+                    "MatMPIAIJGetSeqAIJ");
+      }
+    return block;
+  }
+
+  void AntiplaneSolver::build_direct_assembly(Mat block)
+  {
+    const unsigned int n = quadrature().n_dofs;
+    const std::size_t n2 = std::size_t(n) * n;
+    std::vector<types::global_dof_index> local_dofs(n);
+    DirectAssembly &da = direct_assembly;
+    da.kind.assign(tria.n_active_cells(), DirectAssembly::general);
+    da.positions.assign(tria.n_active_cells() * n2, -1);
+    da.first.assign(tria.n_active_cells() * (n + 1), 0);
+    da.expansion_start.assign(tria.n_active_cells() + 1, 0);
+    da.matrix_start.assign(tria.n_active_cells() + 1, 0);
+    da.diagonal_start.assign(tria.n_active_cells() + 1, 0);
+    PetscInt rows = 0;
+    const PetscInt *ia = nullptr, *ja = nullptr;
+    PetscBool done = PETSC_FALSE;
+    check_petsc(MatGetRowIJ(block, 0, PETSC_FALSE, PETSC_FALSE, &rows, &ia,
+                            &ja, &done),
+                "MatGetRowIJ");
+    const auto position = [&](const PetscInt row, const PetscInt col) {
+      const PetscInt *k = std::lower_bound(ja + ia[row], ja + ia[row + 1], col);
+      AssertThrow(k != ja + ia[row + 1] && *k == col, ExcInternalError());
+      return static_cast<PetscInt>(k - ja);
+    };
+    for (const auto &cell : dofs.active_cell_iterators())
+      {
+        const unsigned int index = cell->active_cell_index();
+        if (done && cell->is_locally_owned())
+          {
+            cell->get_dof_indices(local_dofs);
+            const bool constrained =
+              std::any_of(local_dofs.begin(), local_dofs.end(),
+                          [&](const auto i) {
+                            return zero_constraints.is_constrained(i);
+                          });
+            if (!constrained)
+              {
+                da.kind[index] = DirectAssembly::plain;
+                PetscInt *pos = &da.positions[index * n2];
+                for (unsigned int i = 0; i < n; ++i)
+                  for (unsigned int j = 0; j < n; ++j)
+                    pos[i * n + j] = position(local_dofs[i], local_dofs[j]);
+              }
+            else
+              {
+                da.kind[index] = DirectAssembly::constrained;
+                const std::size_t e0 = da.rows.size();
+                unsigned short *first = &da.first[index * (n + 1)];
+                for (unsigned int i = 0; i < n; ++i)
+                  {
+                    const auto g = local_dofs[i];
+                    first[i] = da.rows.size() - e0;
+                    if (const auto *line =
+                          zero_constraints.get_constraint_entries(g))
+                      {
+                        for (const auto &[k, w] : *line)
+                          {
+                            da.rows.push_back(k);
+                            da.weights.push_back(w);
+                          }
+                        da.diagonal.push_back(
+                          {position(g, g), static_cast<unsigned short>(i)});
+                      }
+                    else
+                      {
+                        da.rows.push_back(g);
+                        da.weights.push_back(1.);
+                      }
+                  }
+                AssertThrow(da.rows.size() - e0 <= 65535, ExcInternalError());
+                first[n] = da.rows.size() - e0;
+                for (unsigned int i = 0; i < n; ++i)
+                  for (unsigned int a = first[i]; a < first[i + 1]; ++a)
+                    for (unsigned int j = 0; j < n; ++j)
+                      for (unsigned int b = first[j]; b < first[j + 1]; ++b)
+                        da.matrix_positions.push_back(
+                          position(da.rows[e0 + a], da.rows[e0 + b]));
+              }
+          }
+        da.expansion_start[index + 1] = da.rows.size();
+        da.matrix_start[index + 1] = da.matrix_positions.size();
+        da.diagonal_start[index + 1] = da.diagonal.size();
+      }
+    if (done)
+      check_petsc(MatRestoreRowIJ(block, 0, PETSC_FALSE, PETSC_FALSE, &rows,
+                                  &ia, &ja, &done),
+                  "MatRestoreRowIJ");
+  }
+
+  void AntiplaneSolver::cell_residual_and_tangent(
+    const LocalValues &u_values,
+    const DoFHandler<2>::active_cell_iterator &cell,
+    const double eps,
+    const bool use_dual,
+    CellScratch &scratch) const
+  {
+    const CellQuadrature &c = quadrature();
+    const unsigned int n = c.n_dofs, nq = c.n_q;
+    const double p = params.loading.pressure;
+    FullMatrix<double> &cell_matrix = scratch.matrix;
+    Vector<double> &cell_rhs = scratch.rhs;
+    std::vector<Tensor<1, 2>> &grads = scratch.grads;
+    cell_gradients(u_values, cell, scratch.local, grads);
+    const std::size_t base = cell->active_cell_index() * nq;
+    const auto &law = phi[cell->material_id() == 2 ? 1 : 0];
+    cell_matrix = 0.;
+    cell_rhs = 0.;
+    for (unsigned int q = 0; q < nq; ++q)
+      {
+        const PointwiseLaw L = evaluate(law, grads[q], eps);
+        const double jxw = c.jxw[base + q];
+        const double w = p * jxw;
+        const double fq = source ? source->value(c.points[base + q]) : 0.;
+        // Tangent p [Phi'/s (I - a b^T / s) + Phi'' g g^T / s^2]:
+        // primal a = b = g / s; primal-dual a, b = w, g / s
+        // symmetrised.
+        const Tensor<1, 2> gs = grads[q] / L.s;
+        const Tensor<1, 2> wq = use_dual ? dual[base + q] : gs;
+        const double d2 = law.second_derivative(L.s) / (L.s * L.s);
+        // The 2x2 tangent K at this point, then K_ij = gi . K gj with
+        // gi = T^T ri (T = d xi / d x, ri the reference gradient):
+        // K_ij = ri . (T K T^T) rj.
+        const Tensor<2, 2> K =
+          w * (L.dphi_over_s *
+                 (unit_symmetric_tensor<2>() -
+                  0.5 * (outer_product(wq, gs) + outer_product(gs, wq))) +
+               d2 * outer_product(grads[q], grads[q]));
+        const Tensor<2, 2> &T = c.inverse_jacobian[base + q];
+        const Tensor<2, 2> Kr = T * K * transpose(T);
+        // the residual's p Phi'/s g . gj = (T g) . rj
+        const Tensor<1, 2> rr = (w * L.dphi_over_s) * (T * grads[q]);
+        const Tensor<1, 2> *rg = &c.reference_gradients[q * n];
+        const double *sv = &c.shape_values[q * n];
+        for (unsigned int j = 0; j < n; ++j)
+          {
+            const Tensor<1, 2> Kgj = Kr * rg[j];
+            // K is symmetric: fill the upper triangle only
+            for (unsigned int i = 0; i <= j; ++i)
+              cell_matrix(i, j) += rg[i] * Kgj;
+            cell_rhs(j) -= rr * rg[j];
+            if (source)
+              cell_rhs(j) += fq * sv[j] * jxw;
+          }
+      }
+    for (unsigned int j = 0; j < n; ++j)
+      for (unsigned int i = j + 1; i < n; ++i)
+        cell_matrix(i, j) = cell_matrix(j, i);
+  }
+
+  void AntiplaneSolver::add_plain_cell(const unsigned int index,
+                                       const CellScratch &scratch,
+                                       PetscScalar *a,
+                                       PetscScalar *b) const
+  {
+    const CellQuadrature &c = quadrature();
+    const unsigned int n = c.n_dofs;
+    const std::size_t n2 = std::size_t(n) * n;
+    const FullMatrix<double> &cell_matrix = scratch.matrix;
+    const Vector<double> &cell_rhs = scratch.rhs;
+    // on one process the local index is the global one
+    const PetscInt *pos = &direct_assembly.positions[index * n2];
+    const unsigned int *row = &c.local_index[index * n];
+    for (unsigned int i = 0; i < n; ++i)
+      {
+        for (unsigned int j = 0; j < n; ++j)
+          a[pos[i * n + j]] += cell_matrix(i, j);
+        b[row[i]] += cell_rhs(i);
+      }
+  }
+
+  void AntiplaneSolver::add_constrained_cell(const unsigned int index,
+                                             const CellScratch &scratch,
+                                             PetscScalar *a,
+                                             PetscScalar *b) const
+  {
+    // the constrained cell as distribute_local_to_global condenses it
+    // (homogeneous constraints): C^T K C and C^T r, and on the diagonal of
+    // each constrained row |K_ii|, or the mean of |K_jj| where K_ii is 0
+    const DirectAssembly &da = direct_assembly;
+    const unsigned int n = quadrature().n_dofs;
+    const FullMatrix<double> &cell_matrix = scratch.matrix;
+    const Vector<double> &cell_rhs = scratch.rhs;
+    const unsigned short *first = &da.first[index * (n + 1)];
+    const std::size_t e0 = da.expansion_start[index];
+    const PetscInt *rows = &da.rows[e0];
+    const double *weights = &da.weights[e0];
+    const PetscInt *pos = &da.matrix_positions[da.matrix_start[index]];
+    for (unsigned int i = 0; i < n; ++i)
+      for (unsigned int e = first[i]; e < first[i + 1]; ++e)
+        {
+          const double wi = weights[e];
+          b[rows[e]] += wi * cell_rhs(i);
+          for (unsigned int j = 0; j < n; ++j)
+            {
+              const double kij = wi * cell_matrix(i, j);
+              for (unsigned int f = first[j]; f < first[j + 1]; ++f)
+                a[*pos++] += kij * weights[f];
+            }
+        }
+    double mean = 0.;
+    for (unsigned int i = 0; i < n; ++i)
+      mean += std::abs(cell_matrix(i, i));
+    mean /= n;
+    if (mean == 0.)
+      mean = cell_matrix.l1_norm() / n;
+    if (mean == 0.)
+      mean = 1.;
+    for (std::size_t e = da.diagonal_start[index];
+         e < da.diagonal_start[index + 1]; ++e)
+      {
+        const auto &d = da.diagonal[e];
+        const double kii = std::abs(cell_matrix(d.i, d.i));
+        a[d.position] += kii != 0. ? kii : mean;
+      }
+  }
+
   void AntiplaneSolver::assemble_system(const double eps)
   {
     TimerOutput::Scope scope(timer, "assembly");
     system_matrix = 0.;
     system_rhs = 0.;
     const CellQuadrature &c = quadrature();
-    const unsigned int n = c.n_dofs, nq = c.n_q;
-    FullMatrix<double> cell_matrix(n, n);
-    Vector<double> cell_rhs(n), local(n);
-    std::vector<types::global_dof_index> local_dofs(n);
-    std::vector<Tensor<1, 2>> grads(nq);
-    const double p = params.loading.pressure;
+    CellScratch scratch(c.n_dofs, c.n_q);
     const bool use_dual = !dual.empty();
 
     // On one process the matrix is one sequential block whose value array
     // takes every cell's entries directly (direct_assembly); on several,
     // and where PETSc gives no row structure, the cells go through the
     // constraints.
-    Mat A = system_matrix.petsc_matrix(), block = A;
     const bool serial =
       direct_assembly_on && Utilities::MPI::n_mpi_processes(comm) == 1;
-    if (serial)
-      {
-        PetscBool is_mpi = PETSC_FALSE;
-        check_petsc(PetscObjectTypeCompare(reinterpret_cast<PetscObject>(A),
-                                           MATMPIAIJ, &is_mpi),
-                    "PetscObjectTypeCompare");
-        if (is_mpi)
-          {
-            Mat off;
-            const PetscInt *colmap;
-            check_petsc(MatMPIAIJGetSeqAIJ(A, &block, &off, &colmap),
-                        "MatMPIAIJGetSeqAIJ");
-          }
-      }
-    const std::size_t n2 = std::size_t(n) * n;
-    DirectAssembly &da = direct_assembly;
-    if (serial && da.kind.empty())
-      {
-        da.kind.assign(tria.n_active_cells(), DirectAssembly::general);
-        da.positions.assign(tria.n_active_cells() * n2, -1);
-        da.first.assign(tria.n_active_cells() * (n + 1), 0);
-        da.expansion_start.assign(tria.n_active_cells() + 1, 0);
-        da.matrix_start.assign(tria.n_active_cells() + 1, 0);
-        da.diagonal_start.assign(tria.n_active_cells() + 1, 0);
-        PetscInt rows = 0;
-        const PetscInt *ia = nullptr, *ja = nullptr;
-        PetscBool done = PETSC_FALSE;
-        check_petsc(MatGetRowIJ(block, 0, PETSC_FALSE, PETSC_FALSE, &rows, &ia,
-                                &ja, &done),
-                    "MatGetRowIJ");
-        const auto position = [&](const PetscInt row, const PetscInt col) {
-          const PetscInt *k =
-            std::lower_bound(ja + ia[row], ja + ia[row + 1], col);
-          AssertThrow(k != ja + ia[row + 1] && *k == col, ExcInternalError());
-          return static_cast<PetscInt>(k - ja);
-        };
-        for (const auto &cell : dofs.active_cell_iterators())
-          {
-            const unsigned int index = cell->active_cell_index();
-            if (done && cell->is_locally_owned())
-              {
-                cell->get_dof_indices(local_dofs);
-                const bool constrained =
-                  std::any_of(local_dofs.begin(), local_dofs.end(),
-                              [&](const auto i) {
-                                return zero_constraints.is_constrained(i);
-                              });
-                if (!constrained)
-                  {
-                    da.kind[index] = DirectAssembly::plain;
-                    PetscInt *pos = &da.positions[index * n2];
-                    for (unsigned int i = 0; i < n; ++i)
-                      for (unsigned int j = 0; j < n; ++j)
-                        pos[i * n + j] = position(local_dofs[i], local_dofs[j]);
-                  }
-                else
-                  {
-                    da.kind[index] = DirectAssembly::constrained;
-                    const std::size_t e0 = da.rows.size();
-                    unsigned short *first = &da.first[index * (n + 1)];
-                    for (unsigned int i = 0; i < n; ++i)
-                      {
-                        const auto g = local_dofs[i];
-                        first[i] = da.rows.size() - e0;
-                        if (const auto *line =
-                              zero_constraints.get_constraint_entries(g))
-                          {
-                            for (const auto &[k, w] : *line)
-                              {
-                                da.rows.push_back(k);
-                                da.weights.push_back(w);
-                              }
-                            da.diagonal.push_back(
-                              {position(g, g), static_cast<unsigned short>(i)});
-                          }
-                        else
-                          {
-                            da.rows.push_back(g);
-                            da.weights.push_back(1.);
-                          }
-                      }
-                    AssertThrow(da.rows.size() - e0 <= 65535,
-                                ExcInternalError());
-                    first[n] = da.rows.size() - e0;
-                    for (unsigned int i = 0; i < n; ++i)
-                      for (unsigned int a = first[i]; a < first[i + 1]; ++a)
-                        for (unsigned int j = 0; j < n; ++j)
-                          for (unsigned int b = first[j]; b < first[j + 1]; ++b)
-                            da.matrix_positions.push_back(
-                              position(da.rows[e0 + a], da.rows[e0 + b]));
-                  }
-              }
-            da.expansion_start[index + 1] = da.rows.size();
-            da.matrix_start[index + 1] = da.matrix_positions.size();
-            da.diagonal_start[index + 1] = da.diagonal.size();
-          }
-        if (done)
-          check_petsc(MatRestoreRowIJ(block, 0, PETSC_FALSE, PETSC_FALSE,
-                                      &rows, &ia, &ja, &done),
-                      "MatRestoreRowIJ");
-      }
-    PetscScalar *a = nullptr, *b = nullptr;
+    const Mat block = serial ? sequential_block() : nullptr;
+    if (serial && direct_assembly.kind.empty())
+      build_direct_assembly(block);
     const auto direct = [&](const auto &cell) {
-      return serial &&
-             da.kind[cell->active_cell_index()] != DirectAssembly::general;
+      return serial && direct_assembly.kind[cell->active_cell_index()] !=
+                         DirectAssembly::general;
     };
 
+    // Each cell's matrix and vector, added straight into the value arrays
+    // @p a, @p b where they are given, through deal.II where not.
     const LocalValues u_values(u_ghosted, relevant.n_elements());
-    const auto assemble_cell = [&](const auto &cell) {
-      cell_gradients(u_values, cell, local, grads);
-      const std::size_t base = cell->active_cell_index() * nq;
-      const auto &law = phi[cell->material_id() == 2 ? 1 : 0];
-      cell_matrix = 0.;
-      cell_rhs = 0.;
-      for (unsigned int q = 0; q < nq; ++q)
-        {
-          const PointwiseLaw L = evaluate(law, grads[q], eps);
-          const double jxw = c.jxw[base + q];
-          const double w = p * jxw;
-          const double fq = source ? source->value(c.points[base + q]) : 0.;
-          // Tangent p [Phi'/s (I - a b^T / s) + Phi'' g g^T / s^2]:
-          // primal a = b = g / s; primal-dual a, b = w, g / s
-          // symmetrised.
-          const Tensor<1, 2> gs = grads[q] / L.s;
-          const Tensor<1, 2> wq = use_dual ? dual[base + q] : gs;
-          const double d2 = law.second_derivative(L.s) / (L.s * L.s);
-          // The 2x2 tangent K at this point, then K_ij = gi . K gj with
-          // gi = T^T ri (T = d xi / d x, ri the reference gradient):
-          // K_ij = ri . (T K T^T) rj.
-          const Tensor<2, 2> K =
-            w * (L.dphi_over_s *
-                   (unit_symmetric_tensor<2>() -
-                    0.5 * (outer_product(wq, gs) + outer_product(gs, wq))) +
-                 d2 * outer_product(grads[q], grads[q]));
-          const Tensor<2, 2> &T = c.inverse_jacobian[base + q];
-          const Tensor<2, 2> Kr = T * K * transpose(T);
-          // the residual's p Phi'/s g . gj = (T g) . rj
-          const Tensor<1, 2> rr = (w * L.dphi_over_s) * (T * grads[q]);
-          const Tensor<1, 2> *rg = &c.reference_gradients[q * n];
-          const double *sv = &c.shape_values[q * n];
-          for (unsigned int j = 0; j < n; ++j)
-            {
-              const Tensor<1, 2> Kgj = Kr * rg[j];
-              // K is symmetric: fill the upper triangle only
-              for (unsigned int i = 0; i <= j; ++i)
-                cell_matrix(i, j) += rg[i] * Kgj;
-              cell_rhs(j) -= rr * rg[j];
-              if (source)
-                cell_rhs(j) += fq * sv[j] * jxw;
-            }
-        }
-      for (unsigned int j = 0; j < n; ++j)
-        for (unsigned int i = j + 1; i < n; ++i)
-          cell_matrix(i, j) = cell_matrix(j, i);
-      const unsigned int index = cell->active_cell_index();
-      if (a && da.kind[index] == DirectAssembly::plain)
-        {
-          // on one process the local index is the global one
-          const PetscInt *pos = &da.positions[index * n2];
-          const unsigned int *row = &c.local_index[index * n];
-          for (unsigned int i = 0; i < n; ++i)
-            {
-              for (unsigned int j = 0; j < n; ++j)
-                a[pos[i * n + j]] += cell_matrix(i, j);
-              b[row[i]] += cell_rhs(i);
-            }
-        }
-      else if (a)
-        {
-          // the constrained cell as distribute_local_to_global condenses
-          // it (homogeneous constraints): C^T K C and C^T r, and on the
-          // diagonal of each constrained row |K_ii|, or the mean of
-          // |K_jj| where K_ii is 0
-          const unsigned short *first = &da.first[index * (n + 1)];
-          const std::size_t e0 = da.expansion_start[index];
-          const PetscInt *rows = &da.rows[e0];
-          const double *weights = &da.weights[e0];
-          const PetscInt *pos = &da.matrix_positions[da.matrix_start[index]];
-          for (unsigned int i = 0; i < n; ++i)
-            for (unsigned int e = first[i]; e < first[i + 1]; ++e)
-              {
-                const double wi = weights[e];
-                b[rows[e]] += wi * cell_rhs(i);
-                for (unsigned int j = 0; j < n; ++j)
-                  {
-                    const double kij = wi * cell_matrix(i, j);
-                    for (unsigned int f = first[j]; f < first[j + 1]; ++f)
-                      a[*pos++] += kij * weights[f];
-                  }
-              }
-          double mean = 0.;
-          for (unsigned int i = 0; i < n; ++i)
-            mean += std::abs(cell_matrix(i, i));
-          mean /= n;
-          if (mean == 0.)
-            mean = cell_matrix.l1_norm() / n;
-          if (mean == 0.)
-            mean = 1.;
-          for (std::size_t e = da.diagonal_start[index];
-               e < da.diagonal_start[index + 1]; ++e)
-            {
-              const auto &d = da.diagonal[e];
-              const double kii = std::abs(cell_matrix(d.i, d.i));
-              a[d.position] += kii != 0. ? kii : mean;
-            }
-        }
-      else
-        {
-          cell->get_dof_indices(local_dofs);
-          zero_constraints.distribute_local_to_global(
-            cell_matrix, cell_rhs, local_dofs, system_matrix, system_rhs);
-        }
-    };
+    const auto assemble_cell =
+      [&](const auto &cell, PetscScalar *a, PetscScalar *b) {
+        cell_residual_and_tangent(u_values, cell, eps, use_dual, scratch);
+        const unsigned int index = cell->active_cell_index();
+        if (a && direct_assembly.kind[index] == DirectAssembly::plain)
+          add_plain_cell(index, scratch, a, b);
+        else if (a)
+          add_constrained_cell(index, scratch, a, b);
+        else
+          {
+            cell->get_dof_indices(scratch.dof_indices);
+            zero_constraints.distribute_local_to_global(scratch.matrix,
+                                                        scratch.rhs,
+                                                        scratch.dof_indices,
+                                                        system_matrix,
+                                                        system_rhs);
+          }
+      };
 
     if (serial)
       {
+        PetscScalar *a = nullptr, *b = nullptr;
         check_petsc(MatSeqAIJGetArray(block, &a), "MatSeqAIJGetArray");
         check_petsc(VecGetArray(system_rhs, &b), "VecGetArray");
         for (const auto &cell : dofs.active_cell_iterators())
           if (cell->is_locally_owned() && direct(cell))
-            assemble_cell(cell);
+            assemble_cell(cell, a, b);
         check_petsc(VecRestoreArray(system_rhs, &b), "VecRestoreArray");
         check_petsc(MatSeqAIJRestoreArray(block, &a),
                     "MatSeqAIJRestoreArray");
-        a = b = nullptr;
       }
     for (const auto &cell : dofs.active_cell_iterators())
       if (cell->is_locally_owned() && !direct(cell))
-        assemble_cell(cell);
+        assemble_cell(cell, nullptr, nullptr);
     system_matrix.compress(VectorOperation::add);
     system_rhs.compress(VectorOperation::add);
   }
@@ -790,11 +842,47 @@ namespace shearzone::continuum
                                KSPConvergedReasons[reason] + ")");
   }
 
-  NewtonReport AntiplaneSolver::solve_newton(const double eps,
-                                             const double tolerance)
+  namespace
   {
-    const SolverParameters &sp = params.solver;
-    const double tol = tolerance > 0. ? tolerance : sp.tolerance;
+    /// Throw unless the Newton step is a descent direction of D_eps: its
+    /// decrement @p lambda2 = -R . delta finite and not negative beyond
+    /// round-off of the energy @p E (eps @p eps_vr in units of V/R).
+    void check_descent(const double lambda2, const double E, const double eps_vr)
+    {
+      if (!std::isfinite(lambda2) || lambda2 < -1e-12 * std::abs(E))
+        throw NumericalFailure(
+          "Newton: the direction is not a descent direction (decrement " +
+          std::to_string(lambda2) + ") at eps = " + std::to_string(eps_vr) +
+          " V/R.");
+    }
+
+    /// The convergence test: the Newton decrement lambda^2/2 (the
+    /// predicted decrease of D_eps) at most @p tol times @p scale.
+    bool newton_converged(const double lambda2,
+                          const double tol,
+                          const double scale)
+    {
+      return 0.5 * lambda2 <= tol * scale;
+    }
+
+    /// One Newton iteration's progress line (verbosity 1).
+    void print_newton_step(const ConditionalOStream &out,
+                           const unsigned int it,
+                           const double residual,
+                           const double lambda2,
+                           const double t,
+                           const bool line_searched)
+    {
+      out << "      Newton " << std::setw(2) << it << "  |R| = "
+          << std::scientific << std::setprecision(3) << residual
+          << "  decrement = " << 0.5 * lambda2
+          << "  step = " << std::defaultfloat << std::setprecision(4) << t
+          << (line_searched ? " (line search)" : "") << std::endl;
+    }
+  } // namespace
+
+  double AntiplaneSolver::decrement_scale() const
+  {
     // the largest friction the law can reach
     const auto largest = [](const rheology::DissipationPotential &law) {
       return law.rate_independent() ?
@@ -802,8 +890,115 @@ namespace shearzone::continuum
                law.friction_law().dense_flow_friction();
     };
     const double mu_max = std::max(largest(phi[0]), largest(phi[1]));
-    const double scale = params.loading.pressure * mu_max *
-                         params.loading.wall_speed * params.geometry.radius;
+    return params.loading.pressure * mu_max * params.loading.wall_speed *
+           params.geometry.radius;
+  }
+
+  void AntiplaneSolver::solve_linear_system(LA::MPI::Vector &delta,
+                                            const double eps,
+                                            const unsigned int it,
+                                            const double residual)
+  {
+    SolverControl control(10000, 1e-12 * residual);
+    delta = 0.;
+    TimerOutput::Scope linear_scope(timer, "linear solve");
+    try
+      {
+        if (params.solver.linear_solver == "direct")
+          {
+            if (!direct_solver)
+              direct_solver = std::make_unique<DirectSolver>(comm);
+            direct_solver->solve(system_matrix, delta, system_rhs);
+          }
+        else
+          {
+            PETScWrappers::SolverCG solver(control, comm);
+            PETScWrappers::PreconditionBoomerAMG::AdditionalData data;
+            data.symmetric_operator = true;
+            PETScWrappers::PreconditionBoomerAMG amg(system_matrix, data);
+            solver.solve(system_matrix, delta, system_rhs, amg);
+          }
+      }
+    catch (const std::exception &e)
+      {
+        // every process fails in the same collective solve
+        throw NumericalFailure(
+          "Newton: the linear solver failed at eps = " +
+          std::to_string(eps / rate_scale) + " V/R (iteration " +
+          std::to_string(it) + "): " + e.what() +
+          " Fix: Nonlinear solver/Linear solver = direct.");
+      }
+    zero_constraints.distribute(delta);
+  }
+
+  AntiplaneSolver::LineSearchStep
+  AntiplaneSolver::line_search(const LA::MPI::Vector &delta,
+                               const double E,
+                               const double lambda2,
+                               const double eps,
+                               const unsigned int it,
+                               LA::MPI::Vector &trial,
+                               LA::MPI::Vector &trial_ghosted) const
+  {
+    const SolverParameters &sp = params.solver;
+    // Backtracking Armijo line search on D_eps with safeguarded quadratic
+    // interpolation; a step that had to be shortened is then lengthened
+    // while D_eps keeps falling (D_eps is convex along the line, so this
+    // approaches the exact line minimum).
+    const auto energy_at = [&](const double step) {
+      trial = u;
+      trial.add(step, delta);
+      trial_ghosted = trial;
+      return energy(trial_ghosted, eps);
+    };
+    double t = 1., E_trial = energy_at(t);
+    unsigned int backtracks = 0;
+    while (!(std::isfinite(E_trial) && E_trial <= E - sp.armijo * t * lambda2))
+      {
+        // Below round-off the energy cannot decide; the decrement can.
+        if (0.5 * lambda2 <= 1e-13 * std::abs(E) && std::isfinite(E_trial))
+          break;
+        const double slope = -lambda2;
+        const double t_new =
+          std::isfinite(E_trial) ?
+            -slope * t * t / (2. * (E_trial - E - slope * t)) :
+            0.1 * t;
+        t = std::clamp(t_new, 0.1 * t, 0.5 * t);
+        ++backtracks;
+        if (t < sp.min_step)
+          {
+            std::ostringstream msg;
+            msg << "Newton: the line search found no decrease down to "
+                   "step length "
+                << sp.min_step << " at eps = " << eps / rate_scale
+                << " V/R (iteration " << it << ", decrement "
+                << 0.5 * lambda2 << "). Fix: raise Nonlinear "
+                   "solver/Final regularisation or lower Regularisation "
+                   "reduction.";
+            throw NumericalFailure(msg.str());
+          }
+        E_trial = energy_at(t);
+        if (params.output.verbosity >= 2)
+          pcout << "        line search: step " << t << ", D_eps - D = "
+                << E_trial - E << std::endl;
+      }
+    while (backtracks > 0 && t < 0.5)
+      {
+        const double E_longer = energy_at(2. * t);
+        if (!(E_longer < E_trial))
+          break;
+        t *= 2.;
+        E_trial = E_longer;
+      }
+    return {t, E_trial, backtracks};
+  }
+
+  NewtonReport AntiplaneSolver::solve_newton(const double eps,
+                                             const double tolerance)
+  {
+    const SolverParameters &sp = params.solver;
+    const double tol = tolerance > 0. ? tolerance : sp.tolerance;
+    const double scale = decrement_scale();
     NewtonReport report;
     report.eps = eps;
 
@@ -821,113 +1016,28 @@ namespace shearzone::continuum
           throw NumericalFailure("Newton: the residual is not finite at eps = " +
                                  std::to_string(eps / rate_scale) + " V/R.");
 
-        SolverControl control(10000, 1e-12 * report.residual);
-        delta = 0.;
-        TimerOutput::Scope linear_scope(timer, "linear solve");
-        try
-          {
-            if (sp.linear_solver == "direct")
-              {
-                if (!direct_solver)
-                  direct_solver = std::make_unique<DirectSolver>(comm);
-                direct_solver->solve(system_matrix, delta, system_rhs);
-              }
-            else
-              {
-                PETScWrappers::SolverCG solver(control, comm);
-                PETScWrappers::PreconditionBoomerAMG::AdditionalData data;
-                data.symmetric_operator = true;
-                PETScWrappers::PreconditionBoomerAMG amg(system_matrix, data);
-                solver.solve(system_matrix, delta, system_rhs, amg);
-              }
-          }
-        catch (const std::exception &e)
-          {
-            // every process fails in the same collective solve
-            throw NumericalFailure(
-              "Newton: the linear solver failed at eps = " +
-              std::to_string(eps / rate_scale) + " V/R (iteration " +
-              std::to_string(it) + "): " + e.what() +
-              " Fix: Nonlinear solver/Linear solver = direct.");
-          }
-        zero_constraints.distribute(delta);
-        linear_scope.stop();
+        solve_linear_system(delta, eps, it, report.residual);
 
         // Newton decrement: lambda^2 = -R . delta = predicted decrease x 2.
         const double lambda2 = system_rhs * delta;
         report.decrement = 0.5 * lambda2;
         report.iterations = it;
-        if (!std::isfinite(lambda2) || lambda2 < -1e-12 * std::abs(E))
-          throw NumericalFailure(
-            "Newton: the direction is not a descent direction (decrement " +
-            std::to_string(lambda2) + ") at eps = " +
-            std::to_string(eps / rate_scale) + " V/R.");
+        check_descent(lambda2, E, eps / rate_scale);
 
-        // Backtracking Armijo line search on D_eps with safeguarded
-        // quadratic interpolation; a step that had to be shortened is then
-        // lengthened while D_eps keeps falling (D_eps is convex along the
-        // line, so this approaches the exact line minimum).
-        const auto energy_at = [&](const double step) {
-          trial = u;
-          trial.add(step, delta);
-          trial_ghosted = trial;
-          return energy(trial_ghosted, eps);
-        };
-        double t = 1., E_trial = energy_at(t);
-        unsigned int backtracks = 0;
-        while (!(std::isfinite(E_trial) &&
-                 E_trial <= E - sp.armijo * t * lambda2))
-          {
-            // Below round-off the energy cannot decide; the decrement can.
-            if (0.5 * lambda2 <= 1e-13 * std::abs(E) && std::isfinite(E_trial))
-              break;
-            const double slope = -lambda2;
-            const double t_new =
-              std::isfinite(E_trial) ?
-                -slope * t * t / (2. * (E_trial - E - slope * t)) :
-                0.1 * t;
-            t = std::clamp(t_new, 0.1 * t, 0.5 * t);
-            ++backtracks;
-            if (t < sp.min_step)
-              {
-                std::ostringstream msg;
-                msg << "Newton: the line search found no decrease down to "
-                       "step length "
-                    << sp.min_step << " at eps = " << eps / rate_scale
-                    << " V/R (iteration " << it << ", decrement "
-                    << 0.5 * lambda2 << "). Fix: raise Nonlinear "
-                       "solver/Final regularisation or lower Regularisation "
-                       "reduction.";
-                throw NumericalFailure(msg.str());
-              }
-            E_trial = energy_at(t);
-            if (params.output.verbosity >= 2)
-              pcout << "        line search: step " << t << ", D_eps - D = "
-                    << E_trial - E << std::endl;
-          }
-        while (backtracks > 0 && t < 0.5)
-          {
-            const double E_longer = energy_at(2. * t);
-            if (!(E_longer < E_trial))
-              break;
-            t *= 2.;
-            E_trial = E_longer;
-          }
+        const LineSearchStep step =
+          line_search(delta, E, lambda2, eps, it, trial, trial_ghosted);
         if (primal_dual)
           {
             trial_ghosted = delta;
             update_dual(trial_ghosted, eps);
           }
-        u.add(t, delta);
+        u.add(step.length, delta);
         u_ghosted = u;
-        E = E_trial;
+        E = step.energy;
         if (params.output.verbosity >= 1)
-          pcout << "      Newton " << std::setw(2) << it
-                << "  |R| = " << std::scientific << std::setprecision(3)
-                << report.residual << "  decrement = " << 0.5 * lambda2
-                << "  step = " << std::defaultfloat << std::setprecision(4)
-                << t << (backtracks ? " (line search)" : "") << std::endl;
-        if (0.5 * lambda2 <= tol * scale)
+          print_newton_step(pcout, it, report.residual, lambda2, step.length,
+                            step.backtracks > 0);
+        if (newton_converged(lambda2, tol, scale))
           return report;
       }
     std::ostringstream msg;
@@ -1001,119 +1111,43 @@ namespace shearzone::continuum
     return Utilities::MPI::min(h, comm);
   }
 
-  std::vector<CycleRecord> AntiplaneSolver::run()
+  void AntiplaneSolver::setup_initial_mesh()
   {
-    Timer clock(comm, true);
-    const RefinementParameters &rp = params.refinement;
     {
       TimerOutput::Scope scope(timer, "mesh generation");
       make_mesh();
-      refine_globally(rp.initial_refinements);
+      refine_globally(params.refinement.initial_refinements);
     }
     setup_system();
-    const unsigned int min_level = rp.initial_refinements;
-    // With a target, cycles beyond Adaptive cycles are added while the
-    // estimated angle uncertainty is above it.
-    const double target = rp.target_angle_accuracy * M_PI / 180.;
-    const unsigned int max_cycles =
-      target > 0. ? std::max(rp.maximum_cycles, rp.adaptive_cycles) :
-                    rp.adaptive_cycles;
-    std::vector<CycleRecord> records;
-    const auto measure = [&](CycleRecord &rec) {
-      rec.cells = n_active_cells();
-      rec.dofs = n_dofs();
-      rec.min_cell_size = min_cell_size();
-      rec.dissipation = dissipation();
-      rec.l1_error = l1_error();
-      {
-        TimerOutput::Scope scope(timer, "measurement");
-        rec.zone = measure_zone();
-      }
-      estimate_refraction(rec, records.empty() ? nullptr : &records.back());
-    };
-    for (unsigned int cycle = 0; cycle <= max_cycles; ++cycle)
-      {
-        const double t0 = clock.wall_time();
-        if (cycle > 0)
-          {
-            TimerOutput::Scope scope(timer, "adaptive refinement");
-            adapt_mesh(min_level + cycle, min_level, rp.uniform);
-          }
-        pcout << "cycle " << cycle << "/" << rp.adaptive_cycles
-              << (max_cycles > rp.adaptive_cycles ?
-                    " (up to " + std::to_string(max_cycles) + ")" :
-                    std::string())
-              << ": " << n_active_cells() << " cells, " << n_dofs()
-              << " dofs" << std::endl;
-        CycleRecord rec;
-        rec.cycle = cycle;
-        // Every mesh's solve at the final eps goes to the final tolerance:
-        // its zone decides which cells the next refinement takes, and a
-        // solve stopped early leaves the zone where it was on the coarser
-        // mesh. (With the dual variable carried through the refinement the
-        // decrement is small from the first iteration on, so the
-        // intermediate tolerance stopped after 1 to 3 iterations, and the
-        // refinement study's angle errors stalled at 0.06 to 0.13 deg.)
-        const double tol = params.solver.tolerance;
-        rec.newton_iterations =
-          cycle == 0 ?
-            solve_continuation(params.solver.initial_regularisation,
-                               params.solver.final_regularisation,
-                               tol) :
-            solve_newton(params.solver.final_regularisation * rate_scale, tol)
-              .iterations;
-        measure(rec);
-        bool last = cycle == max_cycles;
-        if (!last && cycle >= rp.adaptive_cycles)
-          // stop when the target is met, or where the zone does not cross
-          // the interface (no angles to estimate); go on where it crosses
-          // but the estimate needs another cycle
-          last = !rec.reported || rec.angle_uncertainty <= target;
-        rec.wall_seconds = clock.wall_time() - t0;
-        records.push_back(rec);
-        const double elapsed = clock.wall_time();
-        // Each cycle costs about twice the one before (twice the zone
-        // cells); the estimate counts the cycles up to Adaptive cycles.
-        const unsigned int to_go =
-          last ? 0 : std::max(rp.adaptive_cycles, cycle + 1) - cycle;
-        const double eta = rec.wall_seconds * ((1u << to_go) - 1) * 2;
-        pcout << "  cycle " << cycle << " done: ";
-        if (rec.reported)
-          pcout << "phi1 = " << std::fixed << std::setprecision(3)
-                << rec.reported->phi1 * 180 / M_PI
-                << " deg, phi2 = " << rec.reported->phi2 * 180 / M_PI
-                << " deg";
-        else
-          pcout << "zone does not cross the interface";
-        if (std::isfinite(rec.angle_uncertainty))
-          pcout << " (+- " << std::fixed << std::setprecision(3)
-                << rec.angle_uncertainty * 180 / M_PI << ")";
-        pcout << ", h_min = " << std::scientific << std::setprecision(2)
-              << rec.min_cell_size << ", elapsed " << std::fixed
-              << std::setprecision(1) << elapsed << " s, about " << eta
-              << " s to go" << std::defaultfloat << std::endl;
-        if (last)
-          break;
-      }
-    const CycleRecord &final_cycle = records.back();
-    if (target > 0. && final_cycle.reported &&
-        !(final_cycle.angle_uncertainty <= target))
-      {
-        pcout << "warning: the uncertainty of phi1, phi2 ";
-        if (std::isfinite(final_cycle.angle_uncertainty))
-          pcout << "(estimated " << std::defaultfloat << std::setprecision(3)
-                << final_cycle.angle_uncertainty * 180 / M_PI
-                << " deg) is above";
-        else
-          pcout << "could not be estimated (the cycles before the last do "
-                   "not all cross the interface) against";
-        pcout << " Target angle accuracy (" << rp.target_angle_accuracy
-              << " deg) after " << records.size() - 1
-              << " cycles. Fix: raise Mesh refinement/Maximum cycles."
-              << std::endl;
-      }
-    if (params.output.verbosity >= 1)
-      timer.print_summary();
-    return records;
+  }
+
+  void AntiplaneSolver::refine_for_cycle(const unsigned int cycle)
+  {
+    TimerOutput::Scope scope(timer, "adaptive refinement");
+    const unsigned int min_level = params.refinement.initial_refinements;
+    adapt_mesh(min_level + cycle, min_level, params.refinement.uniform);
+  }
+
+  unsigned int AntiplaneSolver::solve_on_current_mesh(const bool initial)
+  {
+    // Every mesh's solve at the final eps goes to the final tolerance: its
+    // zone decides which cells the next refinement takes, and a solve
+    // stopped early leaves the zone where it was on the coarser mesh. (With
+    // the dual variable carried through the refinement the decrement is
+    // small from the first iteration on, so the intermediate tolerance
+    // stopped after 1 to 3 iterations and the refinement study's angle
+    // errors stalled.)
+    const double tol = params.solver.tolerance;
+    return initial ?
+             solve_continuation(params.solver.initial_regularisation,
+                                params.solver.final_regularisation,
+                                tol) :
+             solve_newton(params.solver.final_regularisation * rate_scale, tol)
+               .iterations;
+  }
+
+  std::vector<CycleRecord> AntiplaneSolver::run()
+  {
+    return run_cycles(*this);
   }
 } // namespace shearzone::continuum

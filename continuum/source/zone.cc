@@ -1,5 +1,5 @@
-// Adaptive refinement of the shear zone and the measurement of the
-// refraction point on the interface.
+// Adaptive refinement of the shear zone, the measurement of the refraction
+// point on the interface, and the estimates of a cycle's record (zone.h).
 #include <deal.II/distributed/solution_transfer.h>
 
 #include <deal.II/dofs/dof_tools.h>
@@ -12,6 +12,7 @@
 
 #include <shearzone/continuum/mesh.h>
 #include <shearzone/continuum/solver.h>
+#include <shearzone/continuum/zone.h>
 #include <shearzone/geometry/zone_profile.h>
 
 #include <algorithm>
@@ -275,6 +276,21 @@ namespace shearzone::continuum
         m.crossing_cell_size = nearest->second;
       }
     return m;
+  }
+
+  void AntiplaneSolver::measure_cycle(CycleRecord &rec,
+                                      const CycleRecord *previous) const
+  {
+    rec.cells = n_active_cells();
+    rec.dofs = n_dofs();
+    rec.min_cell_size = min_cell_size();
+    rec.dissipation = dissipation();
+    rec.l1_error = l1_error();
+    {
+      TimerOutput::Scope scope(timer, "measurement");
+      rec.zone = measure_zone();
+    }
+    estimate_refraction(rec, previous);
   }
 
   double extrapolate_to_zero_cell_size(const double x_coarse,

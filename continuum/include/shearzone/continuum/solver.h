@@ -35,12 +35,15 @@
 
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/generic_linear_algebra.h>
+#include <deal.II/lac/vector.h>
 
 #include <petscksp.h>
 
 #include <shearzone/common/errors.h>
 #include <shearzone/continuum/parameters.h>
+#include <shearzone/continuum/zone.h>
 #include <shearzone/geometry/split_cylinder.h>
 
 #include <limits>
@@ -58,52 +61,6 @@ namespace shearzone::continuum
   /// run, never written as a result.
   using shearzone::NumericalFailure;
 
-  /// A refraction point on the interface and the angles seen from it.
-  struct RefractionEstimate
-  {
-    geometry::Point2 point{{0., 0.}};
-    /// angles (radians) from the point to A and to B
-    double phi1 = 0., phi2 = 0.;
-  };
-
-  /// What the solver measured on the interface (the paper's definitions).
-  struct ZoneMeasurement
-  {
-    /// refraction point: where the shear rate on the interface is largest
-    geometry::Point2 refraction_point{{0., 0.}};
-    /// angles (radians) from the refraction point to A and to B
-    double phi1 = 0., phi2 = 0.;
-    /// largest shear rate on the interface (1/s)
-    double max_shear_rate = 0.;
-    /// first point of the interface where u changes sign (zone centre line)
-    std::optional<geometry::Point2> zero_crossing;
-    /// angles (radians) from the centre-line point to A and to B (set with
-    /// zero_crossing)
-    double centre_phi1 = 0., centre_phi2 = 0.;
-    /// the size (diameter / sqrt 2) of the interface cell the zero crossing
-    /// was sampled from (the finer side's), set with zero_crossing: the
-    /// mesh's resolution where the centre line is measured
-    double crossing_cell_size = std::numeric_limits<double>::quiet_NaN();
-
-    /// the largest shear rate's point and angles; empty where the zone
-    /// does not cross the interface
-    std::optional<RefractionEstimate> largest_shear_rate() const
-    {
-      if (!zero_crossing)
-        return std::nullopt;
-      return RefractionEstimate{refraction_point, phi1, phi2};
-    }
-
-    /// the centre line's point and angles; empty where the zone does not
-    /// cross the interface
-    std::optional<RefractionEstimate> centre_line() const
-    {
-      if (!zero_crossing)
-        return std::nullopt;
-      return RefractionEstimate{*zero_crossing, centre_phi1, centre_phi2};
-    }
-  };
-
   /// One Newton solve at fixed eps.
   struct NewtonReport
   {
@@ -114,75 +71,11 @@ namespace shearzone::continuum
   };
 
   /**
-   * First-order Richardson extrapolation to zero cell size: the limit of a
-   * quantity x(h) = x0 + C h measured as @p x_coarse on a mesh of finest
-   * cell size @p h_coarse and as @p x_fine on one of @p h_fine < h_coarse.
-   * For h_fine = h_coarse / 2: 2 x_fine - x_coarse. Where x converges at
-   * an order below one the result lies between x_fine and the limit.
-   */
-  double extrapolate_to_zero_cell_size(double x_coarse,
-                                       double h_coarse,
-                                       double x_fine,
-                                       double h_fine);
-
-  /**
-   * The estimated uncertainty of the reported angles from this cycle's
-   * indicator @p change (their change since the previous cycle), the
-   * previous cycle's @p previous_change and, for the extrapolated centre
-   * line, the change of the centre line itself, @p centre_change: the
-   * largest of @p change, a quarter of @p previous_change (a drop by more
-   * than a factor of 4 in one cycle is not taken as convergence) and a
-   * quarter of @p centre_change (what the first-order extrapolation leaves
-   * where the centre line converges at an order of about 0.8 instead of
-   * 1). A NaN @p previous_change or @p centre_change is left out; NaN
-   * where @p change is NaN.
-   */
-  double angle_uncertainty_from_changes(double change,
-                                        double previous_change,
-                                        double centre_change);
-
-  /// One cycle (initial continuation, or one adaptive refinement).
-  struct CycleRecord
-  {
-    unsigned int cycle = 0;
-    unsigned int cells = 0;
-    dealii::types::global_dof_index dofs = 0;
-    unsigned int newton_iterations = 0;
-    double min_cell_size = 0.;
-    double dissipation = 0.;
-    double wall_seconds = 0.;
-    /// integral of |u - u_exact| dA / (V R), u_exact = +-V/2 on either side
-    /// of the exact path: about the area between the computed and the exact
-    /// zone, over R
-    double l1_error = 0.;
-    /// the zone on this cycle's mesh (both of the paper's points)
-    ZoneMeasurement zone;
-    /// the centre line's point extrapolated to zero cell size from this
-    /// cycle and the one before, in the cell size at the zero crossing
-    /// (ZoneMeasurement::crossing_cell_size); empty on the first cycle,
-    /// where either cycle's zone does not cross the interface, or where
-    /// that cell size did not fall
-    std::optional<RefractionEstimate> extrapolated;
-    /// what is reported as the refraction point and phi1, phi2 (Mesh
-    /// refinement/Refraction point estimate; the last cycle's centre line
-    /// where no extrapolation exists yet); empty where the zone does not
-    /// cross the interface
-    std::optional<RefractionEstimate> reported;
-    /// this cycle's indicator of the reported phi1, phi2 (radians): their
-    /// change since the previous cycle (for the largest shear rate also
-    /// their difference from the centre line's); NaN where the zone does
-    /// not cross the interface, or the previous cycle has no such estimate
-    double angle_change = std::numeric_limits<double>::quiet_NaN();
-    /// estimated uncertainty of the reported phi1, phi2 (radians), from
-    /// angle_change and the previous cycle's by
-    /// angle_uncertainty_from_changes (continuum/README.md, 'How many
-    /// cycles')
-    double angle_uncertainty = std::numeric_limits<double>::quiet_NaN();
-  };
-
-  /**
-   * The continuum solver. run() does the whole computation; the finer
-   * functions are public for the verification tests.
+   * The continuum solver: the numerical steps of a run (mesh, setup,
+   * continuation and Newton solves, refinement, measurement). run() does
+   * the whole computation through run_cycles (driver.h), which owns the
+   * cycle loop, the stopping rule and the progress lines; the finer
+   * functions are public for the driver and the verification tests.
    */
   class AntiplaneSolver
   {
@@ -228,8 +121,32 @@ namespace shearzone::continuum
                     unsigned int min_level,
                     bool uniform = false);
 
-    /// The full run: continuation, adaptive cycles, measurements.
+    /// The full run: continuation, adaptive cycles, measurements
+    /// (run_cycles in driver.h).
     std::vector<CycleRecord> run();
+
+    /// The run's first step: generate the coarse mesh, refine it
+    /// Initial refinements times, and set up the system on it.
+    void setup_initial_mesh();
+
+    /// Adapt the mesh for adaptive cycle @p cycle (1, 2, ...): the zone
+    /// refined up to initial refinements + @p cycle levels, the rest
+    /// coarsened down to the initial level (every cell refined for Mesh
+    /// refinement/Uniform), the solution carried over.
+    void refine_for_cycle(unsigned int cycle);
+
+    /// Solve on the current mesh to the final tolerance: the continuation
+    /// over eps where @p initial (the first mesh), else Newton at the final
+    /// eps from the transferred solution. Returns the Newton iterations.
+    unsigned int solve_on_current_mesh(bool initial);
+
+    /**
+     * Fill @p rec from the current solution: mesh sizes, dissipation, L1
+     * error, the zone on the interface, and by estimate_refraction the
+     * extrapolated and reported points and the angle uncertainty, with
+     * @p previous the cycle before (nullptr on the first).
+     */
+    void measure_cycle(CycleRecord &rec, const CycleRecord *previous) const;
 
     /// Regularised dissipation D_eps[u], minus the work of the source
     /// unless @p with_source is false (eps = 0: the dissipation itself).
@@ -377,6 +294,47 @@ namespace shearzone::continuum
     /// (ghosted), each point's step shortened to keep |w| < 1.
     void update_dual(const LA::MPI::Vector &delta, double eps);
 
+    /// The scale of Newton's stopping test, p mu_max V R (mu_max the
+    /// largest friction either law can reach): the decrement is compared
+    /// with the tolerance times it.
+    double decrement_scale() const;
+
+    /**
+     * Solve the Newton system J delta = -R (system_matrix, system_rhs) by
+     * Nonlinear solver/Linear solver and set delta's constrained entries;
+     * a failure of the solver becomes a NumericalFailure naming @p eps and
+     * the Newton iteration @p it. @p residual: |R|, the CG's scale.
+     */
+    void solve_linear_system(LA::MPI::Vector &delta,
+                             double eps,
+                             unsigned int it,
+                             double residual);
+
+    /// A line search's result: the step length along delta, D_eps there,
+    /// and how many times the full step was shortened.
+    struct LineSearchStep
+    {
+      double length;
+      double energy;
+      unsigned int backtracks;
+    };
+
+    /**
+     * Backtracking Armijo line search on D_eps from the current solution
+     * along @p delta, with energy @p E there and Newton decrement
+     * @p lambda2 (safeguarded quadratic interpolation, then a shortened
+     * step doubled while D_eps keeps falling). @p trial and
+     * @p trial_ghosted are work vectors. Throws a NumericalFailure below
+     * Minimum step length.
+     */
+    LineSearchStep line_search(const LA::MPI::Vector &delta,
+                               double E,
+                               double lambda2,
+                               double eps,
+                               unsigned int it,
+                               LA::MPI::Vector &trial,
+                               LA::MPI::Vector &trial_ghosted) const;
+
     void make_constraints();
 
     /**
@@ -494,5 +452,53 @@ namespace shearzone::continuum
     };
     DirectAssembly direct_assembly;
     bool direct_assembly_on = true;
+
+    /// One cell's work space in the assembly: its matrix and right-hand
+    /// side, the solution's values and gradients, its DOF indices.
+    struct CellScratch
+    {
+      CellScratch(unsigned int n_dofs, unsigned int n_q);
+      dealii::FullMatrix<double> matrix;
+      dealii::Vector<double> rhs, local;
+      std::vector<dealii::types::global_dof_index> dof_indices;
+      std::vector<dealii::Tensor<1, 2>> grads;
+    };
+
+    /// On one process, the sequential block of the PETSc matrix whose
+    /// value array the direct assembly adds into (the matrix itself
+    /// unless it is MPIAIJ).
+    Mat sequential_block();
+
+    /// Fill direct_assembly for the current mesh from the row structure of
+    /// @p block (every cell general where PETSc gives none).
+    void build_direct_assembly(Mat block);
+
+    /**
+     * The cell quadrature of the residual and the tangent on @p cell at
+     * the values read by @p u_values: scratch.matrix the tangent (primal,
+     * or with the dual variable where @p use_dual), scratch.rhs minus the
+     * residual plus the source's work.
+     */
+    void cell_residual_and_tangent(
+      const LocalValues &u_values,
+      const dealii::DoFHandler<2>::active_cell_iterator &cell,
+      double eps,
+      bool use_dual,
+      CellScratch &scratch) const;
+
+    /// Add a cell without constrained DOFs (direct_assembly's plain kind)
+    /// into the matrix's value array @p a and the right-hand side's @p b.
+    void add_plain_cell(unsigned int index,
+                        const CellScratch &scratch,
+                        PetscScalar *a,
+                        PetscScalar *b) const;
+
+    /// Add a cell with constrained DOFs into @p a and @p b as deal.II's
+    /// distribute_local_to_global condenses it: C^T K C, C^T r, and the
+    /// constrained rows' diagonals.
+    void add_constrained_cell(unsigned int index,
+                              const CellScratch &scratch,
+                              PetscScalar *a,
+                              PetscScalar *b) const;
   };
 } // namespace shearzone::continuum
