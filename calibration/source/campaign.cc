@@ -594,10 +594,11 @@ namespace shearzone::calibration
         rheology::CalibrationTable::read(table_file);
       const rheology::CalibratedMaterial &m =
         table.find(mu, "--mu " + CsvWriter::format(mu));
-      std::cout << "# " << table_file << ", mu = " << CsvWriter::format(m.mu)
+      // what was asked, on stderr: stdout is the CSV table alone
+      std::cerr << table_file << ", mu = " << CsvWriter::format(m.mu)
                 << ": adopted form " << rheology::form_name(m.form) << ", "
                 << m.points << " points at I = " << CsvWriter::format(m.I_min)
-                << " .. " << CsvWriter::format(m.I_max) << "\n";
+                << " .. " << CsvWriter::format(m.I_max) << std::endl;
       CsvWriter csv({"mu", "inertial_number", "mu_eff", "standard_error",
                      "form", "extrapolated"});
       for (const double I : inertial_numbers)

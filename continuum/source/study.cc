@@ -2,6 +2,7 @@
 #include <deal.II/base/mpi.h>
 
 #include <shearzone/continuum/output.h>
+#include <shearzone/common/csv.h>
 #include <shearzone/continuum/run.h>
 
 #include <cmath>
@@ -34,53 +35,56 @@ namespace shearzone::continuum
 
   std::string refinement_table(const json &summary)
   {
-      std::ostringstream out;
-      out << "# shearzone study refinement, revision "
-          << summary["revision"].get<std::string>() << "\n"
-          << "cycle,cells,dofs,min_cell_size,newton_iterations,"
-             "cycle_seconds,cumulative_seconds,phi1_deg,phi2_deg,"
-             "phi1_error_deg,phi2_error_deg";
-      for (const auto &column : error_columns)
-        out << ',' << column.first;
-      for (const auto &column : error_columns)
-        out << ",rate_" << column.first;
-      out << '\n' << std::setprecision(8);
-      double cumulative = 0.;
-      const json *previous = nullptr;
-      const std::string key =
-        errors_key(summary["rheology"].get<std::string>() == "quasi-static");
-      for (const json &c : summary["cycles"])
-        {
-          cumulative += c["wall_seconds"].get<double>();
-          const json e = c.value(key, json::object());
-          out << c["cycle"] << ',' << c["cells"] << ',' << c["dofs"] << ','
-              << c["min_cell_size"].get<double>() << ','
-              << c["newton_iterations"] << ','
-              << c["wall_seconds"].get<double>() << ',' << cumulative << ','
-              << value_or_nan(c, "phi1_deg") << ','
-              << value_or_nan(c, "phi2_deg") << ','
-              << value_or_nan(e, "phi1_deg") << ','
-              << value_or_nan(e, "phi2_deg");
-          for (const auto &[name, name_key] : error_columns)
-            out << ',' << std::abs(value_or_nan(e, name_key));
-          for (const auto &[name, name_key] : error_columns)
+    std::vector<std::string> header = {
+      "cycle",           "cells",         "dofs",
+      "min_cell_size",   "newton_iterations", "cycle_seconds",
+      "cumulative_seconds", "phi1_deg",   "phi2_deg",
+      "phi1_error_deg",  "phi2_error_deg"};
+    for (const auto &column : error_columns)
+      header.push_back(column.first);
+    for (const auto &column : error_columns)
+      header.push_back("rate_" + column.first);
+    CsvWriter csv(header);
+    double cumulative = 0.;
+    const json *previous = nullptr;
+    const std::string key =
+      errors_key(summary["rheology"].get<std::string>() == "quasi-static");
+    for (const json &c : summary["cycles"])
+      {
+        cumulative += c["wall_seconds"].get<double>();
+        const json e = c.value(key, json::object());
+        std::vector<CsvCell> row = {
+          c["cycle"].get<long long>(),
+          c["cells"].get<long long>(),
+          c["dofs"].get<long long>(),
+          c["min_cell_size"].get<double>(),
+          c["newton_iterations"].get<long long>(),
+          c["wall_seconds"].get<double>(),
+          cumulative,
+          value_or_nan(c, "phi1_deg"),
+          value_or_nan(c, "phi2_deg"),
+          value_or_nan(e, "phi1_deg"),
+          value_or_nan(e, "phi2_deg")};
+        for (const auto &[name, name_key] : error_columns)
+          row.push_back(std::abs(value_or_nan(e, name_key)));
+        // the observed rate from the cycle before (none for the first)
+        for (const auto &[name, name_key] : error_columns)
+          if (previous)
             {
-              out << ',';
-              if (previous)
-                {
-                  const double e0 =
-                    std::abs(value_or_nan(previous->value(key, json::object()),
-                                          name_key));
-                  const double e1 = std::abs(value_or_nan(e, name_key));
-                  const double h0 = (*previous)["min_cell_size"].get<double>();
-                  const double h1 = c["min_cell_size"].get<double>();
-                  out << std::log(e0 / e1) / std::log(h0 / h1);
-                }
+              const double e0 =
+                std::abs(value_or_nan(previous->value(key, json::object()),
+                                      name_key));
+              const double e1 = std::abs(value_or_nan(e, name_key));
+              const double h0 = (*previous)["min_cell_size"].get<double>();
+              const double h1 = c["min_cell_size"].get<double>();
+              row.push_back(std::log(e0 / e1) / std::log(h0 / h1));
             }
-          out << '\n';
-          previous = &c;
-        }
-      return out.str();
+          else
+            row.push_back(std::string());
+        csv.add_row(row);
+        previous = &c;
+      }
+    return csv.text();
   }
 
   std::string fitted_rates(const json &summary)
@@ -91,11 +95,10 @@ namespace shearzone::continuum
     const std::size_t first = n >= 6 ? n / 2 : (n > 3 ? n - 3 : 0);
     const std::string key =
       errors_key(summary["rheology"].get<std::string>() == "quasi-static");
-    std::ostringstream out;
-    out << "# least-squares slope of log(error) against log(h) over cycles "
-        << first << " to " << (n ? n - 1 : 0) << "\n"
-        << "quantity,first_cycle,last_cycle,points,fitted_rate,finest_error\n"
-        << std::setprecision(6);
+    // the least-squares slope of log(error) against log(h) over the cycles
+    // first_cycle to last_cycle
+    CsvWriter csv({"quantity", "first_cycle", "last_cycle", "points",
+                   "fitted_rate", "finest_error"});
     for (const auto &[name, name_key] : error_columns)
       {
         double sx = 0., sy = 0., sxx = 0., sxy = 0., last = std::nan("");
@@ -114,10 +117,11 @@ namespace shearzone::continuum
         const double d = m * sxx - sx * sx;
         const double rate =
           m >= 2 && d > 0. ? (m * sxy - sx * sy) / d : std::nan("");
-        out << name << ',' << first << ',' << (n ? n - 1 : 0) << ',' << m
-            << ',' << rate << ',' << last << '\n';
+        csv.add_row({name, static_cast<long long>(first),
+                     static_cast<long long>(n ? n - 1 : 0),
+                     static_cast<long long>(m), rate, last});
       }
-    return out.str();
+    return csv.text();
   }
 
   int study_command(const ParameterFileInput &input, MPI_Comm comm)

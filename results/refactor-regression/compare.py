@@ -23,6 +23,9 @@ bad = 0
 for d in sorted(os.listdir(f"{B}/out")):
     if d.endswith((".previous", ".partial")): continue
     out = []
+    if not os.path.isdir(f"{A}/out/{d}"):
+        print(f"{d}: not in {A}, left out")
+        continue
     sj = f"{B}/out/{d}/summary.json"
     if os.path.exists(sj):
         walk(json.load(open(sj)), json.load(open(f"{A}/out/{d}/summary.json")), "", out)

@@ -155,7 +155,15 @@ expect(["dem", prm("tests/prm/dem_cylinder_tiny.prm"),
 check(not os.path.exists(dem_bad) and not os.path.exists(dem_bad + ".partial"),
       "refused DEM input leaves no directory")
 
-# calibrate --evaluate: the adopted law at I, from the table's own columns
+# calibrate --evaluate: the adopted law at I, from the table's own columns;
+# stdout is the CSV table alone
+rc = subprocess.run([SHEARZONE, "calibrate", "--evaluate",
+                     prm("results/calibration/mu_eff.csv"), "--mu", "0.5",
+                     "--inertial-number", "0,0.01"], stdout=subprocess.PIPE,
+                    stderr=subprocess.DEVNULL, text=True)
+check(rc.returncode == 0 and rc.stdout.startswith("mu,inertial_number,")
+      and len(rc.stdout.splitlines()) == 3, "--evaluate's stdout is a CSV "
+      "table", rc.stdout)
 table = prm("results/calibration/mu_eff.csv")
 with open(table) as f:
     row = next(r for r in csv.DictReader(f) if float(r["mu"]) == 0.)
@@ -164,16 +172,22 @@ expected = (float(row["power_mu_0"]) + float(row["power_a"])
             * 0.01 ** float(row["power_b"]))
 out = expect(["calibrate", "--evaluate", table, "--mu", "0",
               "--inertial-number", "0.01"], 0, "power law")
-lines = [l for l in out.splitlines() if l and not l.startswith("#")]
-got = dict(zip(lines[0].split(","), lines[1].split(",")))
+def evaluated(out):
+    """The CSV table of --evaluate's output (the line naming the law is on
+    stderr, merged here)."""
+    lines = out.splitlines()
+    start = next(k for k, l in enumerate(lines) if l.startswith("mu,"))
+    return list(csv.DictReader(lines[start:]))
+
+
+got = evaluated(out)[0]
 check(abs(float(got["mu_eff"]) - expected) < 1e-4,
       f"--evaluate gives mu_0 + a I^b = {expected:.6f} ({got['mu_eff']})")
 check(0. < float(got["standard_error"]) < 0.01,
       "--evaluate gives a standard error", out)
 out = expect(["calibrate", "--evaluate", table, "--mu", "0",
               "--inertial-number", "0"], 0)
-got = dict(zip(*[l.split(",") for l in out.splitlines()
-                 if l and not l.startswith("#")]))
+got = evaluated(out)[0]
 check(abs(float(got["mu_eff"]) - float(row["mu_eff"])) < 1e-9
       and abs(float(got["standard_error"]) - float(row["mu_eff_err"])) < 1e-9,
       "--evaluate at I = 0 is the quasi-static mu_eff and its error")

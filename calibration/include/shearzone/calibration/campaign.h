@@ -103,7 +103,8 @@ namespace shearzone::calibration
 
   /**
    * `shearzone calibrate --evaluate TABLE --mu M --inertial-number I...`:
-   * print, as CSV, the calibrated law of the table's material of
+   * print, as CSV on stdout (a line naming the law on stderr), the
+   * calibrated law of the table's material of
    * microscopic friction M at each I (0: the quasi-static mu_eff) with its
    * standard error and whether I lies outside the measured points.
    * Returns an ExitCode.
