@@ -309,34 +309,45 @@ namespace shearzone::calibration
         else
           ++pending;
       }
-    const auto row_text = [](const Row &w) {
-      std::ostringstream o;
-      o << std::setprecision(8) << w.p.friction << ',' << w.r.inertial_number
-        << ',' << w.r.mu_eff << ',' << error_bar(w.r) << ','
-        << w.r.volume_fraction << ',' << w.r.coordination << ','
-        << w.p.particles << ',' << w.p.stiffness << ','
-        << w.p.inertial_number << ',' << w.r.volume_fraction_error << ','
-        << w.r.coordination_error << ',' << w.r.normal_stress << ','
-        << w.r.transient_strain << ',' << w.r.averaged_strain << ','
-        << w.r.drift_z << ',' << (w.r.reached_target ? 1 : 0) << ','
-        << w.r.mu_eff_error << ',' << w.r.mu_eff_error_blocking << ','
-        << w.r.correlation_strain << ','
-        << w.r.wall_seconds << ',' << w.revision;
-      return o.str();
+    const auto row_cells = [](const Row &w) {
+      return std::vector<CsvCell>{
+        w.p.friction,
+        w.r.inertial_number,
+        w.r.mu_eff,
+        error_bar(w.r),
+        w.r.volume_fraction,
+        w.r.coordination,
+        static_cast<long long>(w.p.particles),
+        w.p.stiffness,
+        w.p.inertial_number,
+        w.r.volume_fraction_error,
+        w.r.coordination_error,
+        w.r.normal_stress,
+        w.r.transient_strain,
+        w.r.averaged_strain,
+        w.r.drift_z,
+        static_cast<long long>(w.r.reached_target ? 1 : 0),
+        w.r.mu_eff_error,
+        w.r.mu_eff_error_blocking,
+        w.r.correlation_strain,
+        w.r.wall_seconds,
+        w.revision};
     };
-    const std::string header =
-      "mu,I,mu_eff,mu_eff_err,phi,Z,N,kappa,I_imposed,phi_err,Z_err,"
-      "sigma_yy_over_p,transient_strain,averaged_strain,drift_z,"
-      "reached_target,mu_eff_err_autocorrelation,mu_eff_err_blocking,"
-      "correlation_strain,wall_seconds,revision";
-    std::ostringstream points, checks;
-    points << header << '\n';
-    checks << header << ",mu_eff_reference,difference_in_errors\n";
+    const std::vector<std::string> header = {
+      "mu", "I", "mu_eff", "mu_eff_err", "phi", "Z", "N", "kappa",
+      "I_imposed", "phi_err", "Z_err", "sigma_yy_over_p", "transient_strain",
+      "averaged_strain", "drift_z", "reached_target",
+      "mu_eff_err_autocorrelation", "mu_eff_err_blocking",
+      "correlation_strain", "wall_seconds", "revision"};
+    std::vector<std::string> check_header = header;
+    check_header.insert(check_header.end(),
+                        {"mu_eff_reference", "difference_in_errors"});
+    CsvWriter points(header), checks(check_header);
     std::vector<FrictionFits> fits;
     for (const auto &w : done)
       if (!prm.is_check(w.p))
         {
-          points << row_text(w) << '\n';
+          points.add_row(row_cells(w));
           auto f = std::find_if(fits.begin(), fits.end(), [&](const auto &x) {
             return x.friction == w.p.friction;
           });
@@ -352,25 +363,28 @@ namespace shearzone::calibration
     for (const auto &w : done)
       if (prm.is_check(w.p))
         {
-          checks << row_text(w);
+          std::vector<CsvCell> row = row_cells(w);
           const auto ref = std::find_if(done.begin(), done.end(), [&](const Row &x) {
             return !prm.is_check(x.p) && x.p.friction == w.p.friction &&
                    x.p.inertial_number == w.p.inertial_number;
           });
+          // the reference point of the same mu and I, where it exists
           if (ref != done.end())
-            checks << ',' << ref->r.mu_eff << ','
-                   << (w.r.mu_eff - ref->r.mu_eff) /
-                        std::hypot(error_bar(w.r), error_bar(ref->r));
+            {
+              row.push_back(ref->r.mu_eff);
+              row.push_back((w.r.mu_eff - ref->r.mu_eff) /
+                            std::hypot(error_bar(w.r), error_bar(ref->r)));
+            }
           else
-            checks << ",,";
-          checks << '\n';
+            row.insert(row.end(), {std::string(), std::string()});
+          checks.add_row(row);
         }
     std::sort(fits.begin(), fits.end(),
               [](const auto &a, const auto &b) { return a.friction < b.friction; });
-    std::ostringstream fit_csv;
+    CsvWriter fit_csv({"mu", "form", "c0", "c0_err", "c1", "c1_err", "theta",
+                       "theta_err", "chi2", "dof", "theta_at_bound",
+                       "residuals"});
     rheology::CalibrationTable table;
-    fit_csv << "mu,form,c0,c0_err,c1,c1_err,theta,theta_err,chi2,dof,"
-               "theta_at_bound,residuals\n";
     for (auto &f : fits)
       {
         std::sort(f.points.begin(), f.points.end(),
@@ -382,15 +396,19 @@ namespace shearzone::calibration
         f.power = fit_law(f.points, LawForm::power_law);
         for (const LawFit *l : {&f.mu_i, &f.power})
           {
-            fit_csv << std::setprecision(8) << f.friction << ',' << l->name();
+            std::vector<CsvCell> row = {f.friction, l->name()};
             for (unsigned int k = 0; k < 3; ++k)
-              fit_csv << ',' << l->parameters[k] << ',' << l->error(k);
-            fit_csv << ',' << l->chi2 << ',' << l->dof << ','
-                    << (l->theta_at_bound ? 1 : 0) << ',';
+              row.insert(row.end(), {l->parameters[k], l->error(k)});
+            // the normalised residuals of the points, by increasing I
+            std::ostringstream residuals;
             for (std::size_t k = 0; k < l->residuals.size(); ++k)
-              fit_csv << (k ? ";" : "") << std::setprecision(3)
-                      << l->residuals[k];
-            fit_csv << '\n';
+              residuals << (k ? ";" : "") << std::setprecision(3)
+                        << l->residuals[k];
+            row.insert(row.end(),
+                       {l->chi2, static_cast<long long>(l->dof),
+                        static_cast<long long>(l->theta_at_bound ? 1 : 0),
+                        residuals.str()});
+            fit_csv.add_row(row);
           }
         // the adopted form: the mu(I) law, unless the power law fits
         // better by more than Delta chi^2 = 1 (possible only with a degree
@@ -422,9 +440,9 @@ namespace shearzone::calibration
         m.I_max = f.points.back().I;
         table.materials.push_back(m);
       }
-    write_file_atomically(dir + "/points.csv", points.str());
-    write_file_atomically(dir + "/checks.csv", checks.str());
-    write_file_atomically(dir + "/fits.csv", fit_csv.str());
+    points.write(dir + "/points.csv");
+    checks.write(dir + "/checks.csv");
+    fit_csv.write(dir + "/fits.csv");
     table.write(dir + "/mu_eff.csv");
     std::cout << "calibrate: report in " << dir << ": " << done.size()
               << " points finished, " << pending << " pending, " << failed

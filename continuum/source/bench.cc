@@ -1,5 +1,6 @@
 // `shearzone bench continuum`: error against run time and peak memory for
 // the solver's strategies and for independent peers on the same scene.
+#include <shearzone/common/csv.h>
 #include <shearzone/common/files.h>
 #include <shearzone/continuum/parameters.h>
 #include <shearzone/common/process.h>
@@ -347,7 +348,7 @@ namespace shearzone::continuum
       return r;
     }
 
-    /// The header and one row of bench.csv.
+    /// The errors of a case in bench.csv (keys of summary.json's errors).
     const std::vector<std::string> error_keys = {"phi1_deg",
                                                  "phi2_deg",
                                                  "refraction_point_over_R",
@@ -364,23 +365,40 @@ namespace shearzone::continuum
       return number_or_nan(errors, errors.contains(key) ? key : angle);
     }
 
-    std::string csv_row(const BenchCase &c, const BenchResult &r)
+    /// The columns of bench.csv.
+    std::vector<std::string> csv_columns()
     {
-      std::ostringstream o;
-      o << std::setprecision(6) << '"' << c.solver << "\",\"" << c.setting
-        << "\"," << number_or_nan(r.summary, "cells") << ','
-        << number_or_nan(r.summary, "dofs") << ',' << r.process.wall_seconds
-        << ',' << r.solver_seconds << ',' << r.process.cpu_seconds << ','
-        << r.process.peak_memory_mib;
+      std::vector<std::string> c = {"solver",         "setting",
+                                    "cells",          "dofs",
+                                    "wall_seconds",   "solver_seconds",
+                                    "cpu_seconds",    "peak_memory_mib"};
+      for (const std::string &k : error_keys)
+        c.push_back("error_" + k);
+      c.insert(c.end(), {"error_largest_shear_rate_phi1_deg",
+                         "error_largest_shear_rate_phi2_deg", "status"});
+      return c;
+    }
+
+    /// A case's row of bench.csv.
+    std::vector<CsvCell> csv_row(const BenchCase &c, const BenchResult &r)
+    {
+      std::vector<CsvCell> row = {c.solver,
+                                  c.setting,
+                                  number_or_nan(r.summary, "cells"),
+                                  number_or_nan(r.summary, "dofs"),
+                                  r.process.wall_seconds,
+                                  r.solver_seconds,
+                                  r.process.cpu_seconds,
+                                  r.process.peak_memory_mib};
       const json errors = r.summary.is_object() ?
                             r.summary.value(errors_key(true), json::object()) :
                             json::object();
       for (const std::string &k : error_keys)
-        o << ',' << number_or_nan(errors, k);
-      o << ',' << largest_shear_rate_error(errors, "phi1_deg") << ','
-        << largest_shear_rate_error(errors, "phi2_deg");
-      o << ",\"" << r.status << "\"\n";
-      return o.str();
+        row.push_back(number_or_nan(errors, k));
+      row.insert(row.end(), {largest_shear_rate_error(errors, "phi1_deg"),
+                             largest_shear_rate_error(errors, "phi2_deg"),
+                             r.status});
+      return row;
     }
 
     void print_row(const BenchCase &c, const BenchResult &r)
@@ -461,12 +479,7 @@ namespace shearzone::continuum
                   << std::endl;
         write_file_atomically(dir.path() + "/revision.txt", revision() + "\n");
         write_file_atomically(dir.path() + "/scene.prm", scene);
-        std::string csv = "solver,setting,cells,dofs,wall_seconds,"
-                          "solver_seconds,cpu_seconds,peak_memory_mib";
-        for (const std::string &k : error_keys)
-          csv += ",error_" + k;
-        csv += ",error_largest_shear_rate_phi1_deg,"
-               "error_largest_shear_rate_phi2_deg,status\n";
+        CsvWriter csv(csv_columns());
         double elapsed = 0.;
         std::vector<double> case_seconds;
         std::vector<std::string> families;
@@ -495,7 +508,7 @@ namespace shearzone::continuum
             elapsed += r.process.wall_seconds;
             case_seconds.push_back(r.process.wall_seconds);
             print_row(cases[i], r);
-            csv += csv_row(cases[i], r);
+            csv.add_row(csv_row(cases[i], r));
             if (i + 1 < cases.size())
               std::cout << "    [" << i + 1 << "/" << cases.size()
                         << " cases, " << std::fixed << std::setprecision(0)
@@ -505,7 +518,7 @@ namespace shearzone::continuum
           }
         std::cout << "\ntotal " << std::fixed << std::setprecision(1)
                   << elapsed << " s" << std::defaultfloat << std::endl;
-        write_file_atomically(dir.path() + "/bench.csv", csv);
+        csv.write(dir.path() + "/bench.csv");
         draw_with_script("plot_bench.py", dir.path());
         dir.commit();
         std::cout << "wrote " << output << "/bench.csv and bench.png\n";

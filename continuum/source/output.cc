@@ -5,6 +5,7 @@
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/data_postprocessor.h>
 
+#include <shearzone/common/csv.h>
 #include <shearzone/continuum/output.h>
 
 #include <fcntl.h>
@@ -104,17 +105,16 @@ namespace shearzone::continuum
     const auto parts = Utilities::MPI::gather(comm, local, 0);
     if (Utilities::MPI::this_mpi_process(comm) != 0)
       return;
-    std::ostringstream out;
-    out << "x0,y0,x1,y1,x2,y2,x3,y3,shear_rate,material\n"
-        << std::setprecision(9);
+    CsvWriter csv({"x0", "y0", "x1", "y1", "x2", "y2", "x3", "y3", "shear_rate",
+                   "material"});
     for (const auto &part : parts)
       for (std::size_t i = 0; i + 9 < part.size(); i += 10)
         {
-          for (unsigned int k = 0; k < 9; ++k)
-            out << part[i + k] << ',';
-          out << int(part[i + 9]) << '\n';
+          std::vector<CsvCell> row(part.begin() + i, part.begin() + i + 9);
+          row.push_back(static_cast<long long>(part[i + 9]));
+          csv.add_row(row);
         }
-    write_file_atomically(dir + "/cells.csv", out.str());
+    csv.write(dir + "/cells.csv");
   }
 
   bool draw_shear_rate_image(const std::string &dir)
