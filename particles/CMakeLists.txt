@@ -31,7 +31,10 @@ find_program(SHEARZONE_MPIEXEC NAMES mpirun mpiexec)
 find_path(SHEARZONE_HDF5_INCLUDE hdf5.h PATHS /usr/include/hdf5/openmpi
   NO_DEFAULT_PATH)
 find_library(SHEARZONE_HDF5_LIBRARY NAMES hdf5_openmpi hdf5)
-if(NOT SHEARZONE_HDF5_INCLUDE OR NOT SHEARZONE_HDF5_LIBRARY)
+# and its high-level API (H5LT: datasets and attributes in one call)
+find_library(SHEARZONE_HDF5_HL_LIBRARY NAMES hdf5_openmpi_hl hdf5_hl)
+if(NOT SHEARZONE_HDF5_INCLUDE OR NOT SHEARZONE_HDF5_LIBRARY OR
+   NOT SHEARZONE_HDF5_HL_LIBRARY)
   message(FATAL_ERROR "shearzone needs HDF5 (Debian: libhdf5-openmpi-dev)")
 endif()
 
@@ -47,7 +50,7 @@ add_library(shearzone_particles STATIC
 target_include_directories(shearzone_particles PUBLIC include
   ${SHEARZONE_HDF5_INCLUDE})
 target_link_libraries(shearzone_particles shearzone_dem_core
-  shearzone_parameters ${SHEARZONE_HDF5_LIBRARY})
+  shearzone_parameters ${SHEARZONE_HDF5_HL_LIBRARY} ${SHEARZONE_HDF5_LIBRARY})
 set_source_files_properties(source/bench.cc PROPERTIES COMPILE_DEFINITIONS
   "SHEARZONE_LAMMPS=\"${SHEARZONE_LAMMPS}\";SHEARZONE_MPIEXEC=\"${SHEARZONE_MPIEXEC}\"")
 deal_ii_setup_target(shearzone_particles)

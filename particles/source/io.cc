@@ -4,6 +4,7 @@
 #include <shearzone/particles/io.h>
 
 #include <hdf5.h>
+#include <hdf5_hl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,43 +24,23 @@ namespace shearzone::particles
 
   namespace
   {
-    /// Attach the string attribute "units" = @p units to @p object.
-    void units_attribute(const hid_t object, const char *units, bool &ok)
-    {
-      const hid_t type = H5Tcopy(H5T_C_S1);
-      H5Tset_size(type, std::strlen(units));
-      H5Tset_strpad(type, H5T_STR_NULLTERM);
-      const hid_t space = H5Screate(H5S_SCALAR);
-      const hid_t a = H5Acreate2(object, "units", type, space, H5P_DEFAULT,
-                                 H5P_DEFAULT);
-      ok = ok && a >= 0 && H5Awrite(a, type, units) >= 0;
-      if (a >= 0)
-        H5Aclose(a);
-      H5Sclose(space);
-      H5Tclose(type);
-    }
-
-    /// Write an N x columns dataset (columns 1: a vector) of @p data, of
-    /// memory type @p type (float64 or int64 in the file), with its units.
+    /// Write an N x columns dataset (columns 1: a vector) of @p data
+    /// (float64 or int64 in the file, as T) with its "units" attribute,
+    /// through the HDF5 high-level API.
     template <typename T>
     void typed_dataset(const hid_t file, const char *name, const T *data,
                        const std::size_t n, const std::size_t columns,
                        const char *units, bool &ok)
     {
+      static_assert(std::is_same_v<T, double> ||
+                    std::is_same_v<T, std::int64_t>);
       const hid_t type = std::is_floating_point_v<T> ? H5T_NATIVE_DOUBLE :
                                                        H5T_NATIVE_INT64;
       const hsize_t dims[2] = {n, columns};
-      const hid_t space = H5Screate_simple(columns == 1 ? 1 : 2, dims, nullptr);
-      const hid_t set = H5Dcreate2(file, name, type, space, H5P_DEFAULT,
-                                   H5P_DEFAULT, H5P_DEFAULT);
-      ok = ok && set >= 0 &&
-           H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0;
-      if (set >= 0)
-        {
-          units_attribute(set, units, ok);
-          H5Dclose(set);
-        }
-      H5Sclose(space);
+      ok = ok &&
+           H5LTmake_dataset(file, name, columns == 1 ? 1 : 2, dims, type,
+                            data) >= 0 &&
+           H5LTset_attribute_string(file, name, "units", units) >= 0;
     }
 
     void dataset(const hid_t file, const char *name, const double *data,
@@ -69,17 +50,11 @@ namespace shearzone::particles
       typed_dataset(file, name, data, n, columns, units, ok);
     }
 
+    /// A float64 attribute of @p n values on the file's root group.
     void attribute(const hid_t file, const char *name, const double *data,
                    const std::size_t n, bool &ok)
     {
-      const hsize_t dims[1] = {n};
-      const hid_t space = H5Screate_simple(1, dims, nullptr);
-      const hid_t a = H5Acreate2(file, name, H5T_NATIVE_DOUBLE, space,
-                                 H5P_DEFAULT, H5P_DEFAULT);
-      ok = ok && a >= 0 && H5Awrite(a, H5T_NATIVE_DOUBLE, data) >= 0;
-      if (a >= 0)
-        H5Aclose(a);
-      H5Sclose(space);
+      ok = ok && H5LTset_attribute_double(file, "/", name, data, n) >= 0;
     }
 
     /// Close the HDF5 file @p h written as @p tmp and rename it to @p file;
@@ -208,31 +183,17 @@ namespace shearzone::particles
               {
                 const hid_t f = H5Fopen(entry.path().c_str(), H5F_ACC_RDONLY,
                                         H5P_DEFAULT);
-                keep = f >= 0;
-                if (keep)
-                  {
-                    const hid_t a = H5Aopen(f, "time", H5P_DEFAULT);
-                    keep = a >= 0 &&
-                           H5Aread(a, H5T_NATIVE_DOUBLE, &r.time) >= 0;
-                    if (a >= 0)
-                      H5Aclose(a);
-                    const hid_t set = H5Dopen2(f, "radius", H5P_DEFAULT);
-                    if (set >= 0)
-                      {
-                        const hid_t space = H5Dget_space(set);
-                        hsize_t dims[1] = {0};
-                        keep = keep &&
-                               H5Sget_simple_extent_ndims(space) == 1 &&
-                               H5Sget_simple_extent_dims(space, dims,
-                                                         nullptr) == 1;
-                        r.n = dims[0];
-                        H5Sclose(space);
-                        H5Dclose(set);
-                      }
-                    else
-                      keep = false;
-                    H5Fclose(f);
-                  }
+                int rank = 0;
+                hsize_t dims[2] = {0, 0};
+                keep = f >= 0 &&
+                       H5LTget_attribute_double(f, "/", "time", &r.time) >= 0 &&
+                       H5LTget_dataset_ndims(f, "radius", &rank) >= 0 &&
+                       rank == 1 &&
+                       H5LTget_dataset_info(f, "radius", dims, nullptr,
+                                            nullptr) >= 0;
+                r.n = dims[0];
+                if (f >= 0)
+                  H5Fclose(f);
               }
             H5E_END_TRY;
           }
