@@ -148,8 +148,7 @@ namespace shearzone::continuum
 
     // On one process the pattern has no row set: deal.II's PETSc matrix
     // reinit calls DynamicSparsityPattern::begin(row) about 16 times per
-    // row, and with a row set each call searches the IndexSet (2 % of a
-    // run's instructions, callgrind).
+    // row, and with a row set each call searches the IndexSet.
     const bool serial = Utilities::MPI::n_mpi_processes(comm) == 1;
     DynamicSparsityPattern dsp = serial ?
                                    DynamicSparsityPattern(relevant.size()) :

@@ -342,8 +342,8 @@ namespace shearzone::continuum
      * direction) on the owned cells of the current mesh, computed once per
      * mesh: the Newton loop evaluates the energy, the tangent and the dual
      * update on the same cells many times, and the mapping's work per cell
-     * (FEValues::reinit) was 11 % of a run's instructions (callgrind, the
-     * 5-cycle scene of results/continuum-accuracy). Per point the
+     * (FEValues::reinit) would be repeated each time (its share of a
+     * run: results/continuum-accuracy/README.md). Per point the
      * weight JxW, the inverse Jacobian d xi / d x and, for a source term,
      * the position; the
      * shape functions' values and reference gradients are the same on
@@ -375,7 +375,7 @@ namespace shearzone::continuum
      * Read access to the local form of a vector ghosted with (owned,
      * relevant), for CellQuadrature::local_index: deal.II's
      * get_dof_values looks every entry up through the ghost index set,
-     * 4 to 5 % of a run's instructions (callgrind).
+     * on every evaluation of every cell.
      */
     class LocalValues
     {
@@ -405,9 +405,10 @@ namespace shearzone::continuum
      * (and of the right-hand side) where each owned cell's entries go, so
      * that the assembly adds them there directly; deal.II's
      * AffineConstraints::distribute_local_to_global passes a cell to
-     * MatSetValues row by row, and that was 12 % of a run's instructions
-     * (callgrind, after the cell quadrature), then 5 % for the cells with
-     * constrained DOFs alone. Built on the first assembly of a mesh, reset
+     * MatSetValues row by row, each a search in the row's columns (the
+     * largest cost of the assembly after the cell quadrature; the cells
+     * with constrained DOFs get the same). Built on the first assembly of a
+     * mesh, reset
      * by setup_system(); empty on several processes, where every cell goes
      * through distribute_local_to_global.
      */
