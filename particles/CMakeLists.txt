@@ -44,6 +44,8 @@ add_library(shearzone_particles STATIC
   source/scene.cc
   source/io.cc
   source/run.cc
+  source/run_loop.cc
+  source/registry.cc
   source/cylinder.cc
   source/bench.cc)
 # (HDF5 public: the tests read the snapshots back with its C API)

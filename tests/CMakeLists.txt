@@ -57,7 +57,7 @@ shearzone_discover(test_dem particles)
 
 # particles: bad input, failure paths, restarts, the split cylinder.
 add_executable(test_dem_input support/mpi_main.cc particles/test_input.cc
-  particles/test_cylinder.cc)
+  particles/test_cylinder.cc particles/test_run_loop.cc)
 target_link_libraries(test_dem_input shearzone_particles GTest::gtest)
 target_compile_definitions(test_dem_input PRIVATE
   SHEARZONE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

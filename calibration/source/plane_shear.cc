@@ -7,6 +7,7 @@
 #include <shearzone/common/revision.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run.h>
+#include <shearzone/particles/run_loop.h>
 #include <shearzone/particles/scene.h>
 
 #include <nlohmann/json.hpp>
@@ -23,7 +24,6 @@
 namespace shearzone::calibration
 {
   namespace fs = std::filesystem;
-  using Clock = std::chrono::steady_clock;
 
   namespace
   {
@@ -98,6 +98,56 @@ namespace shearzone::calibration
       q.volume_fraction = m.volume_fraction;
       q.coordination = m.coordination;
       return q;
+    }
+
+    /**
+     * The compression of a point: to the target stress nearly at rest,
+     * sigma_yy within 1 % of p and the kinetic energy per sphere below
+     * 1e-6 p d^3 (velocity fluctuations of an inertial number of about
+     * 1e-3), checked every 100 steps, after at least one servo time; at
+     * most 2000 t_i. No checkpoint but when stopped.
+     */
+    particles::PhaseEnd compress(const PlaneShearParameters &prm,
+                                 particles::Engine &engine,
+                                 particles::RunLoop &loop,
+                                 const std::function<bool()> &stopping)
+    {
+      const double n = static_cast<double>(engine.particles().size());
+      const double ke_scale = 1e-6 * pressure * std::pow(diameter, 3) * n;
+      const double servo_time = inertial_time / prm.servo_rate;
+      particles::RunPhase phase;
+      phase.checkpoints = false;
+      phase.steps = [](std::uint64_t) { return std::uint64_t{100}; };
+      phase.after = [&]() {
+        const particles::Measurement m = engine.measure();
+        const double syy =
+          (m.stress_contact[4] + m.stress_kinetic[4]) / pressure;
+        if (engine.time() > servo_time && std::fabs(syy - 1.) < 0.01 &&
+            m.kinetic_energy < ke_scale)
+          return particles::StepOutcome::done;
+        if (engine.time() > 2000. * inertial_time)
+          throw particles::NumericalBlowUp(
+            "Point " + prm.name() + ": the compression did not settle at "
+            "p within 2000 t_i (sigma_yy/p = " + number(syy) +
+            ", volume fraction " + number(m.volume_fraction) +
+            "). Fix: a larger 'Servo rate' or a larger 'Restitution "
+            "coefficient' damping.");
+        return stopping() ? particles::StepOutcome::stop :
+                            particles::StepOutcome::go_on;
+      };
+      return loop.run(phase);
+    }
+
+    /// The shear starts: Lees-Edwards images at @p gdot and the streaming
+    /// profile added to the free spheres' velocities.
+    void start_shear(particles::Engine &engine, const double gdot)
+    {
+      engine.set_shear_rate(gdot);
+      auto &p = engine.particles();
+      const double ly = engine.box().length.y;
+      for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.group[i] == 0)
+          p.v[i].x += gdot * (p.x[i].y - 0.5 * ly);
     }
 
     nlohmann::json parameters_json(const PlaneShearParameters &s)
@@ -350,44 +400,41 @@ namespace shearzone::calibration
     std::string phase = "compress";
     std::vector<ShearSample> samples;
     double wall_before = 0., compression_time = 0.;
-    std::uint64_t steps_before = 0;
     if (fs::exists(checkpoint))
       {
-        std::string state;
-        try
-          {
-            state = particles::read_checkpoint(engine, hash, checkpoint);
-          }
-        catch (const particles::CheckpointError &e)
-          {
-            throw InputError("Point " + prm.name() + ": " + e.what());
-          }
+        const std::string state = particles::RunLoop::restore(
+          engine, checkpoint, hash, "Point " + prm.name() + ": ");
         const nlohmann::json j = nlohmann::json::parse(state);
         phase = j.at("phase");
         wall_before = j.at("wall_seconds");
         compression_time = j.at("compression_time");
         for (const auto &q : j.at("samples"))
           samples.push_back({q[0], q[1], q[2], q[3], q[4]});
-        steps_before = engine.steps();
         log(tag + "continues from its checkpoint (" + phase + ", strain " +
             number(engine.strain()) + ")");
       }
-    const auto t0 = Clock::now();
-    const auto elapsed = [&]() {
-      return std::chrono::duration<double>(Clock::now() - t0).count();
-    };
-    const auto save = [&]() {
-      nlohmann::json j;
-      j["phase"] = phase;
-      j["wall_seconds"] = wall_before + elapsed();
-      j["compression_time"] = compression_time;
-      nlohmann::json s = nlohmann::json::array();
-      for (const auto &q : samples)
-        s.push_back({q.strain, q.shear_stress, q.normal_stress,
-                     q.volume_fraction, q.coordination});
-      j["samples"] = s;
-      particles::write_checkpoint(engine, hash, j.dump(), checkpoint);
-      // the samples so far, to follow a long point
+    particles::RunSchedule schedule;
+    schedule.checkpoint_seconds = control.checkpoint_seconds;
+    schedule.progress_seconds = control.progress_seconds;
+    // the checkpoint's state: the phase, the wall time over all sessions,
+    // the compression time and the samples
+    particles::RunLoop loop(
+      engine, schedule, hash, checkpoint,
+      [&]() {
+        nlohmann::json j;
+        j["phase"] = phase;
+        j["wall_seconds"] = wall_before + loop.elapsed();
+        j["compression_time"] = compression_time;
+        nlohmann::json s = nlohmann::json::array();
+        for (const auto &q : samples)
+          s.push_back({q.strain, q.shear_stress, q.normal_stress,
+                       q.volume_fraction, q.coordination});
+        j["samples"] = s;
+        return j.dump();
+      },
+      log);
+    // the samples so far beside each checkpoint, to follow a long point
+    loop.saved = [&]() {
       std::ostringstream csv;
       csv << "strain,shear_stress_over_p,normal_stress_over_p,mu_eff,"
              "volume_fraction,coordination\n"
@@ -401,140 +448,103 @@ namespace shearzone::calibration
     const double n = static_cast<double>(engine.particles().size());
     const double dt = engine.parameters().time_step;
     const double gdot = shear_rate(prm);
-    double t_checkpoint = 0., t_progress = 0.;
     const auto stopping = [&]() {
       return control.stop && control.stop->load();
     };
 
     if (phase == "compress")
       {
-        // to the target stress nearly at rest: sigma_yy within 1 % of p and
-        // the kinetic energy per sphere below 1e-6 p d^3 (velocity
-        // fluctuations of an inertial number of about 1e-3), checked every
-        // 100 steps, after at least one servo time; at most 2000 t_i
-        const double ke_scale = 1e-6 * pressure * std::pow(diameter, 3) * n;
-        const double servo_time = inertial_time / prm.servo_rate;
-        while (true)
-          {
-            engine.run(100);
-            const particles::Measurement m = engine.measure();
-            const double syy =
-              (m.stress_contact[4] + m.stress_kinetic[4]) / pressure;
-            if (engine.time() > servo_time && std::fabs(syy - 1.) < 0.01 &&
-                m.kinetic_energy < ke_scale)
-              break;
-            if (engine.time() > 2000. * inertial_time)
-              throw particles::NumericalBlowUp(
-                "Point " + prm.name() + ": the compression did not settle at "
-                "p within 2000 t_i (sigma_yy/p = " + number(syy) +
-                ", volume fraction " + number(m.volume_fraction) +
-                "). Fix: a larger 'Servo rate' or a larger 'Restitution "
-                "coefficient' damping.");
-            if (stopping())
-              {
-                save();
-                return PointStatus::interrupted;
-              }
-          }
+        if (compress(prm, engine, loop, stopping) ==
+            particles::PhaseEnd::interrupted)
+          return PointStatus::interrupted;
         compression_time = engine.time() / inertial_time;
         const particles::Measurement m = engine.measure();
         log(tag + "compressed to p in " + number(compression_time) +
             " t_i: volume fraction " + number(m.volume_fraction) +
             ", coordination " + number(m.coordination));
-        // the shear starts with the streaming profile
-        engine.set_shear_rate(gdot);
-        auto &p = engine.particles();
-        const double ly = engine.box().length.y;
-        for (std::size_t i = 0; i < p.size(); ++i)
-          if (p.group[i] == 0)
-            p.v[i].x += gdot * (p.x[i].y - 0.5 * ly);
+        start_shear(engine, gdot);
         phase = "shear";
-        save();
+        loop.save();
       }
 
+    // the shear, one sample per chunk, until the stopping rule is met or
+    // the run is stopped
     const std::uint64_t per_sample = std::max<std::uint64_t>(
       1, static_cast<std::uint64_t>(std::llround(prm.sample_strain / (gdot * dt))));
     const double strain_end = prm.transient_strain + prm.maximum_strain;
     const double strain_min = prm.transient_strain + prm.minimum_strain;
-    while (true)
-      {
-        engine.run(per_sample);
-        samples.push_back(take_sample(engine));
-        const double strain = samples.back().strain;
-        if (!std::isfinite(samples.back().shear_stress))
-          throw particles::NumericalBlowUp("Point " + prm.name() +
-                                           ": the stress is not finite at "
-                                           "strain " + number(strain));
-        bool done = strain >= strain_end;
-        PlaneShearResult now;
-        bool analysed = false;
-        if (samples.size() % 50 == 0 && strain >= strain_min)
+    particles::RunPhase shear;
+    shear.steps = [&](std::uint64_t) { return per_sample; };
+    shear.after = [&]() {
+      samples.push_back(take_sample(engine));
+      const double strain = samples.back().strain;
+      if (!std::isfinite(samples.back().shear_stress))
+        throw particles::NumericalBlowUp("Point " + prm.name() +
+                                         ": the stress is not finite at "
+                                         "strain " + number(strain));
+      bool done = strain >= strain_end;
+      PlaneShearResult now;
+      bool analysed = false;
+      if (samples.size() % 50 == 0 && strain >= strain_min)
+        {
+          now = analyse(prm, samples);
+          analysed = true;
+          done = done || now.reached_target;
+        }
+      if (done)
+        {
+          result = analysed ? now : analyse(prm, samples);
+          return particles::StepOutcome::done;
+        }
+      if (strain >= control.stop_at_strain || stopping())
+        return particles::StepOutcome::stop;
+      return particles::StepOutcome::go_on;
+    };
+    shear.progress = [&]() {
+      const double strain = samples.back().strain;
+      const double speed = loop.particle_steps_per_second();
+      // strain still needed: to the minimum, or, from the current
+      // error, to the target (error ~ strain^-1/2)
+      double needed = strain_min;
+      std::string est;
+      // MSER-5 keeps at least half of the samples after the
+      // transient, so 70 of them leave the 32 the analysis needs
+      if (strain >= prm.transient_strain + 70 * prm.sample_strain)
+        try
           {
-            now = analyse(prm, samples);
-            analysed = true;
-            done = done || now.reached_target;
-          }
-        if (done)
-          {
-            result = analysed ? now : analyse(prm, samples);
-            break;
-          }
-        if (strain >= control.stop_at_strain || stopping())
-          {
-            save();
-            log(tag + "stopped at strain " + number(strain) +
-                " with a checkpoint");
-            return PointStatus::interrupted;
-          }
-        if (elapsed() - t_checkpoint > control.checkpoint_seconds)
-          {
-            t_checkpoint = elapsed();
-            save();
-          }
-        if (elapsed() - t_progress > control.progress_seconds)
-          {
-            t_progress = elapsed();
-            const double speed =
-              (engine.steps() - steps_before) * n / std::max(1e-9, elapsed());
-            // strain still needed: to the minimum, or, from the current
-            // error, to the target (error ~ strain^-1/2)
-            double needed = strain_min;
-            std::string est;
-            // MSER-5 keeps at least half of the samples after the
-            // transient, so 70 of them leave the 32 the analysis needs
-            if (strain >= prm.transient_strain + 70 * prm.sample_strain)
-              try
-              {
-                const PlaneShearResult e = analyse(prm, samples);
-                const double target = e.transient_strain +
-                  e.averaged_strain *
-                    std::pow(e.mu_eff_error / prm.target_error, 2);
-                needed = std::min(strain_end, std::max(needed, target));
-                std::ostringstream o;
-                o << ", mu_eff " << std::setprecision(4) << e.mu_eff << " +- "
-                  << std::setprecision(2) << e.mu_eff_error;
-                est = o.str();
-              }
-              catch (const std::invalid_argument &)
-              {
-                // too few steady samples yet for an estimate: none shown
-              }
-            const double left = std::max(0., needed - strain) / (gdot * dt) *
-                                n / std::max(speed, 1.);
+            const PlaneShearResult e = analyse(prm, samples);
+            const double target = e.transient_strain +
+              e.averaged_strain * std::pow(e.mu_eff_error / prm.target_error, 2);
+            needed = std::min(strain_end, std::max(needed, target));
             std::ostringstream o;
-            o << tag << "strain " << std::setprecision(3) << strain << est
-              << ", " << std::setprecision(3) << speed
-              << " particle-steps/s, ETA " << particles::format_seconds(left);
-            log(o.str());
+            o << ", mu_eff " << std::setprecision(4) << e.mu_eff << " +- "
+              << std::setprecision(2) << e.mu_eff_error;
+            est = o.str();
           }
+        catch (const std::invalid_argument &)
+          {
+            // too few steady samples yet for an estimate: none shown
+          }
+      const double left = std::max(0., needed - strain) / (gdot * dt) * n /
+                          std::max(speed, 1.);
+      std::ostringstream o;
+      o << tag << "strain " << std::setprecision(3) << strain << est << ", "
+        << std::setprecision(3) << speed << " particle-steps/s, ETA "
+        << particles::format_seconds(left);
+      return o.str();
+    };
+    if (loop.run(shear) == particles::PhaseEnd::interrupted)
+      {
+        log(tag + "stopped at strain " + number(samples.back().strain) +
+            " with a checkpoint");
+        return PointStatus::interrupted;
       }
 
     result.compression_time = compression_time;
     result.steps = engine.steps();
-    result.wall_seconds = wall_before + elapsed();
-    result.particle_steps_per_second =
-      (engine.steps() - steps_before) * n / std::max(1e-9, elapsed());
-    save();
+    result.wall_seconds = wall_before + loop.elapsed();
+    result.particle_steps_per_second = loop.particle_steps_per_second();
+    loop.save();
     write_result(prm, dir, result);
     std::ostringstream o;
     o << tag << "mu_eff = " << std::setprecision(4) << result.mu_eff << " +- "

@@ -5,6 +5,7 @@
 #include <shearzone/particles/cylinder.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run.h>
+#include <shearzone/particles/run_loop.h>
 
 #include <nlohmann/json.hpp>
 #include <omp.h>
@@ -15,6 +16,7 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 namespace shearzone::particles
@@ -66,8 +68,6 @@ namespace shearzone::particles
 
   namespace
   {
-    using Clock = std::chrono::steady_clock;
-
     CylinderAngles angles_of(const CoarseGrainer &cg,
                              const geometry::SplitCylinder &geom,
                              const double V, const double ds,
@@ -134,22 +134,186 @@ namespace shearzone::particles
     }
   } // namespace
 
-  void run_split_cylinder(const DemParameters &prm, const std::string &complete)
+  namespace
   {
-    const auto &cp = prm.cylinder;
-    const auto &pp = prm.particles;
-    if (prm.run.threads > 0)
-      omp_set_num_threads(prm.run.threads);
-    Engine engine = make_set_up_engine(prm);
-    const CylinderFrame frame = cylinder_frame(prm);
-    const double p = prm.pressure.pressure, g = prm.pressure.servo_rate;
-    const double d = pp.min_radius * (1. + pp.radius_ratio);
-    const double ti = d * std::sqrt(pp.density / p);
-    const double V = cp.wall_speed > 0. ?
-                       cp.wall_speed :
-                       10. * cp.target_inertial_number * std::sqrt(p / pp.density);
-    const double dt = engine.parameters().time_step;
-    const double n_free = static_cast<double>(engine.particles().n_free());
+    /// The engine of @p prm with the OpenMP threads it asks for set first.
+    Engine make_engine_on_threads(const DemParameters &prm)
+    {
+      if (prm.run.threads > 0)
+        omp_set_num_threads(prm.run.threads);
+      return make_set_up_engine(prm);
+    }
+
+    /**
+     * A split-cylinder run: its constants, the state between steps that a
+     * checkpoint holds, and its phases as methods, run in order by run():
+     * compression at rest on the radial servo, the materials and the wall
+     * halves set in motion, the transient and the averaging window of the
+     * shear, the analysis (angles, fields) and the final outputs.
+     */
+    class SplitCylinderRun
+    {
+    public:
+      SplitCylinderRun(const DemParameters &prm, const std::string &complete);
+
+      /// The phase table.
+      void run()
+      {
+        compression();
+        start_shear();
+        shear_until(t_avg); // the transient
+        shear_until(t_end); // the averaging window
+        analysis();
+        final_outputs();
+      }
+
+    private:
+      const DemParameters &prm;
+      const SplitCylinderParameters &cp;
+      const ParticleParameters &pp;
+      Engine engine;
+      const CylinderFrame frame;
+      // pressure, servo rate, mean diameter, inertial time, wall speed,
+      // time step, free spheres
+      const double p, g, d, ti, V, dt, n_free;
+      // grid spacing and kernel width of the coarse-graining (m)
+      const double h, w;
+      const double alpha;
+      const std::uint64_t hash;
+      const std::string &compressed;
+      bool had_partial = false, compressed_before = false;
+      std::optional<StagedDirectory> out;
+      std::string dir;
+      std::optional<RunLoop> loop;
+
+      // the state of the run between steps, in the checkpoint
+      bool shearing = false;
+      double t_compressed = 0., t_start = 0., extent = 0.;
+      double radius_sum = 0., sigma_sum = 0.;
+      std::size_t n_samples = 0;
+      /// the mean axial velocity of each sphere over the window, by id
+      std::vector<double> vz_sum;
+      /// the whole window, then the blocks
+      std::vector<CoarseGrainer> grainers;
+      /// the whole series so far, its header included
+      std::string series;
+
+      // between steps, not in the checkpoint (recomputed)
+      double radius = 0., sigma = 0.;
+      double t_avg = 0., t_end = 0.;
+      double wall_at_shear = 0., frac_at_shear = 0.;
+      SeriesFile series_file;
+      std::vector<Vec3> centred;
+
+      double elapsed() const { return loop->elapsed(); }
+      CoarseGrainer grainer() const
+      {
+        return CoarseGrainer(-extent, extent, -extent, extent, h, w, cp.length);
+      }
+      void check_servo_gain() const;
+      void restore(const std::string &file, std::uint64_t file_hash);
+      std::string state() const;
+      void sample(const std::string &row);
+      /// one step: the engine, then the radial servo
+      void advance(std::uint64_t n);
+
+      void compression();
+      void start_shear();
+      void shear_until(double t);
+      void analysis();
+      void final_outputs();
+
+      // the results of the analysis, for the final outputs
+      double r_mean = 0.;
+      CylinderAngles all;
+      std::vector<double> b1, b2, c1, c2, f1, f2, i1, i2;
+      CylinderAngles first_half, second_half;
+    };
+
+    SplitCylinderRun::SplitCylinderRun(const DemParameters &prm_,
+                                       const std::string &complete)
+      : prm(prm_), cp(prm_.cylinder), pp(prm_.particles),
+        engine(make_engine_on_threads(prm_)), frame(cylinder_frame(prm_)),
+        p(prm_.pressure.pressure), g(prm_.pressure.servo_rate),
+        d(pp.min_radius * (1. + pp.radius_ratio)),
+        ti(d * std::sqrt(pp.density / p)),
+        V(cp.wall_speed > 0. ?
+            cp.wall_speed :
+            10. * cp.target_inertial_number * std::sqrt(p / pp.density)),
+        dt(engine.parameters().time_step),
+        n_free(static_cast<double>(engine.particles().n_free())),
+        h(cp.grid_spacing * d), w(cp.kernel_width * d),
+        alpha(cp.interface_angle * M_PI / 180.), hash(prm_.physics_hash()),
+        compressed(cp.compressed_state),
+        vz_sum(engine.particles().size(), 0.)
+    {
+      check_servo_gain();
+      // a restart continues in the interrupted run's DIR.partial (its
+      // snapshot_start.h5 and log kept); a fresh run starts it empty
+      const bool restarted = !prm.output.restart_file.empty();
+      had_partial =
+        restarted &&
+        std::filesystem::is_directory(
+          output_directory_name(prm.output.directory) + ".partial");
+      out.emplace(prm.output.directory, MPI_COMM_SELF, restarted);
+      dir = out->path();
+      // the initial placement (the engine before a checkpoint is read)
+      if (!had_partial || !std::filesystem::exists(dir + "/snapshot_start.h5"))
+        write_snapshot(engine, dir + "/snapshot_start.h5");
+      std::cout << "dem: split cylinder, " << engine.particles().n_free()
+                << " spheres, " << engine.particles().size() - n_free
+                << " wall spheres, radius " << frame.radius / pp.min_radius
+                << " r_min before the compression, length "
+                << cp.length / pp.min_radius << " r_min, time step " << dt
+                << " s, t_i = " << ti << " s" << std::endl;
+      series = "time,phase,wall_displacement_over_d,sigma_rr_over_p,"
+               "radius_over_rmin,kinetic_energy\n";
+      RunSchedule schedule;
+      schedule.checkpoint_steps =
+        static_cast<std::uint64_t>(prm.output.checkpoint_interval);
+      schedule.progress_seconds = prm.output.progress_interval;
+      loop.emplace(engine, schedule, hash, checkpoint_file_name(prm.output),
+                   [this]() { return state(); },
+                   [](const std::string &line) { std::cout << line << std::endl; });
+      try
+        {
+          if (restarted)
+            restore(prm.output.restart_file, hash);
+          else if (!compressed.empty() && std::filesystem::exists(compressed))
+            {
+              restore(compressed, prm.compression_hash());
+              if (!shearing)
+                throw InputError("The compressed state '" + compressed +
+                                 "' was not written at the end of a "
+                                 "compression. Fix: remove it, or name another "
+                                 "file in 'Split cylinder/Compressed state'.");
+              compressed_before = true;
+            }
+        }
+      catch (const InputError &)
+        {
+          // refused input leaves no output directory behind (but an
+          // interrupted run's, to be restarted from an intact checkpoint)
+          if (!had_partial)
+            out->discard();
+          throw;
+        }
+      write_file_atomically(dir + "/parameters.prm", complete);
+      {
+        // what the interrupted run left that this one writes anew
+        std::error_code ec;
+        for (const char *f : {"summary.json", "angles.csv", "fields.csv",
+                              "fields.h5", "fields.xdmf", "spheres.csv",
+                              "snapshot_end.h5", "snapshots.xdmf"})
+          std::filesystem::remove(dir + "/" + f, ec);
+      }
+      // the series so far (a checkpoint's), then each row as it is sampled
+      series_file.open(dir + "/timeseries.csv", series);
+      // the wall's inner radius (also that of a restored state)
+      radius = wall_radius(engine, frame);
+    }
+
+    void SplitCylinderRun::check_servo_gain() const
     {
       // the servo's loop gain per step, dt g kappa with kappa the contacts'
       // stiffness at the pressure over p d (linear: k_n / (p d); Hertz: the
@@ -173,57 +337,14 @@ namespace shearzone::particles
           "in subsection 'Pressure control' at most " +
           std::to_string(g / gain) + " 1/s, or a smaller 'Time step'.");
     }
-    // a restart continues in the interrupted run's DIR.partial (its
-    // snapshot_start.h5 and log kept); a fresh run starts it empty
-    const bool restarted = !prm.output.restart_file.empty();
-    const bool had_partial =
-      restarted &&
-      std::filesystem::is_directory(
-        output_directory_name(prm.output.directory) + ".partial");
-    StagedDirectory out(prm.output.directory, MPI_COMM_SELF, restarted);
-    const std::string dir = out.path();
-    // the initial placement (the engine before a checkpoint is read)
-    if (!had_partial || !std::filesystem::exists(dir + "/snapshot_start.h5"))
-      write_snapshot(engine, dir + "/snapshot_start.h5");
-    std::cout << "dem: split cylinder, " << engine.particles().n_free()
-              << " spheres, " << engine.particles().size() - n_free
-              << " wall spheres, radius " << frame.radius / pp.min_radius
-              << " r_min before the compression, length "
-              << cp.length / pp.min_radius << " r_min, time step " << dt
-              << " s, t_i = " << ti << " s" << std::endl;
-    std::ostringstream series;
-    series << "time,phase,wall_displacement_over_d,sigma_rr_over_p,"
-              "radius_over_rmin,kinetic_energy\n"
-           << std::setprecision(8);
-    const auto t0 = Clock::now();
-    const auto elapsed = [&]() {
-      return std::chrono::duration<double>(Clock::now() - t0).count();
-    };
 
-    // the state of the run between steps, restored from a checkpoint
-    const std::uint64_t hash = prm.physics_hash();
-    const std::string checkpoint =
-      prm.output.checkpoint_file.empty() ?
-        output_directory_name(prm.output.directory) + ".checkpoint" :
-        prm.output.checkpoint_file;
-    bool shearing = false;
-    double t_compressed = 0., t_start = 0., extent = 0.;
-    double radius_sum = 0., sigma_sum = 0.;
-    std::size_t n_samples = 0;
-    // the mean axial velocity of each sphere over the window, by id
-    std::vector<double> vz_sum(engine.particles().size(), 0.);
-    const double h = cp.grid_spacing * d, w = cp.kernel_width * d;
-    const auto grainer = [&]() {
-      return CoarseGrainer(-extent, extent, -extent, extent, h, w, cp.length);
-    };
-    std::vector<CoarseGrainer> grainers; // the whole window, then the blocks
-    // restore the run's state from a checkpoint of @p file_hash
-    const auto restore = [&](const std::string &file, const std::uint64_t file_hash) {
-      std::string state;
+    void SplitCylinderRun::restore(const std::string &file,
+                                   const std::uint64_t file_hash)
+    {
+      const std::string text = RunLoop::restore(engine, file, file_hash);
       try
         {
-          state = read_checkpoint(engine, file_hash, file);
-          const nlohmann::json j = nlohmann::json::parse(state);
+          const nlohmann::json j = nlohmann::json::parse(text);
           shearing = j.at("shearing");
           t_compressed = j.at("t_compressed");
           t_start = j.at("t_start");
@@ -232,20 +353,14 @@ namespace shearzone::particles
           sigma_sum = j.at("sigma_sum");
           n_samples = j.at("n_samples");
           vz_sum = j.at("vz_sum").get<std::vector<double>>();
-          // the whole series so far, its header included
-          series.str("");
-          series << j.at("series").get<std::string>();
+          series = j.at("series").get<std::string>();
           if (shearing)
-            for (const auto &g : j.at("grainers"))
+            for (const auto &gr : j.at("grainers"))
               {
                 grainers.push_back(grainer());
-                grainers.back().restore(g.at("sums").get<std::vector<double>>(),
-                                        g.at("snapshots"));
+                grainers.back().restore(gr.at("sums").get<std::vector<double>>(),
+                                        gr.at("snapshots"));
               }
-        }
-      catch (const CheckpointError &e)
-        {
-          throw InputError(e.what());
         }
       catch (const std::exception &e)
         {
@@ -257,50 +372,10 @@ namespace shearzone::particles
       std::cout << "dem: restarted from '" << file << "' at t = "
                 << engine.time() << " s ("
                 << (shearing ? "shear" : "compression") << ")" << std::endl;
-    };
-    const std::string &compressed = cp.compressed_state;
-    bool compressed_before = false;
-    try
-      {
-        if (!prm.output.restart_file.empty())
-          restore(prm.output.restart_file, hash);
-        else if (!compressed.empty() && std::filesystem::exists(compressed))
-          {
-            restore(compressed, prm.compression_hash());
-            if (!shearing)
-              throw InputError("The compressed state '" + compressed +
-                               "' was not written at the end of a "
-                               "compression. Fix: remove it, or name another "
-                               "file in 'Split cylinder/Compressed state'.");
-            compressed_before = true;
-          }
-      }
-    catch (const InputError &)
-      {
-        // refused input leaves no output directory behind (but an
-        // interrupted run's, to be restarted from an intact checkpoint)
-        if (!had_partial)
-          out.discard();
-        throw;
-      }
-    write_file_atomically(dir + "/parameters.prm", complete);
-    {
-      // what the interrupted run left that this one writes anew
-      std::error_code ec;
-      for (const char *f : {"summary.json", "angles.csv", "fields.csv",
-                            "fields.h5", "fields.xdmf", "spheres.csv",
-                            "snapshot_end.h5", "snapshots.xdmf"})
-        std::filesystem::remove(dir + "/" + f, ec);
     }
-    // the series so far (a checkpoint's), then each row as it is sampled
-    SeriesFile series_file;
-    series_file.open(dir + "/timeseries.csv", series.str());
-    const auto sample = [&](std::ostringstream &row) {
-      const std::string text = row.str();
-      series << text;
-      series_file.append(text);
-    };
-    const auto save_to = [&](const std::string &file, const std::uint64_t file_hash) {
+
+    std::string SplitCylinderRun::state() const
+    {
       nlohmann::json j;
       j["shearing"] = shearing;
       j["t_compressed"] = t_compressed;
@@ -310,130 +385,146 @@ namespace shearzone::particles
       j["sigma_sum"] = sigma_sum;
       j["n_samples"] = n_samples;
       j["vz_sum"] = vz_sum;
-      j["series"] = series.str();
+      j["series"] = series;
       nlohmann::json gs = nlohmann::json::array();
-      for (const auto &g : grainers)
-        gs.push_back({{"sums", g.sums()}, {"snapshots", g.snapshots()}});
+      for (const auto &gr : grainers)
+        gs.push_back({{"sums", gr.sums()}, {"snapshots", gr.snapshots()}});
       j["grainers"] = gs;
-      write_checkpoint(engine, file_hash, j.dump(), file);
-    };
-    const auto save = [&]() { save_to(checkpoint, hash); };
-    const auto maybe_save = [&]() {
-      if (prm.output.checkpoint_interval > 0 &&
-          engine.steps() % prm.output.checkpoint_interval == 0)
-        save();
-    };
+      return j.dump();
+    }
 
-    // 1. compression at rest to p on the radial servo
-    // the wall's inner radius (also that of a restored state)
-    double radius = wall_radius(engine, frame), sigma = 0.;
-    const double ke_limit = 1e-6 * n_free * p * d * d * d;
-    auto t_report = Clock::now();
-    while (!shearing)
-      {
-        engine.step();
-        sigma = radial_servo(engine, frame, cp.length, p, g, radius);
-        if (engine.steps() % 100 == 0)
+    void SplitCylinderRun::sample(const std::string &row)
+    {
+      series += row;
+      series_file.append(row);
+    }
+
+    void SplitCylinderRun::advance(const std::uint64_t n)
+    {
+      for (std::uint64_t k = 0; k < n; ++k)
+        {
+          engine.step();
+          sigma = radial_servo(engine, frame, cp.length, p, g, radius);
+        }
+    }
+
+    // 1. compression at rest to p on the radial servo, until sigma_rr is
+    // within 2 % of p and the kinetic energy per sphere below 1e-6 p d^3
+    // (checked every 100 steps), after at least one servo time
+    void SplitCylinderRun::compression()
+    {
+      const double ke_limit = 1e-6 * n_free * p * d * d * d;
+      RunPhase phase;
+      phase.finished = [&]() { return shearing; };
+      phase.advance = [&](const std::uint64_t n) { advance(n); };
+      phase.after = [&]() {
+        if (engine.steps() % 100 != 0)
+          return StepOutcome::go_on;
+        const double ke = engine.measure().kinetic_energy;
+        if (engine.steps() % prm.output.sample_interval == 0)
           {
-            const double ke = engine.measure().kinetic_energy;
-            if (std::chrono::duration<double>(Clock::now() - t_report).count() >
-                prm.output.progress_interval)
-              {
-                // no estimate of the time left: the settling time is not
-                // known in advance (at most 'End time')
-                t_report = Clock::now();
-                std::cout << "dem: compression, t = " << std::setprecision(3)
-                          << engine.time() / ti << " t_i, radius "
-                          << radius / pp.min_radius << " r_min, sigma_rr/p "
-                          << sigma / p << ", kinetic energy "
-                          << ke / ke_limit << " of the limit, "
-                          << format_seconds(elapsed()) << " so far"
-                          << std::endl;
-              }
-            if (engine.steps() % prm.output.sample_interval == 0)
-              {
-                std::ostringstream row;
-                row << std::setprecision(8) << engine.time()
-                    << ",compress,0," << sigma / p << ','
-                    << radius / pp.min_radius << ',' << ke << '\n';
-                sample(row);
-              }
-            if (engine.time() > 1. / g && std::fabs(sigma / p - 1.) < 0.02 &&
-                ke < ke_limit)
-              {
-                shearing = true;
-                break;
-              }
-            if (engine.time() > prm.run.end_time)
-              throw NumericalBlowUp(
-                "The split cylinder did not settle at the pressure before "
-                "'End time' (sigma_rr/p = " + std::to_string(sigma / p) +
-                ", kinetic energy " + std::to_string(ke) + " J). Fix: a "
-                "larger 'End time', or a larger 'Servo rate' in subsection "
-                "'Pressure control'.");
+            std::ostringstream row;
+            row << std::setprecision(8) << engine.time() << ",compress,0,"
+                << sigma / p << ',' << radius / pp.min_radius << ',' << ke
+                << '\n';
+            sample(row.str());
           }
-        maybe_save();
-      }
-    const double alpha = cp.interface_angle * M_PI / 180.;
-    if (grainers.empty() && !compressed.empty() && !compressed_before &&
-        !std::filesystem::exists(compressed))
-      {
-        // the compressed state, for the runs that share it
-        save_to(compressed, prm.compression_hash());
-        std::cout << "dem: compressed state written to '" << compressed
-                  << "'" << std::endl;
-      }
-    if (grainers.empty())
-      {
-        t_compressed = engine.time();
-        std::cout << "dem: compressed to p in " << t_compressed / ti
-                  << " t_i: radius " << radius / pp.min_radius << " r_min, "
-                  << (compressed_before ? "read from the compressed state" :
-                                          format_seconds(elapsed()))
-                  << std::endl;
-        // 2. materials by the side of the interface, at the compressed radius
-        const geometry::SplitCylinder geom(radius, alpha,
-                                           cp.interface_offset * radius);
-        Particles &q = engine.particles();
-        for (std::size_t i = 0; i < q.size(); ++i)
-          q.material[i] =
-            geom.material({{q.x[i].x - frame.cx, q.x[i].y - frame.cy}}) == 1 ? 0 : 1;
-        // 3. shear: the wall halves along the axis, +V/2 above, -V/2 below
-        engine.walls()[0].velocity = {0., 0., 0.5 * V};
-        engine.walls()[1].velocity = {0., 0., -0.5 * V};
-        t_start = engine.time();
-        extent = radius + 2. * w;
-        grainers.assign(cp.blocks + 1, grainer());
-      }
-    const double t_avg = t_start + cp.transient_displacement * d / V;
-    const double t_end = t_avg + cp.averaging_displacement * d / V;
-    if (t_end > prm.run.end_time)
-      throw InputError("The split cylinder needs a simulated time of " +
-                       std::to_string(t_end) + " s (compression " +
-                       std::to_string(t_start) + " s, then a wall "
-                       "displacement of " +
-                       std::to_string(cp.transient_displacement +
-                                      cp.averaging_displacement) +
-                       " d at V = " + std::to_string(V) + " m/s), beyond "
-                       "'End time' = " + std::to_string(prm.run.end_time) +
-                       " s. Fix: a larger 'End time' in subsection 'Run'.");
-    std::vector<Vec3> centred;
-    t_report = Clock::now();
-    const double wall_at_shear = elapsed(),
-                 frac_at_shear = (engine.time() - t_start) / (t_end - t_start);
-    while (engine.time() < t_end)
-      {
-        engine.step();
-        sigma = radial_servo(engine, frame, cp.length, p, g, radius);
+        if (engine.time() > 1. / g && std::fabs(sigma / p - 1.) < 0.02 &&
+            ke < ke_limit)
+          {
+            shearing = true;
+            return StepOutcome::done;
+          }
+        if (engine.time() > prm.run.end_time)
+          throw NumericalBlowUp(
+            "The split cylinder did not settle at the pressure before "
+            "'End time' (sigma_rr/p = " + std::to_string(sigma / p) +
+            ", kinetic energy " + std::to_string(ke) + " J). Fix: a "
+            "larger 'End time', or a larger 'Servo rate' in subsection "
+            "'Pressure control'.");
+        return StepOutcome::go_on;
+      };
+      phase.progress = [&]() {
+        // no estimate of the time left: the settling time is not known in
+        // advance (at most 'End time')
+        std::ostringstream o;
+        o << "dem: compression, t = " << std::setprecision(3)
+          << engine.time() / ti << " t_i, radius " << radius / pp.min_radius
+          << " r_min, sigma_rr/p " << sigma / p << ", kinetic energy "
+          << engine.measure().kinetic_energy / ke_limit
+          << " of the limit, " << format_seconds(elapsed()) << " so far";
+        return o.str();
+      };
+      loop->run(phase);
+    }
+
+    // 2. materials by the side of the interface at the compressed radius;
+    // 3. the wall halves along the axis, +V/2 above, -V/2 below
+    void SplitCylinderRun::start_shear()
+    {
+      if (grainers.empty() && !compressed.empty() && !compressed_before &&
+          !std::filesystem::exists(compressed))
+        {
+          // the compressed state, for the runs that share it
+          loop->save_to(compressed, prm.compression_hash());
+          std::cout << "dem: compressed state written to '" << compressed
+                    << "'" << std::endl;
+        }
+      if (grainers.empty())
+        {
+          t_compressed = engine.time();
+          std::cout << "dem: compressed to p in " << t_compressed / ti
+                    << " t_i: radius " << radius / pp.min_radius << " r_min, "
+                    << (compressed_before ? "read from the compressed state" :
+                                            format_seconds(elapsed()))
+                    << std::endl;
+          const geometry::SplitCylinder geom(radius, alpha,
+                                             cp.interface_offset * radius);
+          Particles &q = engine.particles();
+          for (std::size_t i = 0; i < q.size(); ++i)
+            q.material[i] =
+              geom.material({{q.x[i].x - frame.cx, q.x[i].y - frame.cy}}) == 1 ? 0 : 1;
+          engine.walls()[0].velocity = {0., 0., 0.5 * V};
+          engine.walls()[1].velocity = {0., 0., -0.5 * V};
+          t_start = engine.time();
+          extent = radius + 2. * w;
+          grainers.assign(cp.blocks + 1, grainer());
+        }
+      t_avg = t_start + cp.transient_displacement * d / V;
+      t_end = t_avg + cp.averaging_displacement * d / V;
+      if (t_end > prm.run.end_time)
+        throw InputError("The split cylinder needs a simulated time of " +
+                         std::to_string(t_end) + " s (compression " +
+                         std::to_string(t_start) + " s, then a wall "
+                         "displacement of " +
+                         std::to_string(cp.transient_displacement +
+                                        cp.averaging_displacement) +
+                         " d at V = " + std::to_string(V) + " m/s), beyond "
+                         "'End time' = " + std::to_string(prm.run.end_time) +
+                         " s. Fix: a larger 'End time' in subsection 'Run'.");
+      // the rate of this session's shearing (not of the compression, nor
+      // of a run before a restart), for the time to go
+      wall_at_shear = elapsed();
+      frac_at_shear = (engine.time() - t_start) / (t_end - t_start);
+    }
+
+    // the shear to the simulated time @p t: the series every 'Sample
+    // interval' steps, and inside the averaging window (from t_avg) the
+    // coarse-graining every 'Split cylinder/Sample interval' steps
+    void SplitCylinderRun::shear_until(const double t)
+    {
+      RunPhase phase;
+      phase.finished = [&]() { return engine.time() >= t; };
+      phase.advance = [&](const std::uint64_t n) { advance(n); };
+      phase.after = [&]() {
         const double disp = (engine.time() - t_start) * V / d;
         if (engine.steps() % prm.output.sample_interval == 0)
           {
             std::ostringstream row;
             row << std::setprecision(8) << engine.time() << ",shear,"
-                << disp << ',' << sigma / p << ','
-                << radius / pp.min_radius << ','
-                << engine.measure().kinetic_energy << '\n';
-            sample(row);
+                << disp << ',' << sigma / p << ',' << radius / pp.min_radius
+                << ',' << engine.measure().kinetic_energy << '\n';
+            sample(row.str());
           }
         if (engine.time() >= t_avg && engine.steps() % cp.sample_interval == 0)
           {
@@ -455,219 +546,228 @@ namespace shearzone::particles
             sigma_sum += sigma;
             ++n_samples;
           }
-        maybe_save();
-        if (std::chrono::duration<double>(Clock::now() - t_report).count() >
-            prm.output.progress_interval)
-          {
-            t_report = Clock::now();
-            const double frac = (engine.time() - t_start) / (t_end - t_start);
-            // the rate of this session's shearing (not of the compression,
-            // nor of a run before a restart)
-            const double sheared = elapsed() - wall_at_shear;
-            std::cout << "dem: wall displacement " << std::setprecision(3)
-                      << disp << " d of "
-                      << cp.transient_displacement + cp.averaging_displacement
-                      << " (" << 100. * frac << "%), sigma_rr/p "
-                      << sigma / p << ", ETA "
-                      << format_seconds(frac > frac_at_shear ?
-                                          sheared * (1. - frac) /
-                                            (frac - frac_at_shear) :
-                                          0.)
-                      << std::endl;
-          }
-      }
-    const CoarseGrainer &total = grainers[0];
-    const std::vector<CoarseGrainer> blocks(grainers.begin() + 1, grainers.end());
-    if (n_samples < cp.blocks)
-      throw InputError("The averaging window holds " +
-                       std::to_string(n_samples) + " samples, fewer than the "
-                       "blocks. Fix: a smaller 'Sample interval' or a larger "
-                       "'Averaging displacement' in subsection 'Split "
-                       "cylinder'.");
-    const double r_mean = radius_sum / n_samples;
-    const geometry::SplitCylinder geom(r_mean, alpha, cp.interface_offset * r_mean);
-    const auto measure = [&](const CoarseGrainer &cg) {
-      return angles_of(cg, geom, V, 0.25 * h, 3. * w, d * std::sqrt(pp.density));
-    };
-    const CylinderAngles all = measure(total);
-    std::vector<CylinderAngles> per_block;
-    for (const auto &b : blocks)
-      per_block.push_back(measure(b));
-    // steady state: the first against the second half of the window
-    CoarseGrainer first = blocks.front(), second = blocks.back();
-    const std::size_t half = blocks.size() / 2;
-    for (std::size_t k = 1; k < half; ++k)
-      first.merge(blocks[k]);
-    for (std::size_t k = half; k + 1 < blocks.size(); ++k)
-      second.merge(blocks[k]);
-    const CylinderAngles first_half = measure(first), second_half = measure(second);
+        return StepOutcome::go_on;
+      };
+      phase.progress = [&]() {
+        const double disp = (engine.time() - t_start) * V / d;
+        const double frac = (engine.time() - t_start) / (t_end - t_start);
+        std::ostringstream o;
+        o << "dem: wall displacement " << std::setprecision(3) << disp
+          << " d of " << cp.transient_displacement + cp.averaging_displacement
+          << " (" << 100. * frac << "%), sigma_rr/p " << sigma / p << ", ETA "
+          << format_seconds(RunLoop::time_to_go(frac, frac_at_shear,
+                                                elapsed() - wall_at_shear));
+        return o.str();
+      };
+      loop->run(phase);
+    }
 
-    std::ostringstream angles;
-    angles << "window,phi1_deg,phi2_deg,centre_phi1_deg,centre_phi2_deg,"
-              "crosses,max_shear_rate,normal_stress_over_p,zone_friction1,"
-              "zone_friction2,zone_inertial1,zone_inertial2\n"
-           << std::setprecision(8);
-    const auto row = [&](const std::string &name, const CylinderAngles &a) {
-      angles << name << ',' << a.phi1 << ',' << a.phi2 << ',' << a.centre_phi1
-             << ',' << a.centre_phi2 << ',' << (a.crosses ? 1 : 0) << ','
-             << a.max_shear_rate << ',' << a.normal_stress / p << ','
-             << a.zone_friction1 << ',' << a.zone_friction2 << ','
-             << a.zone_inertial1 << ',' << a.zone_inertial2 << '\n';
-    };
-    row("all", all);
-    row("first half", first_half);
-    row("second half", second_half);
-    std::vector<double> b1, b2, c1, c2, f1, f2, i1, i2;
-    for (std::size_t k = 0; k < per_block.size(); ++k)
+    // the angles of the whole window, of its blocks and of its halves;
+    // angles.csv and the fields
+    void SplitCylinderRun::analysis()
+    {
+      const CoarseGrainer &total = grainers[0];
+      const std::vector<CoarseGrainer> blocks(grainers.begin() + 1, grainers.end());
+      if (n_samples < cp.blocks)
+        throw InputError("The averaging window holds " +
+                         std::to_string(n_samples) + " samples, fewer than the "
+                         "blocks. Fix: a smaller 'Sample interval' or a larger "
+                         "'Averaging displacement' in subsection 'Split "
+                         "cylinder'.");
+      r_mean = radius_sum / n_samples;
+      const geometry::SplitCylinder geom(r_mean, alpha, cp.interface_offset * r_mean);
+      const auto measure = [&](const CoarseGrainer &cg) {
+        return angles_of(cg, geom, V, 0.25 * h, 3. * w, d * std::sqrt(pp.density));
+      };
+      all = measure(total);
+      std::vector<CylinderAngles> per_block;
+      for (const auto &b : blocks)
+        per_block.push_back(measure(b));
+      // steady state: the first against the second half of the window
+      CoarseGrainer first = blocks.front(), second = blocks.back();
+      const std::size_t half = blocks.size() / 2;
+      for (std::size_t k = 1; k < half; ++k)
+        first.merge(blocks[k]);
+      for (std::size_t k = half; k + 1 < blocks.size(); ++k)
+        second.merge(blocks[k]);
+      first_half = measure(first);
+      second_half = measure(second);
+
+      std::ostringstream angles;
+      angles << "window,phi1_deg,phi2_deg,centre_phi1_deg,centre_phi2_deg,"
+                "crosses,max_shear_rate,normal_stress_over_p,zone_friction1,"
+                "zone_friction2,zone_inertial1,zone_inertial2\n"
+             << std::setprecision(8);
+      const auto row = [&](const std::string &name, const CylinderAngles &a) {
+        angles << name << ',' << a.phi1 << ',' << a.phi2 << ',' << a.centre_phi1
+               << ',' << a.centre_phi2 << ',' << (a.crosses ? 1 : 0) << ','
+               << a.max_shear_rate << ',' << a.normal_stress / p << ','
+               << a.zone_friction1 << ',' << a.zone_friction2 << ','
+               << a.zone_inertial1 << ',' << a.zone_inertial2 << '\n';
+      };
+      row("all", all);
+      row("first half", first_half);
+      row("second half", second_half);
+      for (std::size_t k = 0; k < per_block.size(); ++k)
+        {
+          row("block " + std::to_string(k), per_block[k]);
+          b1.push_back(per_block[k].phi1);
+          b2.push_back(per_block[k].phi2);
+          c1.push_back(per_block[k].centre_phi1);
+          c2.push_back(per_block[k].centre_phi2);
+          f1.push_back(per_block[k].zone_friction1);
+          f2.push_back(per_block[k].zone_friction2);
+          i1.push_back(per_block[k].zone_inertial1);
+          i2.push_back(per_block[k].zone_inertial2);
+        }
+      write_file_atomically(dir + "/angles.csv", angles.str());
       {
-        row("block " + std::to_string(k), per_block[k]);
-        b1.push_back(per_block[k].phi1);
-        b2.push_back(per_block[k].phi2);
-        c1.push_back(per_block[k].centre_phi1);
-        c2.push_back(per_block[k].centre_phi2);
-        f1.push_back(per_block[k].zone_friction1);
-        f2.push_back(per_block[k].zone_friction2);
-        i1.push_back(per_block[k].zone_inertial1);
-        i2.push_back(per_block[k].zone_inertial2);
+        const Grid2 u = total.velocity(), rate = shear_rate(u),
+                    phi = total.volume_fraction();
+        const ZoneStress st = zone_stress(total, u);
+        std::ostringstream f;
+        f << "x_over_R,y_over_R,u_over_V,shear_rate_ti,volume_fraction,"
+             "pressure_over_p,normal_stress_over_p,shear_stress_over_p,"
+             "friction,valid\n"
+          << std::setprecision(6);
+        for (unsigned int j = 0; j < u.ny; ++j)
+          for (unsigned int i = 0; i < u.nx; ++i)
+            {
+              const std::size_t k = static_cast<std::size_t>(j) * u.nx + i;
+              f << u.x(i) / r_mean << ',' << u.y(j) / r_mean << ','
+                << u.value[k] / V << ',' << rate.value[k] * ti << ','
+                << phi.value[k] << ',' << st.pressure.value[k] / p << ','
+                << st.normal.value[k] / p << ',' << st.shear.value[k] / p << ','
+                << (st.friction.valid[k] ? st.friction.value[k] : 0.) << ','
+                << (u.valid[k] && rate.valid[k] ? 1 : 0)
+                << '\n';
+            }
+        write_file_atomically(dir + "/fields.csv", f.str());
+        // the same fields for ParaView, in the units of fields.csv
+        const auto scaled = [](Grid2 g, const double factor) {
+          for (double &x : g.value)
+            x *= factor;
+          return g;
+        };
+        write_grid_fields({{"u_over_V", scaled(u, 1. / V)},
+                           {"shear_rate_ti", scaled(rate, ti)},
+                           {"volume_fraction", phi},
+                           {"pressure_over_p", scaled(st.pressure, 1. / p)},
+                           {"normal_stress_over_p", scaled(st.normal, 1. / p)},
+                           {"shear_stress_over_p", scaled(st.shear, 1. / p)},
+                           {"friction", st.friction}},
+                          dir, "fields", r_mean);
       }
-    write_file_atomically(dir + "/angles.csv", angles.str());
-    {
-      const Grid2 u = total.velocity(), rate = shear_rate(u),
-                  phi = total.volume_fraction();
-      const ZoneStress st = zone_stress(total, u);
-      std::ostringstream f;
-      f << "x_over_R,y_over_R,u_over_V,shear_rate_ti,volume_fraction,"
-           "pressure_over_p,normal_stress_over_p,shear_stress_over_p,"
-           "friction,valid\n"
-        << std::setprecision(6);
-      for (unsigned int j = 0; j < u.ny; ++j)
-        for (unsigned int i = 0; i < u.nx; ++i)
-          {
-            const std::size_t k = static_cast<std::size_t>(j) * u.nx + i;
-            f << u.x(i) / r_mean << ',' << u.y(j) / r_mean << ','
-              << u.value[k] / V << ',' << rate.value[k] * ti << ','
-              << phi.value[k] << ',' << st.pressure.value[k] / p << ','
-              << st.normal.value[k] / p << ',' << st.shear.value[k] / p << ','
-              << (st.friction.valid[k] ? st.friction.value[k] : 0.) << ','
-              << (u.valid[k] && rate.valid[k] ? 1 : 0)
-              << '\n';
-          }
-      write_file_atomically(dir + "/fields.csv", f.str());
-      // the same fields for ParaView, in the units of fields.csv
-      const auto scaled = [](Grid2 g, const double factor) {
-        for (double &x : g.value)
-          x *= factor;
-        return g;
-      };
-      write_grid_fields({{"u_over_V", scaled(u, 1. / V)},
-                         {"shear_rate_ti", scaled(rate, ti)},
-                         {"volume_fraction", phi},
-                         {"pressure_over_p", scaled(st.pressure, 1. / p)},
-                         {"normal_stress_over_p", scaled(st.normal, 1. / p)},
-                         {"shear_stress_over_p", scaled(st.shear, 1. / p)},
-                         {"friction", st.friction}},
-                        dir, "fields", r_mean);
     }
-    series_file.close();
-    {
-      // the spheres at the end, with their mean axial velocity over the
-      // window (the paper's Fig. 1b marks the slow ones)
-      const Particles &q = engine.particles();
-      std::ostringstream f;
-      f << "x_over_R,y_over_R,radius_over_R,material,group,mean_vz_over_V\n"
-        << std::setprecision(6);
-      for (std::size_t i = 0; i < q.size(); ++i)
-        f << (q.x[i].x - frame.cx) / r_mean << ','
-          << (q.x[i].y - frame.cy) / r_mean << ',' << q.radius[i] / r_mean
-          << ',' << q.material[i] << ',' << q.group[i] << ','
-          << vz_sum[q.id[i]] / n_samples / V << '\n';
-      write_file_atomically(dir + "/spheres.csv", f.str());
-    }
-    write_snapshot(engine, dir + "/snapshot_end.h5");
-    write_xdmf({{"snapshot_start.h5", 0., engine.particles().size()},
-                {"snapshot_end.h5", engine.time(), engine.particles().size()}},
-               dir + "/snapshots.xdmf");
 
-    nlohmann::json j;
-    j["revision"] = revision();
-    j["spheres"] = engine.particles().n_free();
-    j["wall_spheres"] = engine.particles().size() - engine.particles().n_free();
-    j["R_over_Rmin"] = r_mean / pp.min_radius;
-    j["length_over_Rmin"] = cp.length / pp.min_radius;
-    j["wall_speed"] = V;
-    j["mean_diameter"] = d;
-    j["inertial_time"] = ti;
-    j["sigma_rr_over_p"] = sigma_sum / n_samples / p;
-    j["compression_time_ti"] = t_compressed / ti;
-    j["averaged_wall_displacement_over_d"] = cp.averaging_displacement;
-    j["samples"] = n_samples;
-    // the zone's inertial number with the normal stress it carries at the
-    // refraction point (the calibration's I = gamma_dot d / sqrt(sigma_yy /
-    // rho)), and with the wall's pressure
-    const double sigma_zone = std::isfinite(all.normal_stress) && all.normal_stress > 0. ?
-                                all.normal_stress : p;
-    j["I_zone"] = all.max_shear_rate * d / std::sqrt(sigma_zone / pp.density);
-    j["I_zone_wall_pressure"] = all.max_shear_rate * d / std::sqrt(p / pp.density);
-    j["normal_stress_at_refraction_point_over_p"] = all.normal_stress / p;
-    j["zone_crosses_interface"] = all.crosses;
-    const auto put = [&](const std::string &key, const double v_all,
-                         const std::vector<double> &v_blocks) {
-      j[key] = v_all;
-      const auto [m, e] = block_mean(v_blocks);
-      j[key + "_block_mean"] = m;
-      j[key + "_err"] = e;
-    };
-    put("phi1_deg", all.phi1, b1);
-    put("phi2_deg", all.phi2, b2);
-    put("centre_line_phi1_deg", all.centre_phi1, c1);
-    put("centre_line_phi2_deg", all.centre_phi2, c2);
-    put("zone_friction1", all.zone_friction1, f1);
-    put("zone_friction2", all.zone_friction2, f2);
-    put("zone_inertial1", all.zone_inertial1, i1);
-    put("zone_inertial2", all.zone_inertial2, i2);
-    // the halves differ by twice the error of the whole window's mean if
-    // the blocks are independent: steady if within 3 of those. With fewer
-    // than 4 blocks the halves are the blocks whose scatter gives the
-    // error, and the test says nothing (null).
+    // the spheres with their mean axial velocity, the end snapshot,
+    // summary.json, the pictures; the directory committed
+    void SplitCylinderRun::final_outputs()
     {
-      nlohmann::json h;
-      bool steady = true;
-      const auto halves = [&](const std::string &key, const double a1,
-                              const double a2, const double err) {
-        h[key + "_first_half"] = a1;
-        h[key + "_second_half"] = a2;
-        const double z = std::fabs(a2 - a1) / std::max(2. * err, 1e-12);
-        if (cp.blocks >= 4)
-          h[key + "_difference_sigmas"] = z;
-        else
-          h[key + "_difference_sigmas"] = nullptr;
-        steady = steady && z < 3.;
+      series_file.close();
+      {
+        // the spheres at the end, with their mean axial velocity over the
+        // window (the paper's Fig. 1b marks the slow ones)
+        const Particles &q = engine.particles();
+        std::ostringstream f;
+        f << "x_over_R,y_over_R,radius_over_R,material,group,mean_vz_over_V\n"
+          << std::setprecision(6);
+        for (std::size_t i = 0; i < q.size(); ++i)
+          f << (q.x[i].x - frame.cx) / r_mean << ','
+            << (q.x[i].y - frame.cy) / r_mean << ',' << q.radius[i] / r_mean
+            << ',' << q.material[i] << ',' << q.group[i] << ','
+            << vz_sum[q.id[i]] / n_samples / V << '\n';
+        write_file_atomically(dir + "/spheres.csv", f.str());
+      }
+      write_snapshot(engine, dir + "/snapshot_end.h5");
+      write_xdmf({{"snapshot_start.h5", 0., engine.particles().size()},
+                  {"snapshot_end.h5", engine.time(), engine.particles().size()}},
+                 dir + "/snapshots.xdmf");
+
+      nlohmann::json j;
+      j["revision"] = revision();
+      j["spheres"] = engine.particles().n_free();
+      j["wall_spheres"] = engine.particles().size() - engine.particles().n_free();
+      j["R_over_Rmin"] = r_mean / pp.min_radius;
+      j["length_over_Rmin"] = cp.length / pp.min_radius;
+      j["wall_speed"] = V;
+      j["mean_diameter"] = d;
+      j["inertial_time"] = ti;
+      j["sigma_rr_over_p"] = sigma_sum / n_samples / p;
+      j["compression_time_ti"] = t_compressed / ti;
+      j["averaged_wall_displacement_over_d"] = cp.averaging_displacement;
+      j["samples"] = n_samples;
+      // the zone's inertial number with the normal stress it carries at the
+      // refraction point (the calibration's I = gamma_dot d / sqrt(sigma_yy /
+      // rho)), and with the wall's pressure
+      const double sigma_zone = std::isfinite(all.normal_stress) && all.normal_stress > 0. ?
+                                  all.normal_stress : p;
+      j["I_zone"] = all.max_shear_rate * d / std::sqrt(sigma_zone / pp.density);
+      j["I_zone_wall_pressure"] = all.max_shear_rate * d / std::sqrt(p / pp.density);
+      j["normal_stress_at_refraction_point_over_p"] = all.normal_stress / p;
+      j["zone_crosses_interface"] = all.crosses;
+      const auto put = [&](const std::string &key, const double v_all,
+                           const std::vector<double> &v_blocks) {
+        j[key] = v_all;
+        const auto [m, e] = block_mean(v_blocks);
+        j[key + "_block_mean"] = m;
+        j[key + "_err"] = e;
       };
-      halves("phi1_deg", first_half.phi1, second_half.phi1, block_mean(b1).second);
-      halves("phi2_deg", first_half.phi2, second_half.phi2, block_mean(b2).second);
-      if (cp.blocks >= 4)
-        h["steady"] = steady;
-      else
-        h["steady"] = nullptr;
-      j["halves"] = h;
+      put("phi1_deg", all.phi1, b1);
+      put("phi2_deg", all.phi2, b2);
+      put("centre_line_phi1_deg", all.centre_phi1, c1);
+      put("centre_line_phi2_deg", all.centre_phi2, c2);
+      put("zone_friction1", all.zone_friction1, f1);
+      put("zone_friction2", all.zone_friction2, f2);
+      put("zone_inertial1", all.zone_inertial1, i1);
+      put("zone_inertial2", all.zone_inertial2, i2);
+      // the halves differ by twice the error of the whole window's mean if
+      // the blocks are independent: steady if within 3 of those. With fewer
+      // than 4 blocks the halves are the blocks whose scatter gives the
+      // error, and the test says nothing (null).
+      {
+        nlohmann::json h;
+        bool steady = true;
+        const auto halves = [&](const std::string &key, const double a1,
+                                const double a2, const double err) {
+          h[key + "_first_half"] = a1;
+          h[key + "_second_half"] = a2;
+          const double z = std::fabs(a2 - a1) / std::max(2. * err, 1e-12);
+          if (cp.blocks >= 4)
+            h[key + "_difference_sigmas"] = z;
+          else
+            h[key + "_difference_sigmas"] = nullptr;
+          steady = steady && z < 3.;
+        };
+        halves("phi1_deg", first_half.phi1, second_half.phi1, block_mean(b1).second);
+        halves("phi2_deg", first_half.phi2, second_half.phi2, block_mean(b2).second);
+        if (cp.blocks >= 4)
+          h["steady"] = steady;
+        else
+          h["steady"] = nullptr;
+        j["halves"] = h;
+      }
+      j["steps"] = engine.steps();
+      j["wall_seconds"] = elapsed();
+      j["particle_steps_per_second"] = loop->particle_steps_per_second();
+      j["interface_angle_deg"] = cp.interface_angle;
+      j["interface_offset_over_R"] = cp.interface_offset;
+      j["frictions"] = prm.contact.law.friction;
+      write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
+      draw_with_script("plot_cylinder.py", dir);
+      out->commit();
+      std::cout << "dem: phi1 = " << all.phi1 << " +- " << block_mean(b1).second
+                << " deg, phi2 = " << all.phi2 << " +- " << block_mean(b2).second
+                << " deg (centre line " << all.centre_phi1 << ", "
+                << all.centre_phi2 << "), I_zone = " << j["I_zone"].get<double>()
+                << ", " << elapsed() << " s; output in "
+                << output_directory_name(prm.output.directory)
+                << std::endl;
     }
-    j["steps"] = engine.steps();
-    j["wall_seconds"] = elapsed();
-    j["particle_steps_per_second"] =
-      engine.steps() * static_cast<double>(engine.particles().size()) /
-      std::max(1e-9, elapsed());
-    j["interface_angle_deg"] = cp.interface_angle;
-    j["interface_offset_over_R"] = cp.interface_offset;
-    j["frictions"] = prm.contact.law.friction;
-    write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
-    draw_with_script("plot_cylinder.py", dir);
-    out.commit();
-    std::cout << "dem: phi1 = " << all.phi1 << " +- " << block_mean(b1).second
-              << " deg, phi2 = " << all.phi2 << " +- " << block_mean(b2).second
-              << " deg (centre line " << all.centre_phi1 << ", "
-              << all.centre_phi2 << "), I_zone = " << j["I_zone"].get<double>()
-              << ", " << elapsed() << " s; output in "
-              << output_directory_name(prm.output.directory)
-              << std::endl;
+  } // namespace
+
+  void run_split_cylinder(const DemParameters &prm, const std::string &complete)
+  {
+    SplitCylinderRun(prm, complete).run();
   }
 } // namespace shearzone::particles

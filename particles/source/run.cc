@@ -5,6 +5,7 @@
 #include <shearzone/particles/cylinder.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run.h>
+#include <shearzone/particles/run_loop.h>
 #include <shearzone/particles/scene.h>
 
 #include <nlohmann/json.hpp>
@@ -23,15 +24,9 @@
 namespace shearzone::particles
 {
   namespace fs = std::filesystem;
-  using Clock = std::chrono::steady_clock;
 
   namespace
   {
-    double since(const Clock::time_point &t0)
-    {
-      return std::chrono::duration<double>(Clock::now() - t0).count();
-    }
-
     const char *series_header =
       "time,strain,step,sigma_xx,sigma_yy,sigma_zz,sigma_xy,sigma_xz,"
       "sigma_yz,pressure,shear_stress,mu_eff,kinetic_energy,"
@@ -83,31 +78,20 @@ namespace shearzone::particles
     std::string complete;
     const DemParameters prm =
       read_parameters(file_or_text, is_text, &complete, overrides);
-    if (prm.box.walls == "split cylinder")
-      {
-        run_split_cylinder(prm, complete);
-        return;
-      }
+    scene_type(prm.box.walls).run(prm, complete);
+  }
+
+  void run_box(const DemParameters &prm, const std::string &complete)
+  {
     if (prm.run.threads > 0)
       omp_set_num_threads(prm.run.threads);
     Engine engine = make_set_up_engine(prm);
     const std::uint64_t hash = prm.physics_hash();
     std::string series = series_header;
     std::vector<SnapshotRecord> snapshots;
-    const std::string checkpoint =
-      prm.output.checkpoint_file.empty() ?
-        output_directory_name(prm.output.directory) + ".checkpoint" :
-        prm.output.checkpoint_file;
     if (!prm.output.restart_file.empty())
       {
-        try
-          {
-            series = read_checkpoint(engine, hash, prm.output.restart_file);
-          }
-        catch (const CheckpointError &e)
-          {
-            throw InputError(e.what());
-          }
+        series = RunLoop::restore(engine, prm.output.restart_file, hash);
         std::cout << "dem: restarted from '" << prm.output.restart_file
                   << "' at t = " << engine.time() << " s, step "
                   << engine.steps() << std::endl;
@@ -168,55 +152,55 @@ namespace shearzone::particles
               << engine.largest_stable_time_step() << " s), "
               << last_step << " steps to t = " << prm.run.end_time << " s, "
               << omp_get_max_threads() << " threads" << std::endl;
-    const auto t0 = Clock::now();
-    auto t_report = t0;
+    RunSchedule schedule;
+    schedule.checkpoint_steps =
+      static_cast<std::uint64_t>(prm.output.checkpoint_interval);
+    schedule.progress_seconds = prm.output.progress_interval;
+    // the checkpoint's state is the series so far
+    RunLoop loop(engine, schedule, hash, checkpoint_file_name(prm.output),
+                 [&]() { return series; },
+                 [](const std::string &line) { std::cout << line << std::endl; });
     const std::uint64_t first_step = engine.steps();
+    RunPhase run;
+    run.finished = [&]() { return engine.steps() >= last_step; };
     // the steps up to the next output in one Engine::run (its steps share
     // their parallel regions), and at most 1000 between progress checks
-    const auto next_stop = [&](const std::uint64_t s) {
-      std::uint64_t next = std::min<std::uint64_t>(last_step, s + 1000);
-      for (const std::uint64_t every :
-           {static_cast<std::uint64_t>(prm.output.sample_interval),
-            static_cast<std::uint64_t>(prm.output.snapshot_interval),
-            static_cast<std::uint64_t>(prm.output.checkpoint_interval)})
-        if (every > 0)
-          next = std::min(next, (s / every + 1) * every);
-      return next;
+    run.steps = [&](const std::uint64_t s) {
+      return steps_to_next_stop(
+        s, last_step, 1000,
+        {static_cast<std::uint64_t>(prm.output.sample_interval),
+         static_cast<std::uint64_t>(prm.output.snapshot_interval),
+         static_cast<std::uint64_t>(prm.output.checkpoint_interval)});
     };
-    while (engine.steps() < last_step)
-      {
-        engine.run(next_stop(engine.steps()) - engine.steps());
-        const std::uint64_t s = engine.steps();
-        if (s % prm.output.sample_interval == 0)
-          sample();
-        if (prm.output.snapshot_interval > 0 &&
-            s % prm.output.snapshot_interval == 0 && s != last_step)
-          snapshot();
-        if (prm.output.checkpoint_interval > 0 &&
-            s % prm.output.checkpoint_interval == 0)
-          write_checkpoint(engine, hash, series, checkpoint);
-        if (since(t_report) > prm.output.progress_interval)
-          {
-            t_report = Clock::now();
-            const double wall = since(t0);
-            const double done = static_cast<double>(s - first_step);
-            const double left = (last_step - s) * wall / done;
-            std::cout << "dem: t = " << std::setprecision(4) << engine.time()
-                      << " s of " << prm.run.end_time << " ("
-                      << std::setprecision(3)
-                      << 100. * s / static_cast<double>(last_step)
-                      << "%), strain " << engine.strain() << ", step " << s
-                      << ", " << std::setprecision(3)
-                      << done * engine.particles().size() / wall
-                      << " particle-steps/s, ETA " << format_seconds(left)
-                      << std::endl;
-          }
-      }
+    run.after = [&]() {
+      const std::uint64_t s = engine.steps();
+      if (s % prm.output.sample_interval == 0)
+        sample();
+      if (prm.output.snapshot_interval > 0 &&
+          s % prm.output.snapshot_interval == 0 && s != last_step)
+        snapshot();
+      return StepOutcome::go_on;
+    };
+    run.progress = [&]() {
+      const std::uint64_t s = engine.steps();
+      const double left = RunLoop::time_to_go(
+        static_cast<double>(s) / last_step,
+        static_cast<double>(first_step) / last_step, loop.phase_elapsed());
+      std::ostringstream o;
+      o << "dem: t = " << std::setprecision(4) << engine.time() << " s of "
+        << prm.run.end_time << " (" << std::setprecision(3)
+        << 100. * s / static_cast<double>(last_step) << "%), strain "
+        << engine.strain() << ", step " << s << ", " << std::setprecision(3)
+        << loop.particle_steps_per_second() << " particle-steps/s, ETA "
+        << format_seconds(left);
+      return o.str();
+    };
+    loop.run(run);
     if (last_step % prm.output.sample_interval != 0)
       sample();
     snapshot();
     series_file.close();
-    const double wall = since(t0);
+    const double wall = loop.elapsed();
     const Measurement m = engine.measure();
     nlohmann::json j;
     j["revision"] = revision();
@@ -227,10 +211,7 @@ namespace shearzone::particles
     j["time"] = engine.time();
     j["strain"] = engine.strain();
     j["wall_seconds"] = wall;
-    j["particle_steps_per_second"] =
-      wall > 0. ? (engine.steps() - first_step) *
-                    static_cast<double>(engine.particles().size()) / wall :
-                  0.;
+    j["particle_steps_per_second"] = loop.particle_steps_per_second();
     j["threads"] = omp_get_max_threads();
     j["neighbour_list_builds"] = engine.n_builds();
     j["final"]["coordination"] = m.coordination;

@@ -94,68 +94,68 @@ namespace shearzone::particles
         solid += 4. / 3. * M_PI * r * r * r;
       return solid;
     }
-
-    /// The split cylinder: free spheres at random inside radius R0 (from
-    /// the initial volume fraction), a wall of frozen spheres in rings
-    /// around it with centres at R0 + r_max + r_min/2 + jitter (+- r_min/2),
-    /// group 1 for y > 0 and 2 for y < 0, at rest.
-    Engine make_split_cylinder(const DemParameters &prm)
-    {
-      const auto &pp = prm.particles;
-      const CylinderFrame fr = cylinder_frame(prm);
-      const double rmax = pp.min_radius * pp.radius_ratio;
-      const double L = prm.cylinder.length;
-      Box box;
-      box.periodic = {{false, false, true}};
-      box.length = {2. * fr.cx, 2. * fr.cy, L};
-      const std::vector<double> radii =
-        uniform_radii(pp.number, pp.min_radius, pp.radius_ratio, pp.seed);
-      const auto inside = [&](const Vec3 &c, const double r) {
-        return std::hypot(c.x - fr.cx, c.y - fr.cy) < fr.radius - r;
-      };
-      const std::vector<Vec3> x =
-        random_placement(box, {fr.cx - fr.radius, fr.cy - fr.radius, 0.},
-                         {fr.cx + fr.radius, fr.cy + fr.radius, L}, radii,
-                         pp.seed + 1, inside);
-      Particles p;
-      for (std::size_t i = 0; i < x.size(); ++i)
-        p.add(x[i], radii[i], pp.density, 0, 0);
-      // centres at R0 + r_max + r_min/2 +- r_min/2: no wall sphere reaches
-      // inside R0, where the free spheres are
-      const double rw = fr.radius + rmax + 0.5 * pp.min_radius;
-      const int nz = std::max(1, static_cast<int>(L / (2. * rmax)));
-      const int nt = std::max(8, static_cast<int>(2. * M_PI * rw / (2. * rmax)));
-      const auto wr = uniform_radii(static_cast<std::size_t>(nz) * nt,
-                                    pp.min_radius, pp.radius_ratio, pp.seed + 2);
-      std::mt19937_64 rng(pp.seed + 3);
-      std::size_t k = 0;
-      for (int iz = 0; iz < nz; ++iz)
-        for (int it = 0; it < nt; ++it)
-          {
-            // rings staggered by half a step, so that no sphere sits on y = 0
-            const double th = 2. * M_PI * (it + 0.5 * (iz % 2) + 0.25) / nt;
-            const double jitter =
-              pp.min_radius * ((rng() >> 11) * 0x1.0p-53 - 0.5);
-            const double r = rw + jitter;
-            const double y = fr.cy + r * std::sin(th);
-            p.add({fr.cx + r * std::cos(th), y, (iz + 0.5) * L / nz}, wr[k++],
-                  pp.density, 0, y > fr.cy ? 1 : 2);
-          }
-      EngineParameters ep;
-      ep.skin = prm.run.skin * pp.min_radius;
-      ep.overlap_limit = prm.run.overlap_limit;
-      const ContactModel model(prm.contact.law);
-      ep.time_step = prm.run.time_step;
-      const std::vector<Wall> walls(2);
-      if (ep.time_step == 0.)
-        {
-          ep.time_step = 1.;
-          const Engine probe(box, p, model, ep, walls);
-          ep.time_step = probe.largest_stable_time_step() / 5.;
-        }
-      return Engine(box, p, model, ep, walls);
-    }
   } // namespace
+
+  // free spheres at random inside radius R0 (from the initial volume
+  // fraction), a wall of frozen spheres in rings around it with centres at
+  // R0 + r_max + r_min/2 + jitter (+- r_min/2), group 1 for y > 0 and 2
+  // for y < 0, at rest
+  Engine make_split_cylinder_engine(const DemParameters &prm)
+  {
+    const auto &pp = prm.particles;
+    const CylinderFrame fr = cylinder_frame(prm);
+    const double rmax = pp.min_radius * pp.radius_ratio;
+    const double L = prm.cylinder.length;
+    Box box;
+    box.periodic = {{false, false, true}};
+    box.length = {2. * fr.cx, 2. * fr.cy, L};
+    const std::vector<double> radii =
+      uniform_radii(pp.number, pp.min_radius, pp.radius_ratio, pp.seed);
+    const auto inside = [&](const Vec3 &c, const double r) {
+      return std::hypot(c.x - fr.cx, c.y - fr.cy) < fr.radius - r;
+    };
+    const std::vector<Vec3> x =
+      random_placement(box, {fr.cx - fr.radius, fr.cy - fr.radius, 0.},
+                       {fr.cx + fr.radius, fr.cy + fr.radius, L}, radii,
+                       pp.seed + 1, inside);
+    Particles p;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      p.add(x[i], radii[i], pp.density, 0, 0);
+    // centres at R0 + r_max + r_min/2 +- r_min/2: no wall sphere reaches
+    // inside R0, where the free spheres are
+    const double rw = fr.radius + rmax + 0.5 * pp.min_radius;
+    const int nz = std::max(1, static_cast<int>(L / (2. * rmax)));
+    const int nt = std::max(8, static_cast<int>(2. * M_PI * rw / (2. * rmax)));
+    const auto wr = uniform_radii(static_cast<std::size_t>(nz) * nt,
+                                  pp.min_radius, pp.radius_ratio, pp.seed + 2);
+    std::mt19937_64 rng(pp.seed + 3);
+    std::size_t k = 0;
+    for (int iz = 0; iz < nz; ++iz)
+      for (int it = 0; it < nt; ++it)
+        {
+          // rings staggered by half a step, so that no sphere sits on y = 0
+          const double th = 2. * M_PI * (it + 0.5 * (iz % 2) + 0.25) / nt;
+          const double jitter =
+            pp.min_radius * ((rng() >> 11) * 0x1.0p-53 - 0.5);
+          const double r = rw + jitter;
+          const double y = fr.cy + r * std::sin(th);
+          p.add({fr.cx + r * std::cos(th), y, (iz + 0.5) * L / nz}, wr[k++],
+                pp.density, 0, y > fr.cy ? 1 : 2);
+        }
+    EngineParameters ep;
+    ep.skin = prm.run.skin * pp.min_radius;
+    ep.overlap_limit = prm.run.overlap_limit;
+    const ContactModel model(prm.contact.law);
+    ep.time_step = prm.run.time_step;
+    const std::vector<Wall> walls(2);
+    if (ep.time_step == 0.)
+      {
+        ep.time_step = 1.;
+        const Engine probe(box, p, model, ep, walls);
+        ep.time_step = probe.largest_stable_time_step() / 5.;
+      }
+    return Engine(box, p, model, ep, walls);
+  }
 
   CylinderFrame cylinder_frame(const DemParameters &prm)
   {
@@ -171,8 +171,11 @@ namespace shearzone::particles
 
   Engine make_engine(const DemParameters &prm)
   {
-    if (prm.box.walls == "split cylinder")
-      return make_split_cylinder(prm);
+    return scene_type(prm.box.walls).make_engine(prm);
+  }
+
+  Engine make_box_engine(const DemParameters &prm, const bool walls)
+  {
     const auto &pp = prm.particles;
     const std::vector<double> radii =
       uniform_radii(pp.number, pp.min_radius, pp.radius_ratio, pp.seed);
@@ -180,7 +183,6 @@ namespace shearzone::particles
     for (const double r : radii)
       solid += 4. / 3. * M_PI * r * r * r;
     const double rmax = pp.min_radius * pp.radius_ratio;
-    const bool walls = prm.box.walls == "rough y";
     const auto &a = prm.box.aspect;
     const double scale =
       std::cbrt(solid / prm.box.initial_volume_fraction / (a[0] * a[1] * a[2]));

@@ -75,4 +75,14 @@ namespace shearzone::particles
    */
   void run_dem(const std::string &file_or_text, bool is_text = false,
                const std::vector<std::string> &overrides = {});
+
+  struct DemParameters;
+
+  /**
+   * The driver of the box scenes (`Box/Walls = none` or `rough y`): run
+   * @p prm to its end time, writing the output directory (parameters.prm
+   * = @p complete, timeseries.csv, snapshots, summary.json); checkpoints
+   * and restarts as the parameters say.
+   */
+  void run_box(const DemParameters &prm, const std::string &complete);
 } // namespace shearzone::particles

@@ -10,6 +10,7 @@
 #include <shearzone/particles/parameters.h>
 
 #include <functional>
+#include <string>
 
 namespace shearzone::particles
 {
@@ -41,9 +42,34 @@ namespace shearzone::particles
   CylinderFrame cylinder_frame(const DemParameters &prm);
 
   /**
+   * The box scenes: a periodic (Lees-Edwards if Box/Shear rate is not 0)
+   * box on the pressure servo of its edge, or, with @p rough_walls, a box
+   * periodic in x and z between two walls of frozen spheres across y (the
+   * upper one on the pressure servo). setup() is not yet called.
+   */
+  Engine make_box_engine(const DemParameters &prm, bool rough_walls);
+
+  /// The split cylinder: free spheres at random inside the frame's
+  /// radius, a wall of frozen spheres in two halves (groups 1, 2) around
+  /// them, at rest. setup() is not yet called.
+  Engine make_split_cylinder_engine(const DemParameters &prm);
+
+  /// A scene of `shearzone dem`: how its engine is built and which driver
+  /// runs it (parameters.prm = the complete parameter text).
+  struct SceneType
+  {
+    std::function<Engine(const DemParameters &)> make_engine;
+    std::function<void(const DemParameters &, const std::string &complete)> run;
+  };
+
+  /// The scene named by @p walls (the value of `Box/Walls`); throws
+  /// InputError for a name no scene has.
+  const SceneType &scene_type(const std::string &walls);
+
+  /**
    * The engine of a parameter set: box, spheres, walls, servo, contact
-   * model and time step (Run/Time step, or t_c/50 if 0). setup() is not
-   * yet called.
+   * model and time step (Run/Time step, or t_c/50 if 0), built by the
+   * scene of `Box/Walls`. setup() is not yet called.
    */
   Engine make_engine(const DemParameters &prm);
 

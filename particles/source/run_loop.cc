@@ -1,0 +1,145 @@
+#include <shearzone/common/errors.h>
+#include <shearzone/common/files.h>
+#include <shearzone/particles/io.h>
+#include <shearzone/particles/run_loop.h>
+
+#include <algorithm>
+
+namespace shearzone::particles
+{
+  namespace
+  {
+    double seconds_since(const RunLoop::Clock::time_point &t)
+    {
+      return std::chrono::duration<double>(RunLoop::Clock::now() - t).count();
+    }
+  } // namespace
+
+  RunLoop::RunLoop(Engine &engine, const RunSchedule &schedule,
+                   const std::uint64_t hash, std::string file,
+                   std::function<std::string()> state,
+                   std::function<void(const std::string &)> log)
+    : engine_(engine), schedule_(schedule), hash_(hash),
+      file_(std::move(file)), state_(std::move(state)), log_(std::move(log)),
+      t0_(Clock::now()), phase_t0_(t0_), last_progress_(t0_),
+      first_step_(engine.steps())
+  {}
+
+  PhaseEnd RunLoop::run(const RunPhase &phase)
+  {
+    phase_t0_ = Clock::now();
+    last_progress_ = phase_t0_;
+    while (!(phase.finished && phase.finished()))
+      {
+        const std::uint64_t n =
+          phase.steps ? phase.steps(engine_.steps()) : 1;
+        if (phase.advance)
+          phase.advance(n);
+        else
+          engine_.run(n);
+        const StepOutcome outcome = phase.after ? phase.after() :
+                                                  StepOutcome::go_on;
+        if (outcome == StepOutcome::done)
+          return PhaseEnd::finished;
+        if (outcome == StepOutcome::stop)
+          {
+            save();
+            return PhaseEnd::interrupted;
+          }
+        if (phase.checkpoints)
+          {
+            if (schedule_.checkpoint_steps > 0 &&
+                engine_.steps() % schedule_.checkpoint_steps == 0)
+              save();
+            if (elapsed() - last_checkpoint_ > schedule_.checkpoint_seconds)
+              {
+                last_checkpoint_ = elapsed();
+                save();
+              }
+          }
+        if (phase.progress &&
+            seconds_since(last_progress_) > schedule_.progress_seconds)
+          {
+            last_progress_ = Clock::now();
+            log_(phase.progress());
+          }
+      }
+    return PhaseEnd::finished;
+  }
+
+  void RunLoop::save()
+  {
+    save_to(file_, hash_);
+  }
+
+  void RunLoop::save_to(const std::string &file, const std::uint64_t hash)
+  {
+    write_checkpoint(engine_, hash, state_(), file);
+    if (saved)
+      saved();
+  }
+
+  std::string RunLoop::restore(Engine &engine, const std::string &file,
+                               const std::uint64_t hash,
+                               const std::string &prefix)
+  {
+    try
+      {
+        return read_checkpoint(engine, hash, file);
+      }
+    catch (const CheckpointError &e)
+      {
+        throw InputError(prefix + e.what());
+      }
+  }
+
+  double RunLoop::elapsed() const
+  {
+    return seconds_since(t0_);
+  }
+
+  double RunLoop::phase_elapsed() const
+  {
+    return seconds_since(phase_t0_);
+  }
+
+  std::uint64_t RunLoop::steps_done() const
+  {
+    return engine_.steps() - first_step_;
+  }
+
+  double RunLoop::particle_steps_per_second() const
+  {
+    const double wall = elapsed();
+    return wall > 0. ? steps_done() *
+                         static_cast<double>(engine_.particles().size()) / wall :
+                       0.;
+  }
+
+  double RunLoop::time_to_go(const double fraction, const double fraction_start,
+                             const double seconds)
+  {
+    return fraction > fraction_start ?
+             seconds * (1. - fraction) / (fraction - fraction_start) :
+             0.;
+  }
+
+  std::string checkpoint_file_name(const OutputParameters &output)
+  {
+    return output.checkpoint_file.empty() ?
+             output_directory_name(output.directory) + ".checkpoint" :
+             output.checkpoint_file;
+  }
+
+  std::uint64_t steps_to_next_stop(const std::uint64_t step,
+                                   const std::uint64_t last,
+                                   const std::uint64_t cap,
+                                   std::initializer_list<std::uint64_t> intervals)
+  {
+    std::uint64_t next = std::min<std::uint64_t>(last, step + cap);
+    for (const std::uint64_t every : intervals)
+      if (every > 0)
+        next = std::min(next, (step / every + 1) * every);
+    return next - step;
+  }
+} // namespace shearzone::particles
