@@ -37,7 +37,8 @@ shearzone_discover(test_rheology rheology)
 # continuum: meshes, Newton, manufactured solutions, regression scenes, bad
 # input and failures, the calibrated materials.
 add_executable(test_continuum support/mpi_main.cc continuum/test_mesh.cc
-  continuum/test_newton.cc continuum/test_scene.cc)
+  continuum/test_newton.cc continuum/test_scene.cc
+  continuum/test_manufactured.cc)
 target_link_libraries(test_continuum shearzone_continuum GTest::gtest)
 target_compile_definitions(test_continuum PRIVATE
   SHEARZONE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -50,7 +51,7 @@ add_test(NAME continuum.Mpi.two_processes
 set_tests_properties(continuum.Mpi.two_processes PROPERTIES PROCESSORS 2)
 
 # particles: the DEM engine (no deal.II, no MPI in the core).
-add_executable(test_dem particles/test_physics.cc particles/test_engine.cc
+add_executable(test_dem particles/test_physics.cc particles/test_engine.cc particles/test_contact.cc
   particles/test_coarse_grain.cc)
 target_link_libraries(test_dem shearzone_dem_core GTest::gtest_main)
 shearzone_discover(test_dem particles)

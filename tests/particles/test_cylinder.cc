@@ -13,11 +13,117 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
+
+namespace
+{
+  /**
+   * mu_eff(mu, I) and its standard error from the calibration table, by
+   * `shearzone calibrate --evaluate` (the table's one reader,
+   * rheology::CalibrationTable::read, and CalibratedMaterial::evaluate /
+   * standard_error: particles/ and its tests may not use rheology/,
+   * README "Layout"). False if the executable is not built.
+   */
+  bool calibrated_friction(const double mu, const double I, double &value,
+                           double &error)
+  {
+    const char *env = std::getenv("SHEARZONE_EXECUTABLE");
+    const fs::path exe =
+      env ? fs::path(env) :
+            fs::read_symlink("/proc/self/exe").parent_path().parent_path() /
+              "bin" / "shearzone";
+    if (!fs::exists(exe))
+      return false;
+    std::ostringstream command;
+    command.precision(17);
+    command << exe << " calibrate --evaluate " SHEARZONE_SOURCE_DIR
+                      "/results/calibration/mu_eff.csv --mu "
+            << mu << " --inertial-number " << I << " 2>/dev/null";
+    FILE *pipe = popen(command.str().c_str(), "r");
+    if (!pipe)
+      return false;
+    std::string text;
+    char buffer[512];
+    while (fgets(buffer, sizeof buffer, pipe))
+      text += buffer;
+    EXPECT_EQ(pclose(pipe), 0) << command.str();
+    // mu,inertial_number,mu_eff,standard_error,form,extrapolated
+    std::stringstream in(text);
+    std::string header, row;
+    std::getline(in, header);
+    std::getline(in, row);
+    EXPECT_EQ(header.rfind("mu,inertial_number,mu_eff,standard_error", 0), 0u)
+      << text;
+    std::stringstream fields(row);
+    std::string field;
+    std::vector<std::string> columns;
+    while (std::getline(fields, field, ','))
+      columns.push_back(field);
+    if (columns.size() < 4)
+      {
+        ADD_FAILURE() << "calibrate --evaluate printed: " << text;
+        return false;
+      }
+    value = std::stod(columns[2]);
+    error = std::stod(columns[3]);
+    return true;
+  }
+
+  /**
+   * Snell's law of the zone (Unger 2007): sin phi1 / sin phi2 =
+   * mu_eff2 / mu_eff1 with the calibrated frictions of the scene's
+   * materials (mu = 0 and 0.5) at the zone's inertial number I_zone. The
+   * centre line's ratio must lie within k = 3 combined standard errors:
+   * the run's block errors of the two angles (propagated,
+   * d ln(ratio) = cot phi1 d phi1 - cot phi2 d phi2, taken independent)
+   * and the calibration's of the two frictions. Measured on the tiny run:
+   * 1.959 +- 0.116 against 1.830 +- 0.016 (1.1 sigma). The bar is weak:
+   * the tiny run's window has 2 blocks, so each angle's error has one
+   * degree of freedom (the tiny cylinder is R = 25 r_min, L = 8 r_min);
+   * 4 blocks need a window twice as long, about 20 s more, beyond this
+   * test's budget, so the test keeps the tiny run's own errors.
+   */
+  void check_snell_against_calibration(const nlohmann::json &j)
+  {
+    const double I = j.at("I_zone").get<double>();
+    double mu1, mu1_err, mu2, mu2_err;
+    if (!calibrated_friction(0., I, mu1, mu1_err) ||
+        !calibrated_friction(0.5, I, mu2, mu2_err))
+      {
+        std::cout << "shearzone is not built: Snell check not run\n";
+        return;
+      }
+    const double d = M_PI / 180.;
+    const double p1 = j.at("centre_line_phi1_deg").get<double>() * d,
+                 p2 = j.at("centre_line_phi2_deg").get<double>() * d,
+                 e1 = j.at("centre_line_phi1_deg_err").get<double>() * d,
+                 e2 = j.at("centre_line_phi2_deg_err").get<double>() * d;
+    ASSERT_TRUE(std::isfinite(e1) && e1 > 0.);
+    ASSERT_TRUE(std::isfinite(e2) && e2 > 0.);
+    const double ratio = std::sin(p1) / std::sin(p2);
+    const double ratio_err =
+      ratio * std::hypot(e1 / std::tan(p1), e2 / std::tan(p2));
+    const double expected = mu2 / mu1;
+    const double expected_err =
+      expected * std::hypot(mu1_err / mu1, mu2_err / mu2);
+    const double sigma = std::hypot(ratio_err, expected_err);
+    std::cout << "centre-line sin ratio " << ratio << " +- " << ratio_err
+              << ", calibrated mu_eff2/mu_eff1 at I_zone = " << I << ": "
+              << mu2 << "/" << mu1 << " = " << expected << " +- "
+              << expected_err << " (" << (ratio - expected) / sigma
+              << " sigma)\n";
+    EXPECT_GT(mu2, mu1);
+    EXPECT_NEAR(ratio, expected, 3. * sigma);
+  }
+} // namespace
 
 TEST(SplitCylinder, TinyCylinderShears)
 {
@@ -40,6 +146,15 @@ TEST(SplitCylinder, TinyCylinderShears)
                         "centre_line_phi2_deg", "I_zone"})
     EXPECT_TRUE(std::isfinite(j.at(k).get<double>())) << k;
   EXPECT_GT(j.at("I_zone").get<double>(), 0.);
+  // material 1 (mu = 0, holding A) has the lower friction: the zone bends
+  // towards the interface normal in material 2, phi1 > phi2 (measured
+  // 39.2 +- 0.7 and 18.8 +- 1.1 deg by the centre line)
+  EXPECT_GT(j.at("phi1_deg").get<double>(), j.at("phi2_deg").get<double>());
+  EXPECT_GT(j.at("centre_line_phi1_deg").get<double>(),
+            j.at("centre_line_phi2_deg").get<double>() +
+              3. * std::hypot(j.at("centre_line_phi1_deg_err").get<double>(),
+                              j.at("centre_line_phi2_deg_err").get<double>()));
+  ASSERT_NO_FATAL_FAILURE(check_snell_against_calibration(j));
   // the stress in the zone: a normal stress of the order of p at the
   // refraction point, a local friction in each material between the
   // frictionless packing's and the largest quasi-static one measured

@@ -102,7 +102,7 @@ TEST(Sliding, CoulombDecelerationOnFrozenSphere)
     return eng.particles().group[0] == 0 ? 0 : 1;
   };
   // fit v(t) over the middle of the sliding phase
-  double st = 0., sv = 0., stt = 0., stv = 0., sw = 0.;
+  double st = 0., sv = 0., stt = 0., stv = 0., sw = 0., stw = 0.;
   int n = 0;
   while (eng.time() < 2. * t_star)
     {
@@ -117,19 +117,27 @@ TEST(Sliding, CoulombDecelerationOnFrozenSphere)
           stt += t * t;
           stv += t * q.v[i].x;
           sw += q.w[i].y;
+          stw += t * q.w[i].y;
           ++n;
         }
     }
   const double slope = (n * stv - st * sv) / (n * stt - st * st);
   EXPECT_NEAR(slope, -mu * g, 1e-3 * mu * g);
+  // the friction force mu m g at the contact point, a distance R below the
+  // centre, spins the sphere up about +y: d(omega_y)/dt = mu m g R / I,
+  // I = (2/5) m R^2 (the same 1e-3 as the deceleration)
+  const double angular_slope = (n * stw - st * sw) / (n * stt - st * st);
+  const double angular_expected = 2.5 * mu * g / R;
+  EXPECT_NEAR(angular_slope, angular_expected, 1e-3 * angular_expected);
   const auto &q = eng.particles();
   const int i = free_index();
   EXPECT_NEAR(q.v[i].x, 5. / 7. * v0, 2e-3 * v0);
   EXPECT_NEAR(q.w[i].y * R, 5. / 7. * v0, 2e-3 * v0);
   std::cout << "deceleration relative error " << (slope + mu * g) / (mu * g)
             << ", rolling velocity relative error "
-            << (q.v[i].x - 5. / 7. * v0) / (5. / 7. * v0) << "\n";
-  (void)sw;
+            << (q.v[i].x - 5. / 7. * v0) / (5. / 7. * v0)
+            << ", angular acceleration relative error "
+            << (angular_slope - angular_expected) / angular_expected << "\n";
 }
 
 TEST(Conservation, EnergyWithoutDampingAndFriction)

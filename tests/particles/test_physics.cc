@@ -115,7 +115,13 @@ TEST(Collision, LinearRestitutionAndDuration)
       const ContactParameters cp = frictionless(NormalLaw::linear, kn, e_in);
       double e_ref, tc_ref;
       ContactModel(cp).analytic_collision(0.5 * m, 0.5 * r, v0, e_ref, tc_ref);
-      // the exact linear result: t_c = pi / omega_d, e = exp(-g t_c)
+      // the exact linear result: t_c = pi / omega_d, e = exp(-g t_c), so
+      // ln e = -pi g / omega_d and, with omega_d^2 = omega_0^2 - g^2,
+      // t_c = sqrt(pi^2 + ln^2 e) / omega_0 for every e (not the code's
+      // beta = -ln e / sqrt(pi^2 + ln^2 e) route)
+      const double L = std::log(e_in);
+      EXPECT_NEAR(tc_ref, std::sqrt(M_PI * M_PI + L * L) * std::sqrt(0.5 * m / kn),
+                  1e-13 * tc_ref);
       if (e_in == 1.)
         EXPECT_NEAR(tc_ref, M_PI * std::sqrt(0.5 * m / kn), 1e-15);
       EXPECT_NEAR(e_ref, e_in, 1e-12);
@@ -138,6 +144,35 @@ TEST(Collision, LinearConstantDampingRate)
   check_collision(cp, r, v0, e_ref, tc_ref, "linear gamma_n");
 }
 
+namespace
+{
+  /**
+   * Undamped Hertz contact time from energy conservation, independent of
+   * the code's Gamma-function constant and of its RK4 reference:
+   * m* v^2 / 2 + (2/5) K delta^(5/2) = m* v0^2 / 2 gives
+   * t_c = 2 int_0^dm d delta / v = (2 dm / v0) int_0^1 dy / sqrt(1 - y^(5/2)),
+   * dm = (5 m* v0^2 / (4 K))^(2/5); with y = 1 - w^2 the integrand
+   * 2 w / sqrt(1 - (1 - w^2)^(5/2)) is finite at w = 0 (composite Simpson).
+   */
+  double hertz_duration_by_quadrature(const double m_eff, const double K,
+                                      const double v0)
+  {
+    const auto f = [](const double w) {
+      if (w == 0.)
+        return 2. / std::sqrt(2.5);
+      return 2. * w / std::sqrt(1. - std::pow(1. - w * w, 2.5));
+    };
+    const int n = 200000;
+    const double h = 1. / n;
+    double sum = f(0.) + f(1.);
+    for (int i = 1; i < n; ++i)
+      sum += (i % 2 ? 4. : 2.) * f(i * h);
+    const double integral = sum * h / 3.;
+    const double dm = std::pow(1.25 * m_eff * v0 * v0 / K, 0.4);
+    return 2. * dm / v0 * integral;
+  }
+} // namespace
+
 TEST(Collision, HertzUndampedDuration)
 {
   // t_c = 2 (5/4)^(2/5) sqrt(pi) Gamma(7/5)/Gamma(9/10) (m*/K)^(2/5) v0^(-1/5)
@@ -154,13 +189,28 @@ TEST(Collision, HertzUndampedDuration)
     {
       const double tc_ref = hertz_undamped_duration() *
                             std::pow(0.5 * m / K, 0.4) * std::pow(v0, -0.2);
+      // independent values: the energy integral (to 1e-9), and the
+      // classical t_c = 2.868 (m*^2 / (E*^2 R* v0))^(1/5) (Johnson,
+      // Contact Mechanics; the constant's 4 digits: 2e-4), E* = 3 k_n / 4
+      // (particles/README.md: k_n = 4 E*/3)
+      const double tc_quadrature = hertz_duration_by_quadrature(0.5 * m, K, v0);
+      EXPECT_NEAR(tc_ref, tc_quadrature, 1e-9 * tc_quadrature);
+      const double E_star = 0.75 * kn, R_star = 0.5 * r;
+      const double tc_classical =
+        2.868 * std::pow(0.25 * m * m / (E_star * E_star * R_star * v0), 0.2);
+      EXPECT_NEAR(tc_ref, tc_classical, 2e-4 * tc_classical);
       double e, tc;
       collide(frictionless(NormalLaw::hertz, kn, 1.), r, v0, tc_ref / 2000.,
               e, tc);
       EXPECT_NEAR(e, 1., 1e-4);
       EXPECT_NEAR(tc, tc_ref, 1e-4 * tc_ref);
+      EXPECT_NEAR(tc, tc_quadrature, 1e-4 * tc_quadrature);
       std::cout << "Hertz v0=" << v0 << ": restitution error " << e - 1.
-                << ", duration error " << (tc - tc_ref) / tc_ref << "\n";
+                << ", duration error " << (tc - tc_ref) / tc_ref
+                << ", against the energy integral "
+                << (tc - tc_quadrature) / tc_quadrature
+                << ", the formula against 2.868 (...)^(1/5) "
+                << (tc_ref - tc_classical) / tc_classical << "\n";
     }
 }
 
