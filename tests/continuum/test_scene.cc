@@ -115,6 +115,12 @@ TEST(Regression, DefaultSceneAnglesAndOutputDirectory)
   }
   EXPECT_NEAR(s["phi1_deg"].get<double>(), 43.943, 0.05);
   EXPECT_NEAR(s["phi2_deg"].get<double>(), 10.810, 0.05);
+  // README.md's figures of the default scene: 43.953 / 10.791 deg reported,
+  // 43.971 / 10.758 deg by the largest shear rate (to their last digit)
+  EXPECT_NEAR(s["phi1_deg"].get<double>(), 43.953, 5e-4);
+  EXPECT_NEAR(s["phi2_deg"].get<double>(), 10.791, 5e-4);
+  EXPECT_NEAR(s["largest_shear_rate_phi1_deg"].get<double>(), 43.971, 5e-4);
+  EXPECT_NEAR(s["largest_shear_rate_phi2_deg"].get<double>(), 10.758, 5e-4);
   EXPECT_NEAR(s["errors"]["dissipation_relative"].get<double>(), 0., 0.01);
   for (const char *f : {"summary.json", "parameters.prm", "revision.txt",
                         "solution_00.pvtu", "solution_00.0.vtu", "cells.csv"})
