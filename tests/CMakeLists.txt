@@ -51,7 +51,7 @@ add_test(NAME continuum.Mpi.two_processes
 set_tests_properties(continuum.Mpi.two_processes PROPERTIES PROCESSORS 2)
 
 # particles: the DEM engine (no deal.II, no MPI in the core).
-add_executable(test_dem particles/test_physics.cc particles/test_engine.cc
+add_executable(test_dem particles/test_physics.cc particles/test_engine.cc particles/test_contact.cc
   particles/test_coarse_grain.cc)
 target_link_libraries(test_dem shearzone_dem_core GTest::gtest_main)
 shearzone_discover(test_dem particles)

@@ -1,4 +1,5 @@
 #include <shearzone/particles/contact.h>
+#include <shearzone/particles/contact_models.h>
 
 #include <algorithm>
 #include <cmath>
@@ -9,17 +10,7 @@ namespace shearzone::particles
   double ContactParameters::mixed_friction(const unsigned int a,
                                            const unsigned int b) const
   {
-    const double ma = friction.at(a), mb = friction.at(b);
-    switch (mixing)
-      {
-        case FrictionMixing::minimum:
-          return std::min(ma, mb);
-        case FrictionMixing::arithmetic_mean:
-          return 0.5 * (ma + mb);
-        case FrictionMixing::geometric_mean:
-          return std::sqrt(ma * mb);
-      }
-    return std::min(ma, mb);
+    return mix_friction(mixing, friction.at(a), friction.at(b));
   }
 
   bool ContactParameters::frictionless() const
@@ -92,16 +83,15 @@ namespace shearzone::particles
     kt_ratio = prm.tangential_stiffness_ratio;
     ct_ratio = prm.tangential_damping_ratio;
     gamma_n = prm.normal_damping_rate;
-    if (prm.damping == DampingMode::restitution)
-      {
-        if (prm.normal_law == NormalLaw::linear)
-          {
-            const double L = -std::log(prm.restitution);
-            damping_factor = 2. * L / std::sqrt(M_PI * M_PI + L * L);
-          }
-        else
-          damping_factor = hertz_damping_for_restitution(prm.restitution);
-      }
+    // the damping model's factor for the normal model (0 for a constant
+    // rate)
+    with_normal_model(prm.normal_law, [&](auto normal) {
+      using N = decltype(normal);
+      damping_factor =
+        prm.damping == DampingMode::restitution ?
+          DampingRestitution::damping_factor<N>(prm) :
+          DampingConstantRate::damping_factor<N>(prm);
+    });
     mu_table.resize(n_mat * n_mat);
     for (unsigned int a = 0; a < n_mat; ++a)
       for (unsigned int b = 0; b < n_mat; ++b)
@@ -113,9 +103,9 @@ namespace shearzone::particles
                                         const double r_eff,
                                         const double overlap_limit) const
   {
-    const double k = prm.normal_law == NormalLaw::linear ?
-                       kn :
-                       1.5 * kn * std::sqrt(r_eff * overlap_limit);
+    const double k = with_normal_model(prm.normal_law, [&](auto normal) {
+      return decltype(normal)::linearised_stiffness(kn, r_eff, overlap_limit);
+    });
     return M_PI * std::sqrt(m_eff / k);
   }
 
@@ -152,17 +142,13 @@ namespace shearzone::particles
   {
     if (overlap <= 0.)
       return 0.;
-    double kt, e;
-    if (m.parameters().normal_law == NormalLaw::linear)
-      {
-        e = 0.5 * m.kn * overlap * overlap;
-        kt = m.kt_ratio * m.kn;
-      }
-    else
-      {
-        e = 0.4 * m.kn * std::sqrt(r_eff) * std::pow(overlap, 2.5);
-        kt = m.kt_ratio * m.kn * std::sqrt(r_eff * overlap);
-      }
-    return e + 0.5 * kt * dot(shear, shear);
+    return with_normal_model(m.parameters().normal_law, [&](auto normal) {
+      using N = decltype(normal);
+      const double e = N::elastic_energy(m.kn, r_eff, overlap);
+      // (k_t/k_n) k_n times the normal model's k / k_n (1 for the linear
+      // spring: the product is exact)
+      const double kt = m.kt_ratio * m.kn * N::stiffness_scale(r_eff, overlap);
+      return e + 0.5 * kt * dot(shear, shear);
+    });
   }
 } // namespace shearzone::particles

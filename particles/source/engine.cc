@@ -1,5 +1,7 @@
 #include <shearzone/particles/engine.h>
 
+#include <shearzone/particles/contact_models.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -153,7 +155,7 @@ namespace shearzone::particles
                        " exist but only " + std::to_string(wall.size()) +
                        " walls are defined.");
     has_walls = g_max > 0;
-    rotation = !cm.frictionless();
+    choose_contact_law();
 
     const double dt_max = largest_stable_time_step();
     if (!(prm.time_step > 0.) || prm.time_step > dt_max)
@@ -339,11 +341,8 @@ namespace shearzone::particles
     const double *mu, *meff, *ri, *rj;
     Vec3 *sh, *fp, *tp;
     double *vyy;
-    /// the contact law's coefficients (the fields pair_force reads)
-    struct Coefficients
-    {
-      double kn, damping_factor, gamma_n, kt_ratio, ct_ratio;
-    } coefficients;
+    /// the contact law's coefficients (the fields its parts read)
+    ContactCoefficients coefficients;
     double dt, upd, vshift;
     /// box edges, half edges (infinite if not periodic), offset
     double lx, ly, lz, hx, hy, hz, off;
@@ -357,10 +356,10 @@ namespace shearzone::particles
      * hold 3 to 4 entries, too few for SIMD lanes. Written without
      * branches on loop-invariant flags, loads or conditional stores, so
      * that it if-converts and vectorises; every entry's arithmetic is
-     * pair_force's, independent of the lane, the thread and the ISA
-     * (no FMA contraction: -ffp-contract=off).
+     * Law::force's (a ContactLaw of contact_models.h), independent of the
+     * lane, the thread and the ISA (no FMA contraction: -ffp-contract=off).
      */
-    template <NormalLaw law, DampingMode damping, bool friction, bool le>
+    template <typename Law, bool le>
     [[gnu::always_inline]] inline void
     pair_range_body(const PairArgs &a, const std::uint32_t k0,
                     const std::uint32_t k1)
@@ -371,7 +370,7 @@ namespace shearzone::particles
       Vec3 *sh = a.sh, *fp = a.fp, *tp = a.tp;
       double *vyy = a.vyy;
       // a local copy, whose loads the if-converted loop may speculate
-      const PairArgs::Coefficients m = a.coefficients;
+      const ContactCoefficients m = a.coefficients;
       const double dt = a.dt, upd = a.upd, vshift = a.vshift;
       const double lx = a.lx, ly = a.ly, lz = a.lz, hx = a.hx, hy = a.hy,
                    hz = a.hz, off = a.off;
@@ -412,7 +411,7 @@ namespace shearzone::particles
           s.radj = rj[k];
           s.meff = meff[k];
           Vec3 fk, tk, hk;
-          if constexpr (friction)
+          if constexpr (Law::friction)
             {
               s.wi.x = w[i].x;
               s.wi.y = w[i].y;
@@ -426,12 +425,11 @@ namespace shearzone::particles
               hk.z = sh[k].z;
             }
           if (rsq < radsum * radsum)
-            pair_force<law, damping, friction>(m, s, rsq, dt, upd, hk, fk,
-                                               tk);
+            Law::force(m, s, rsq, dt, upd, hk, fk, tk);
           else
             hk.x = hk.y = hk.z = 0.;
           // a pair out of contact has no force and loses its history
-          if constexpr (friction)
+          if constexpr (Law::friction)
             {
               sh[k].x = hk.x;
               sh[k].y = hk.y;
@@ -447,29 +445,29 @@ namespace shearzone::particles
         }
     }
 
-    template <NormalLaw law, DampingMode damping, bool friction, bool le>
+    template <typename Law, bool le>
     [[gnu::noinline]] void pair_range_generic(const PairArgs &a,
                                               const std::uint32_t k0,
                                               const std::uint32_t k1)
     {
-      pair_range_body<law, damping, friction, le>(a, k0, k1);
+      pair_range_body<Law, le>(a, k0, k1);
     }
 
 #if defined(__x86_64__) && defined(__GNUC__)
-    template <NormalLaw law, DampingMode damping, bool friction, bool le>
+    template <typename Law, bool le>
     [[gnu::noinline, gnu::target("arch=x86-64-v3")]] void
     pair_range_avx2(const PairArgs &a, const std::uint32_t k0,
                     const std::uint32_t k1)
     {
-      pair_range_body<law, damping, friction, le>(a, k0, k1);
+      pair_range_body<Law, le>(a, k0, k1);
     }
 
-    template <NormalLaw law, DampingMode damping, bool friction, bool le>
+    template <typename Law, bool le>
     [[gnu::noinline, gnu::target("arch=x86-64-v4")]] void
     pair_range_avx512(const PairArgs &a, const std::uint32_t k0,
                       const std::uint32_t k1)
     {
-      pair_range_body<law, damping, friction, le>(a, k0, k1);
+      pair_range_body<Law, le>(a, k0, k1);
     }
 #endif
 
@@ -539,8 +537,7 @@ namespace shearzone::particles
     if (virial_pair.size() != list.size())
       virial_pair.assign(list.size(), 0.);
     a.vyy = virial_pair.data();
-    a.coefficients = {cm.kn, cm.damping_factor, cm.gamma_n, cm.kt_ratio,
-                      cm.ct_ratio};
+    a.coefficients = cm.coefficients();
     a.dt = prm.time_step;
     // without the history update (the first force evaluation) the
     // increments are multiplied by 0
@@ -560,7 +557,7 @@ namespace shearzone::particles
     a.lees = bx.lees_edwards ? 1 : 0;
   }
 
-  template <NormalLaw law, DampingMode damping, bool friction, bool le>
+  template <typename Law, bool le>
   Engine::Pass Engine::force_pass(const bool update, const bool kick,
                                   const bool with_drift,
                                   const std::uint64_t max_steps)
@@ -629,14 +626,14 @@ namespace shearzone::particles
               {
 #if defined(__x86_64__) && defined(__GNUC__)
                 case PairKernel::avx512:
-                  pair_range_avx512<law, damping, friction, le>(al, k0, k1);
+                  pair_range_avx512<Law, le>(al, k0, k1);
                   break;
                 case PairKernel::avx2:
-                  pair_range_avx2<law, damping, friction, le>(al, k0, k1);
+                  pair_range_avx2<Law, le>(al, k0, k1);
                   break;
 #endif
                 default:
-                  pair_range_generic<law, damping, friction, le>(al, k0, k1);
+                  pair_range_generic<Law, le>(al, k0, k1);
               }
           }
 #pragma omp barrier
@@ -673,27 +670,26 @@ namespace shearzone::particles
                                         const bool with_drift,
                                         const std::uint64_t max_steps)
   {
+    // the contact law's instantiation was chosen at set-up; the shear can
+    // be switched on or off between steps (set_shear_rate)
+    if (!force_passes[0])
+      choose_contact_law();
     const bool le = bx.lees_edwards && bx.shear_rate != 0.;
-    const auto law = cm.parameters().normal_law;
-    const auto damping = cm.parameters().damping;
-    const bool u = update, k = kick, d = with_drift;
-    const std::uint64_t m = max_steps;
-#define SZ_PASS(L, D, F, E)                                                   \
-  if (law == NormalLaw::L && damping == DampingMode::D && rotation == F &&     \
-      le == E)                                                                \
-    return force_pass<NormalLaw::L, DampingMode::D, F, E>(u, k, d, m);
-#define SZ_PASSES(L, D)                                                       \
-  SZ_PASS(L, D, true, true)                                                   \
-  SZ_PASS(L, D, true, false)                                                  \
-  SZ_PASS(L, D, false, true)                                                  \
-  SZ_PASS(L, D, false, false)
-    SZ_PASSES(linear, restitution)
-    SZ_PASSES(linear, constant_rate)
-    SZ_PASSES(hertz, restitution)
-    SZ_PASSES(hertz, constant_rate)
-#undef SZ_PASSES
-#undef SZ_PASS
-    throw std::logic_error("Engine: no force pass for this contact law");
+    return (this->*force_passes[le ? 1 : 0])(update, kick, with_drift,
+                                              max_steps);
+  }
+
+  void Engine::choose_contact_law()
+  {
+    rotation = !cm.frictionless();
+    // the one dispatch on the contact law: its parts (normal, damping,
+    // tangential model) become the ContactLaw type of the force passes
+    with_contact_law(cm.parameters().normal_law, cm.parameters().damping,
+                     rotation, [this](auto law) {
+                       using Law = decltype(law);
+                       force_passes = {&Engine::force_pass<Law, false>,
+                                       &Engine::force_pass<Law, true>};
+                     });
   }
 
   void Engine::compute_forces(const bool update, const bool kick)
@@ -1312,7 +1308,7 @@ namespace shearzone::particles
         g_max = std::max(g_max, p.group[i]);
       }
     has_walls = g_max > 0;
-    rotation = !cm.frictionless();
+    choose_contact_law();
     ready = true;
   }
 } // namespace shearzone::particles

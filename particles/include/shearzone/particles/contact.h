@@ -1,10 +1,14 @@
 #pragma once
 /**
  * @file contact.h
- * The contact law between two spheres, composed of small parts: a normal
- * elastic law (linear spring or Hertz), a normal dashpot (from a
- * restitution coefficient or from a constant damping rate), and a
- * tangential spring with history and Coulomb limit (Cundall-Strack).
+ * The contact law between two spheres: its parameters, the per-run
+ * coefficients (ContactModel) and the inputs of one pair (PairState). The
+ * law itself is composed at compile time from small parts in
+ * contact_models.h: a normal elastic model (linear spring or Hertz), a
+ * normal damping model (from a restitution coefficient or a constant
+ * damping rate) and a tangential model (linear spring with history and
+ * Coulomb limit, Cundall-Strack), as ContactLaw<Normal, Damping,
+ * Tangential>.
  *
  * The arithmetic follows LAMMPS `pair gran/hooke/history` term by term
  * (README, "Contact law"): with del = x_i - x_j, r = |del|, overlap
@@ -13,9 +17,6 @@
  *   F_n = k_n delta n - c_n v_n,
  *   s  <- s + v_t dt, then s <- s - (s.n) n,
  *   F_t = -(k_t s + c_t v_t), |F_t| <= mu |F_n| (s rescaled at the limit).
- * The coefficients (k_n, c_n, k_t, c_t) of a pair come from the parts
- * below; the loop is a template over the parts, so that the inner loop has
- * no virtual call and no branch on the model.
  */
 
 #include <shearzone/particles/vec3.h>
@@ -109,9 +110,27 @@ namespace shearzone::particles
   /// 2 (5/4)^(2/5) sqrt(pi) Gamma(7/5) / Gamma(9/10) = 3.2181...
   double hertz_undamped_duration();
 
+  /// The coefficients the contact law's parts read in the pair loop (a
+  /// copy per force evaluation, so that the vectoriser may speculate its
+  /// loads).
+  struct ContactCoefficients
+  {
+    /// k_n (N/m or Pa)
+    double kn;
+    /// linear: 2 beta of c_n = 2 beta sqrt(k_n m*); Hertz: alpha(e)
+    double damping_factor;
+    /// gamma_n (1/s)
+    double gamma_n;
+    /// k_t / k_n
+    double kt_ratio;
+    /// c_t / c_n
+    double ct_ratio;
+  };
+
   /**
    * The per-pair coefficients of the contact law, computed once per run
-   * from ContactParameters; the force kernel is a template over its parts.
+   * from ContactParameters; the force kernel is ContactLaw over the parts
+   * of contact_models.h.
    */
   class ContactModel
   {
@@ -150,7 +169,13 @@ namespace shearzone::particles
     void analytic_collision(double m_eff, double r_eff, double v0,
                             double &restitution, double &duration) const;
 
-    /// linear: beta factor of c_n = beta sqrt(k_n m*); Hertz: alpha(e)
+    /// The coefficients of the pair loop.
+    ContactCoefficients coefficients() const
+    {
+      return {kn, damping_factor, gamma_n, kt_ratio, ct_ratio};
+    }
+
+    /// linear: factor 2 beta of c_n = 2 beta sqrt(k_n m*); Hertz: alpha(e)
     double damping_factor = 0.;
     /// k_n (N/m or Pa)
     double kn = 0.;
@@ -185,122 +210,6 @@ namespace shearzone::particles
     /// friction of the pair
     double mu;
   };
-
-  /**
-   * The force on particle i from j, @p f, and the vector @p tor such that
-   * the torques are -R_i tor on i and -R_j tor on j (as in LAMMPS), for a
-   * pair in contact (r < R_i + R_j). @p shear is the tangential
-   * displacement history, updated if @p update (it is not in the first
-   * force evaluation of a run, as in LAMMPS): @p update is 1 or 0, a
-   * factor of the increments, so that the kernel has no branch on it.
-   * @p m is a ContactModel or any object with its coefficients kn,
-   * damping_factor, gamma_n, kt_ratio and ct_ratio (the pair loop passes
-   * a thread-local copy, whose loads the vectoriser may speculate).
-   */
-  template <NormalLaw law, DampingMode damping, bool friction, typename Model>
-  inline void pair_force(const Model &m, const PairState &s,
-                         const double rsq, const double dt,
-                         const double update, Vec3 &shear, Vec3 &f,
-                         Vec3 &tor)
-  {
-    const double r = std::sqrt(rsq);
-    const double rinv = 1. / r;
-    const double rsqinv = rinv * rinv;
-    const double radsum = s.radi + s.radj;
-    const double overlap = radsum - r;
-    const Vec3 &d = s.del;
-
-    const double vnnr = dot(s.vr, d);
-    double kn, cn, kt = 0., ct = 0.;
-    if constexpr (law == NormalLaw::linear)
-      {
-        kn = m.kn;
-        if constexpr (damping == DampingMode::restitution)
-          cn = m.damping_factor * std::sqrt(m.kn * s.meff);
-        else
-          cn = s.meff * m.gamma_n;
-        if constexpr (friction)
-          kt = m.kt_ratio * kn;
-      }
-    else
-      {
-        const double reff = s.radi * s.radj / radsum;
-        const double poly = std::sqrt(reff * overlap);
-        kn = m.kn * poly;
-        if constexpr (damping == DampingMode::restitution)
-          cn = m.damping_factor *
-               std::sqrt(s.meff * m.kn * std::sqrt(reff) * std::sqrt(overlap));
-        else
-          cn = s.meff * m.gamma_n * poly;
-        if constexpr (friction)
-          kt = m.kt_ratio * kn;
-      }
-    const double ccel = kn * overlap * rinv - cn * vnnr * rsqinv;
-    // outputs and history are written component by component (no
-    // aggregate copies), so that the flat pair loop vectorises
-    f.x = ccel * d.x;
-    f.y = ccel * d.y;
-    f.z = ccel * d.z;
-    if constexpr (!friction)
-      {
-        (void)shear;
-        (void)dt;
-        (void)update;
-        tor.x = tor.y = tor.z = 0.;
-      }
-    else
-      {
-        ct = m.ct_ratio * cn;
-        const Vec3 vt = s.vr - (vnnr * rsqinv) * d;
-        const Vec3 wr = rinv * (s.radi * s.wi + s.radj * s.wj);
-        const Vec3 vtr{vt.x - (d.z * wr.y - d.y * wr.z),
-                       vt.y - (d.x * wr.z - d.z * wr.x),
-                       vt.z - (d.y * wr.x - d.x * wr.y)};
-        // the history in a local, so that the kernel has no conditional
-        // stores and the flat pair loop vectorises (if-converted)
-        Vec3 sh{shear.x, shear.y, shear.z};
-        const double du = update * dt;
-        sh.x += du * vtr.x;
-        sh.y += du * vtr.y;
-        sh.z += du * vtr.z;
-        // LAMMPS tests |shear| != 0 before the projection; the squared
-        // magnitude is zero exactly when its square root is
-        const bool sheared = dot(sh, sh) != 0.;
-        const double rsht = update * (dot(sh, d) * rsqinv);
-        sh.x -= rsht * d.x;
-        sh.y -= rsht * d.y;
-        sh.z -= rsht * d.z;
-        Vec3 fs{-(kt * sh.x + ct * vtr.x), -(kt * sh.y + ct * vtr.y),
-                -(kt * sh.z + ct * vtr.z)};
-        // Coulomb test on the squares (both sides are non-negative): the
-        // square root is taken only for a sliding contact
-        const double fn = s.mu * std::fabs(ccel * r);
-        const double fs2 = dot(fs, fs);
-        if (fs2 > fn * fn)
-          {
-            if (sheared && kt > 0.)
-              {
-                const double ratio = fn / std::sqrt(fs2);
-                const double g = ct / kt;
-                sh.x = ratio * (sh.x + g * vtr.x) - g * vtr.x;
-                sh.y = ratio * (sh.y + g * vtr.y) - g * vtr.y;
-                sh.z = ratio * (sh.z + g * vtr.z) - g * vtr.z;
-                fs *= ratio;
-              }
-            else
-              fs.x = fs.y = fs.z = 0.;
-          }
-        shear.x = sh.x;
-        shear.y = sh.y;
-        shear.z = sh.z;
-        f.x += fs.x;
-        f.y += fs.y;
-        f.z += fs.z;
-        tor.x = rinv * (d.y * fs.z - d.z * fs.y);
-        tor.y = rinv * (d.z * fs.x - d.x * fs.z);
-        tor.z = rinv * (d.x * fs.y - d.y * fs.x);
-      }
-  }
 
   /**
    * Elastic energy stored in a contact of overlap @p overlap (J):

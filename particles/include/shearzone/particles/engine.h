@@ -325,12 +325,17 @@ namespace shearzone::particles
      * own copies, and the caller replays them on the engine's (the same
      * arithmetic, the same bits).
      */
-    template <NormalLaw law, DampingMode damping, bool friction, bool le>
+    template <typename Law, bool le>
     Pass force_pass(bool update_history, bool kick, bool with_drift,
                     std::uint64_t max_steps);
-    /// force_pass for the contact law, rotation and shear of the run
+    /// force_pass for the contact law and rotation of the run (chosen at
+    /// set-up) and its shear
     Pass force_evaluation(bool update_history, bool kick, bool with_drift,
                           std::uint64_t max_steps = 1);
+    /// rotation and force_passes for the contact model: the one run-time
+    /// choice of the ContactLaw<Normal, Damping, Tangential> instantiation
+    /// (contact_models.h), made at set-up and after deserialisation
+    void choose_contact_law();
     void fill_pair_args(PairArgs &a, bool update_history);
     /// the Lees-Edwards offset (unless it lags), image drift and strain of
     /// the step about to start, on @p b, @p drift and @p strain
@@ -376,6 +381,10 @@ namespace shearzone::particles
     std::uint64_t n_steps = 0, builds = 0;
     double ke_max = 0.;
     bool has_walls = false, rotation = false, ready = false;
+    /// force_pass of the run's contact law without and with Lees-Edwards
+    /// shear (choose_contact_law)
+    using ForcePass = Pass (Engine::*)(bool, bool, bool, std::uint64_t);
+    std::array<ForcePass, 2> force_passes{};
     double max_radius = 0.;
     /// each thread's range of spheres in the three parallel phases of a
     /// step, balanced apart because the threads' relative speeds differ
