@@ -97,6 +97,15 @@ TEST(Chain, SyntheticPointsThroughTheReportIntoTheContinuum)
   EXPECT_EQ(m0.form, rheology::LawForm::power_law);
   EXPECT_EQ(m5.form, rheology::LawForm::mu_i);
   EXPECT_EQ(m1.form, rheology::LawForm::power_law) << "I_0 at its bound";
+  // the report's pictures: PNG files
+  for (const char *png : {"mu_eff_vs_mu.png", "mu_of_I.png", "residuals.png"})
+    {
+      std::ifstream in(dir + "/" + png, std::ios::binary);
+      char head[8] = {};
+      in.read(head, 8);
+      EXPECT_EQ(std::string(head, 8), std::string("\x89PNG\r\n\x1a\n", 8))
+        << png;
+    }
   EXPECT_TRUE(std::isinf(m1.I_0_error));
   // the exact points are fitted to well below their error bars
   for (const double mu : {0., 0.5, 1.})

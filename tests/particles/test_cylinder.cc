@@ -181,6 +181,16 @@ TEST(SplitCylinder, TinyCylinderShears)
   // the fields for ParaView
   for (const char *file : {"fields.h5", "fields.xdmf", "snapshots.xdmf"})
     EXPECT_TRUE(fs::exists(std::string("dem-cylinder-tiny/") + file)) << file;
+  // the pictures (Fig. 1b, 1c analogues and the zone frictions): PNG files
+  for (const char *file : {"spheres.png", "shear_rate.png", "friction.png"})
+    {
+      std::ifstream png(std::string("dem-cylinder-tiny/") + file,
+                        std::ios::binary);
+      char head[8] = {};
+      png.read(head, 8);
+      EXPECT_EQ(std::string(head, 8), std::string("\x89PNG\r\n\x1a\n", 8))
+        << file;
+    }
   // the coarse-grained axial velocity: the upper part moves with the upper
   // wall half, the lower with the lower one
   std::ifstream f("dem-cylinder-tiny/fields.csv");
