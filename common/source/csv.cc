@@ -23,10 +23,32 @@ namespace shearzone
 
   CsvWriter::CsvWriter(std::vector<std::string> columns_in)
     : columns(std::move(columns_in))
+    , body(header(columns))
+  {}
+
+  std::string CsvWriter::header(const std::vector<std::string> &columns)
   {
+    std::string text;
     for (std::size_t k = 0; k < columns.size(); ++k)
-      body += (k ? "," : "") + quoted(columns[k]);
-    body += "\n";
+      text += (k ? "," : "") + quoted(columns[k]);
+    return text + "\n";
+  }
+
+  std::string CsvWriter::line(const std::vector<CsvCell> &row)
+  {
+    std::string text;
+    for (std::size_t k = 0; k < row.size(); ++k)
+      {
+        if (k)
+          text += ',';
+        if (const double *x = std::get_if<double>(&row[k]))
+          text += format(*x);
+        else if (const long long *i = std::get_if<long long>(&row[k]))
+          text += std::to_string(*i);
+        else
+          text += quoted(std::get<std::string>(row[k]));
+      }
+    return text + '\n';
   }
 
   std::string CsvWriter::format(const double x)
@@ -46,18 +68,7 @@ namespace shearzone
       throw std::invalid_argument("CSV row of " + std::to_string(row.size()) +
                                   " cells for " +
                                   std::to_string(columns.size()) + " columns");
-    for (std::size_t k = 0; k < row.size(); ++k)
-      {
-        if (k)
-          body += ',';
-        if (const double *x = std::get_if<double>(&row[k]))
-          body += format(*x);
-        else if (const long long *i = std::get_if<long long>(&row[k]))
-          body += std::to_string(*i);
-        else
-          body += quoted(std::get<std::string>(row[k]));
-      }
-    body += '\n';
+    body += line(row);
     ++n_rows;
   }
 

@@ -1,3 +1,4 @@
+#include <shearzone/common/csv.h>
 #include <shearzone/common/files.h>
 #include <shearzone/common/parameters.h>
 #include <shearzone/common/command.h>
@@ -266,8 +267,9 @@ namespace shearzone::particles
                 << " r_min before the compression, length "
                 << cp.length / pp.min_radius << " r_min, time step " << dt
                 << " s, t_i = " << ti << " s" << std::endl;
-      series = "time,phase,wall_displacement_over_d,sigma_rr_over_p,"
-               "radius_over_rmin,kinetic_energy\n";
+      series = CsvWriter::header({"time", "phase", "wall_displacement_over_d",
+                                  "sigma_rr_over_p", "radius_over_rmin",
+                                  "kinetic_energy"});
       RunSchedule schedule;
       schedule.checkpoint_steps =
         static_cast<std::uint64_t>(prm.output.checkpoint_interval);
@@ -423,11 +425,9 @@ namespace shearzone::particles
         const double ke = engine.measure().kinetic_energy;
         if (engine.steps() % prm.output.sample_interval == 0)
           {
-            std::ostringstream row;
-            row << std::setprecision(8) << engine.time() << ",compress,0,"
-                << sigma / p << ',' << radius / pp.min_radius << ',' << ke
-                << '\n';
-            sample(row.str());
+            sample(CsvWriter::line({engine.time(), std::string("compress"),
+                                    0., sigma / p, radius / pp.min_radius,
+                                    ke}));
           }
         if (engine.time() > 1. / g && std::fabs(sigma / p - 1.) < 0.02 &&
             ke < ke_limit)
@@ -520,11 +520,9 @@ namespace shearzone::particles
         const double disp = (engine.time() - t_start) * V / d;
         if (engine.steps() % prm.output.sample_interval == 0)
           {
-            std::ostringstream row;
-            row << std::setprecision(8) << engine.time() << ",shear,"
-                << disp << ',' << sigma / p << ',' << radius / pp.min_radius
-                << ',' << engine.measure().kinetic_energy << '\n';
-            sample(row.str());
+            sample(CsvWriter::line({engine.time(), std::string("shear"), disp,
+                                    sigma / p, radius / pp.min_radius,
+                                    engine.measure().kinetic_energy}));
           }
         if (engine.time() >= t_avg && engine.steps() % cp.sample_interval == 0)
           {
@@ -593,17 +591,17 @@ namespace shearzone::particles
       first_half = measure(first);
       second_half = measure(second);
 
-      std::ostringstream angles;
-      angles << "window,phi1_deg,phi2_deg,centre_phi1_deg,centre_phi2_deg,"
-                "crosses,max_shear_rate,normal_stress_over_p,zone_friction1,"
-                "zone_friction2,zone_inertial1,zone_inertial2\n"
-             << std::setprecision(8);
+      CsvWriter angles({"window", "phi1_deg", "phi2_deg", "centre_phi1_deg",
+                        "centre_phi2_deg", "crosses", "max_shear_rate",
+                        "normal_stress_over_p", "zone_friction1",
+                        "zone_friction2", "zone_inertial1",
+                        "zone_inertial2"});
       const auto row = [&](const std::string &name, const CylinderAngles &a) {
-        angles << name << ',' << a.phi1 << ',' << a.phi2 << ',' << a.centre_phi1
-               << ',' << a.centre_phi2 << ',' << (a.crosses ? 1 : 0) << ','
-               << a.max_shear_rate << ',' << a.normal_stress / p << ','
-               << a.zone_friction1 << ',' << a.zone_friction2 << ','
-               << a.zone_inertial1 << ',' << a.zone_inertial2 << '\n';
+        angles.add_row({name, a.phi1, a.phi2, a.centre_phi1, a.centre_phi2,
+                        static_cast<long long>(a.crosses ? 1 : 0),
+                        a.max_shear_rate, a.normal_stress / p,
+                        a.zone_friction1, a.zone_friction2, a.zone_inertial1,
+                        a.zone_inertial2});
       };
       row("all", all);
       row("first half", first_half);
@@ -620,29 +618,29 @@ namespace shearzone::particles
           i1.push_back(per_block[k].zone_inertial1);
           i2.push_back(per_block[k].zone_inertial2);
         }
-      write_file_atomically(dir + "/angles.csv", angles.str());
+      angles.write(dir + "/angles.csv");
       {
         const Grid2 u = total.velocity(), rate = shear_rate(u),
                     phi = total.volume_fraction();
         const ZoneStress st = zone_stress(total, u);
-        std::ostringstream f;
-        f << "x_over_R,y_over_R,u_over_V,shear_rate_ti,volume_fraction,"
-             "pressure_over_p,normal_stress_over_p,shear_stress_over_p,"
-             "friction,valid\n"
-          << std::setprecision(6);
+        CsvWriter f({"x_over_R", "y_over_R", "u_over_V", "shear_rate_ti",
+                     "volume_fraction", "pressure_over_p",
+                     "normal_stress_over_p", "shear_stress_over_p", "friction",
+                     "valid"});
         for (unsigned int j = 0; j < u.ny; ++j)
           for (unsigned int i = 0; i < u.nx; ++i)
             {
               const std::size_t k = static_cast<std::size_t>(j) * u.nx + i;
-              f << u.x(i) / r_mean << ',' << u.y(j) / r_mean << ','
-                << u.value[k] / V << ',' << rate.value[k] * ti << ','
-                << phi.value[k] << ',' << st.pressure.value[k] / p << ','
-                << st.normal.value[k] / p << ',' << st.shear.value[k] / p << ','
-                << (st.friction.valid[k] ? st.friction.value[k] : 0.) << ','
-                << (u.valid[k] && rate.valid[k] ? 1 : 0)
-                << '\n';
+              f.add_row({u.x(i) / r_mean, u.y(j) / r_mean, u.value[k] / V,
+                         rate.value[k] * ti, phi.value[k],
+                         st.pressure.value[k] / p, st.normal.value[k] / p,
+                         st.shear.value[k] / p,
+                         st.friction.valid[k] ? st.friction.value[k] : 0.,
+                         static_cast<long long>(u.valid[k] && rate.valid[k] ?
+                                                  1 :
+                                                  0)});
             }
-        write_file_atomically(dir + "/fields.csv", f.str());
+        f.write(dir + "/fields.csv");
         // the same fields for ParaView, in the units of fields.csv
         const auto scaled = [](Grid2 g, const double factor) {
           for (double &x : g.value)
@@ -669,15 +667,15 @@ namespace shearzone::particles
         // the spheres at the end, with their mean axial velocity over the
         // window (the paper's Fig. 1b marks the slow ones)
         const Particles &q = engine.particles();
-        std::ostringstream f;
-        f << "x_over_R,y_over_R,radius_over_R,material,group,mean_vz_over_V\n"
-          << std::setprecision(6);
+        CsvWriter f({"x_over_R", "y_over_R", "radius_over_R", "material",
+                     "group", "mean_vz_over_V"});
         for (std::size_t i = 0; i < q.size(); ++i)
-          f << (q.x[i].x - frame.cx) / r_mean << ','
-            << (q.x[i].y - frame.cy) / r_mean << ',' << q.radius[i] / r_mean
-            << ',' << q.material[i] << ',' << q.group[i] << ','
-            << vz_sum[q.id[i]] / n_samples / V << '\n';
-        write_file_atomically(dir + "/spheres.csv", f.str());
+          f.add_row({(q.x[i].x - frame.cx) / r_mean,
+                     (q.x[i].y - frame.cy) / r_mean, q.radius[i] / r_mean,
+                     static_cast<long long>(q.material[i]),
+                     static_cast<long long>(q.group[i]),
+                     vz_sum[q.id[i]] / n_samples / V});
+        f.write(dir + "/spheres.csv");
       }
       write_snapshot(engine, dir + "/snapshot_end.h5");
       write_xdmf({{"snapshot_start.h5", 0., engine.particles().size()},

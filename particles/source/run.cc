@@ -1,3 +1,4 @@
+#include <shearzone/common/csv.h>
 #include <shearzone/common/files.h>
 #include <shearzone/common/parameters.h>
 #include <shearzone/common/command.h>
@@ -27,12 +28,13 @@ namespace shearzone::particles
 
   namespace
   {
-    const char *series_header =
-      "time,strain,step,sigma_xx,sigma_yy,sigma_zz,sigma_xy,sigma_xz,"
-      "sigma_yz,pressure,shear_stress,mu_eff,kinetic_energy,"
-      "fluctuating_kinetic_energy,rotational_energy,elastic_energy,"
-      "coordination,volume_fraction,L_y,wall_bottom_fx,wall_bottom_fy,"
-      "wall_top_fx,wall_top_fy\n";
+    const std::string series_header = CsvWriter::header(
+      {"time", "strain", "step", "sigma_xx", "sigma_yy", "sigma_zz",
+       "sigma_xy", "sigma_xz", "sigma_yz", "pressure", "shear_stress",
+       "mu_eff", "kinetic_energy", "fluctuating_kinetic_energy",
+       "rotational_energy", "elastic_energy", "coordination",
+       "volume_fraction", "L_y", "wall_bottom_fx", "wall_bottom_fy",
+       "wall_top_fx", "wall_top_fy"});
 
     /// One row of timeseries.csv (stress compression positive; shear
     /// stress -sigma_xy, positive for a positive shear rate).
@@ -42,21 +44,30 @@ namespace shearzone::particles
       std::array<double, 9> s;
       for (int k = 0; k < 9; ++k)
         s[k] = m.stress_contact[k] + m.stress_kinetic[k];
-      std::ostringstream o;
-      o << std::setprecision(10) << m.time << ',' << e.strain() << ','
-        << m.step << ',' << s[0] << ',' << s[4] << ',' << s[8] << ',' << s[1]
-        << ',' << s[2] << ',' << s[5] << ',' << (s[0] + s[4] + s[8]) / 3.
-        << ',' << -s[1] << ',' << (s[4] != 0. ? -s[1] / s[4] : 0.) << ','
-        << m.kinetic_energy << ',' << m.fluctuating_kinetic_energy << ','
-        << m.rotational_energy << ',' << m.elastic_energy << ','
-        << m.coordination << ',' << m.volume_fraction << ','
-        << e.box().length.y;
+      std::vector<CsvCell> row = {m.time,
+                                  e.strain(),
+                                  static_cast<long long>(m.step),
+                                  s[0],
+                                  s[4],
+                                  s[8],
+                                  s[1],
+                                  s[2],
+                                  s[5],
+                                  (s[0] + s[4] + s[8]) / 3.,
+                                  -s[1],
+                                  s[4] != 0. ? -s[1] / s[4] : 0.,
+                                  m.kinetic_energy,
+                                  m.fluctuating_kinetic_energy,
+                                  m.rotational_energy,
+                                  m.elastic_energy,
+                                  m.coordination,
+                                  m.volume_fraction,
+                                  e.box().length.y};
       const auto &w = e.walls();
       for (std::size_t g = 0; g < 2; ++g)
-        o << ',' << (g < w.size() ? w[g].force.x : 0.) << ','
-          << (g < w.size() ? w[g].force.y : 0.);
-      o << '\n';
-      return o.str();
+        row.insert(row.end(), {g < w.size() ? w[g].force.x : 0.,
+                               g < w.size() ? w[g].force.y : 0.});
+      return CsvWriter::line(row);
     }
   } // namespace
 

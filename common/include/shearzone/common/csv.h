@@ -43,6 +43,13 @@ namespace shearzone
     /// A number as the table writes it.
     static std::string format(double x);
 
+    /// One line of cells as the table writes it (with its line break), for
+    /// a table that is appended to as a run goes.
+    static std::string line(const std::vector<CsvCell> &cells);
+
+    /// The header line of these columns (with its line break).
+    static std::string header(const std::vector<std::string> &columns);
+
   private:
     std::vector<std::string> columns;
     std::string body;
