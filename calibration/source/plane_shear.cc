@@ -1,5 +1,6 @@
 #include <shearzone/calibration/plane_shear.h>
 #include <shearzone/calibration/statistics.h>
+#include <shearzone/common/csv.h>
 #include <shearzone/common/files.h>
 #include <shearzone/common/hash.h>
 #include <shearzone/common/parameters.h>
@@ -435,15 +436,13 @@ namespace shearzone::calibration
       log);
     // the samples so far beside each checkpoint, to follow a long point
     loop.saved = [&]() {
-      std::ostringstream csv;
-      csv << "strain,shear_stress_over_p,normal_stress_over_p,mu_eff,"
-             "volume_fraction,coordination\n"
-          << std::setprecision(10);
+      CsvWriter csv({"strain", "shear_stress_over_p", "normal_stress_over_p",
+                     "mu_eff", "volume_fraction", "coordination"});
       for (const auto &q : samples)
-        csv << q.strain << ',' << q.shear_stress << ',' << q.normal_stress
-            << ',' << q.shear_stress / q.normal_stress << ','
-            << q.volume_fraction << ',' << q.coordination << '\n';
-      write_file_atomically(dir + "/samples.csv", csv.str());
+        csv.add_row({q.strain, q.shear_stress, q.normal_stress,
+                     q.shear_stress / q.normal_stress, q.volume_fraction,
+                     q.coordination});
+      csv.write(dir + "/samples.csv");
     };
     const double n = static_cast<double>(engine.particles().size());
     const double dt = engine.parameters().time_step;
