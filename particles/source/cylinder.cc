@@ -2,7 +2,6 @@
 #include <shearzone/common/files.h>
 #include <shearzone/common/parameters.h>
 #include <shearzone/common/command.h>
-#include <shearzone/common/revision.h>
 #include <shearzone/particles/cylinder.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run.h>
@@ -183,7 +182,7 @@ namespace shearzone::particles
       const std::uint64_t hash;
       const std::string &compressed;
       bool had_partial = false, compressed_before = false;
-      std::optional<StagedDirectory> out;
+      std::optional<RunOutput> out;
       std::string dir;
       std::optional<RunLoop> loop;
 
@@ -252,11 +251,8 @@ namespace shearzone::particles
       // a restart continues in the interrupted run's DIR.partial (its
       // snapshot_start.h5 and log kept); a fresh run starts it empty
       const bool restarted = !prm.output.restart_file.empty();
-      had_partial =
-        restarted &&
-        std::filesystem::is_directory(
-          output_directory_name(prm.output.directory) + ".partial");
-      out.emplace(prm.output.directory, MPI_COMM_SELF, restarted);
+      out.emplace(prm.output, restarted);
+      had_partial = out->continued();
       dir = out->path();
       // the initial placement (the engine before a checkpoint is read)
       if (!had_partial || !std::filesystem::exists(dir + "/snapshot_start.h5"))
@@ -300,11 +296,11 @@ namespace shearzone::particles
             out->discard();
           throw;
         }
-      write_file_atomically(dir + "/parameters.prm", complete);
+      out->write_parameters(complete);
       {
         // what the interrupted run left that this one writes anew
         std::error_code ec;
-        for (const char *f : {"summary.json", "angles.csv", "fields.csv",
+        for (const char *f : {"angles.csv", "fields.csv",
                               "fields.h5", "fields.xdmf", "spheres.csv",
                               "snapshot_end.h5", "snapshots.xdmf"})
           std::filesystem::remove(dir + "/" + f, ec);
@@ -683,7 +679,6 @@ namespace shearzone::particles
                  dir + "/snapshots.xdmf");
 
       nlohmann::json j;
-      j["revision"] = revision();
       j["spheres"] = engine.particles().n_free();
       j["wall_spheres"] = engine.particles().size() - engine.particles().n_free();
       j["R_over_Rmin"] = r_mean / pp.min_radius;
@@ -745,13 +740,10 @@ namespace shearzone::particles
           h["steady"] = nullptr;
         j["halves"] = h;
       }
-      j["steps"] = engine.steps();
-      j["wall_seconds"] = elapsed();
-      j["particle_steps_per_second"] = loop->particle_steps_per_second();
       j["interface_angle_deg"] = cp.interface_angle;
       j["interface_offset_over_R"] = cp.interface_offset;
       j["frictions"] = prm.contact.law.friction;
-      write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
+      out->write_summary(*loop, j);
       draw_with_script("plot_cylinder.py", dir);
       out->commit();
       std::cout << "dem: phi1 = " << all.phi1 << " +- " << block_mean(b1).second

@@ -2,7 +2,6 @@
 #include <shearzone/common/files.h>
 #include <shearzone/common/parameters.h>
 #include <shearzone/common/command.h>
-#include <shearzone/common/revision.h>
 #include <shearzone/particles/cylinder.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run.h>
@@ -112,7 +111,7 @@ namespace shearzone::particles
     // End time), those of DIR, copied
     const bool restarted = !prm.output.restart_file.empty();
     const std::string final_dir = output_directory_name(prm.output.directory);
-    StagedDirectory out(prm.output.directory, MPI_COMM_SELF, restarted);
+    RunOutput out(prm.output, restarted);
     const std::string dir = out.path();
     if (restarted)
       {
@@ -126,11 +125,8 @@ namespace shearzone::particles
                             fs::copy_options::overwrite_existing);
           }
         snapshots = earlier;
-        // what the interrupted run left that this one writes anew
-        std::error_code ec;
-        fs::remove(dir + "/summary.json", ec);
       }
-    write_file_atomically(dir + "/parameters.prm", complete);
+    out.write_parameters(complete);
     // the series so far, then each row as it is sampled
     SeriesFile series_file;
     series_file.open(dir + "/timeseries.csv", series);
@@ -211,25 +207,20 @@ namespace shearzone::particles
       sample();
     snapshot();
     series_file.close();
-    const double wall = loop.elapsed();
     const Measurement m = engine.measure();
     nlohmann::json j;
-    j["revision"] = revision();
     j["spheres"] = engine.particles().size();
     j["free_spheres"] = engine.particles().n_free();
     j["time_step"] = dt;
-    j["steps"] = engine.steps();
     j["time"] = engine.time();
     j["strain"] = engine.strain();
-    j["wall_seconds"] = wall;
-    j["particle_steps_per_second"] = loop.particle_steps_per_second();
     j["threads"] = omp_get_max_threads();
     j["neighbour_list_builds"] = engine.n_builds();
     j["final"]["coordination"] = m.coordination;
     j["final"]["volume_fraction"] = m.volume_fraction;
     j["final"]["kinetic_energy"] = m.kinetic_energy;
     j["final"]["contacts"] = m.n_contacts;
-    write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
+    const double wall = out.write_summary(loop, j).at("wall_seconds");
     out.commit();
     std::cout << "dem: done in " << format_seconds(wall) << ", output in "
               << output_directory_name(prm.output.directory)

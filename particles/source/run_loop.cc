@@ -1,9 +1,11 @@
 #include <shearzone/common/errors.h>
 #include <shearzone/common/files.h>
+#include <shearzone/common/revision.h>
 #include <shearzone/particles/io.h>
 #include <shearzone/particles/run_loop.h>
 
 #include <algorithm>
+#include <filesystem>
 
 namespace shearzone::particles
 {
@@ -122,6 +124,34 @@ namespace shearzone::particles
     return fraction > fraction_start ?
              seconds * (1. - fraction) / (fraction - fraction_start) :
              0.;
+  }
+
+  RunOutput::RunOutput(const OutputParameters &output, const bool restarted)
+    : continued_(restarted &&
+                 std::filesystem::is_directory(
+                   output_directory_name(output.directory) + ".partial")),
+      out_(output.directory, MPI_COMM_SELF, restarted)
+  {}
+
+  void RunOutput::write_parameters(const std::string &complete)
+  {
+    // what an interrupted run left that this one writes anew
+    std::error_code ec;
+    std::filesystem::remove(path() + "/summary.json", ec);
+    write_file_atomically(path() + "/parameters.prm", complete);
+  }
+
+  nlohmann::json RunOutput::write_summary(const RunLoop &loop,
+                                          const nlohmann::json &scene)
+  {
+    nlohmann::json j;
+    j["revision"] = revision();
+    j["steps"] = loop.steps();
+    j["wall_seconds"] = loop.elapsed();
+    j["particle_steps_per_second"] = loop.particle_steps_per_second();
+    j.update(scene);
+    write_file_atomically(path() + "/summary.json", j.dump(2) + "\n");
+    return j;
   }
 
   std::string checkpoint_file_name(const OutputParameters &output)

@@ -1,4 +1,5 @@
-// The driver loop shared by the DEM scenes and the registry of scenes.
+// The driver loop shared by the DEM scenes, their output directory
+// (RunOutput) and the registry of scenes.
 #include <shearzone/common/errors.h>
 #include <shearzone/particles/run_loop.h>
 #include <shearzone/particles/scene.h>
@@ -6,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -75,4 +77,57 @@ TEST(RunLoop, OrderOfSamplesCheckpointsAndStops)
   EXPECT_EQ(again.steps(), 10u);
   EXPECT_THROW(RunLoop::restore(again, file, 8), InputError);
   std::filesystem::remove(file);
+}
+
+TEST(RunLoop, OutputDirectoryWithParametersAndSummary)
+{
+  namespace fs = std::filesystem;
+  const fs::path base = fs::temp_directory_path() / "run_loop_output_test";
+  fs::remove_all(base);
+  fs::remove_all(base.string() + ".partial");
+  DemParameters prm;
+  prm.particles.number = 50;
+  prm.pressure.pressure = 0.;
+  prm.output.directory = base.string();
+  Engine engine = make_set_up_engine(prm);
+  RunLoop loop(engine, RunSchedule(), 7, "", []() { return std::string(); },
+               [](const std::string &) {});
+  RunPhase phase;
+  phase.finished = [&]() { return engine.steps() >= 5; };
+  loop.run(phase);
+  {
+    // a fresh run: empty DIR.partial, no interrupted run continued
+    RunOutput out(prm.output, false);
+    EXPECT_FALSE(out.continued());
+    EXPECT_EQ(out.path(), base.string() + ".partial");
+    out.write_parameters("set x = 1\n");
+    const nlohmann::json j =
+      out.write_summary(loop, {{"spheres", 50}, {"final", {{"contacts", 3}}}});
+    // the common keys, then the scene's
+    for (const char *key : {"revision", "steps", "wall_seconds",
+                            "particle_steps_per_second", "spheres", "final"})
+      EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j.at("steps").get<std::uint64_t>(), 5u);
+    EXPECT_EQ(j.size(), 6u);
+    // an interruption: DIR.partial stays, with its summary
+  }
+  ASSERT_TRUE(fs::exists(base.string() + ".partial/summary.json"));
+  {
+    // the restart keeps DIR.partial; parameters.prm removes the summary
+    RunOutput out(prm.output, true);
+    EXPECT_TRUE(out.continued());
+    EXPECT_TRUE(fs::exists(out.path() + "/parameters.prm"));
+    out.write_parameters("set x = 2\n");
+    EXPECT_FALSE(fs::exists(out.path() + "/summary.json"));
+    const nlohmann::json j = out.write_summary(loop, {{"steps", 9}});
+    EXPECT_EQ(j.at("steps").get<int>(), 9); // the scene's key wins
+    out.commit();
+  }
+  EXPECT_TRUE(fs::exists(base / "summary.json"));
+  EXPECT_TRUE(fs::exists(base / "parameters.prm"));
+  EXPECT_FALSE(fs::exists(base.string() + ".partial"));
+  const nlohmann::json j =
+    nlohmann::json::parse(std::ifstream(base / "summary.json"));
+  EXPECT_EQ(j.at("steps").get<int>(), 9);
+  fs::remove_all(base);
 }

@@ -16,8 +16,13 @@
  *     stop: checkpoint, return interrupted
  *     checkpoint if due (phase.checkpoints)
  *     progress line if due
+ *
+ * RunOutput beside it is the output directory of a `dem` run (the box and
+ * the split cylinder): staged, with its parameters.prm and, at the end,
+ * summary.json (the loop's common keys merged with the scene's).
  */
 
+#include <shearzone/common/files.h>
 #include <shearzone/particles/engine.h>
 #include <shearzone/particles/parameters.h>
 
@@ -26,6 +31,8 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 namespace shearzone::particles
 {
@@ -124,6 +131,8 @@ namespace shearzone::particles
     double phase_elapsed() const;
     /// steps done since construction
     std::uint64_t steps_done() const;
+    /// the engine's steps (those before a restart included)
+    std::uint64_t steps() const { return engine_.steps(); }
     /// particle-steps per wall second since construction (0 before any
     /// time has passed)
     double particle_steps_per_second() const;
@@ -146,6 +155,49 @@ namespace shearzone::particles
     Clock::time_point t0_, phase_t0_, last_progress_;
     double last_checkpoint_ = 0.;
     std::uint64_t first_step_;
+  };
+
+  /**
+   * The output directory of a `dem` run, staged (common/files.h): opened
+   * empty, or on a restart keeping the interrupted run's DIR.partial; its
+   * parameters.prm; summary.json with the keys every run writes (revision,
+   * steps, wall_seconds, particle_steps_per_second) and the scene's own;
+   * then the commit.
+   */
+  class RunOutput
+  {
+  public:
+    /// Open the staged directory of @p output (keep_partial if
+    /// @p restarted).
+    RunOutput(const OutputParameters &output, bool restarted);
+
+    /// Where the files are written (DIR.partial).
+    const std::string &path() const { return out_.path(); }
+    /// Whether a restart found the interrupted run's DIR.partial and
+    /// continues in it.
+    bool continued() const { return continued_; }
+
+    /// parameters.prm (the complete parameters @p complete); a summary.json
+    /// left by an interrupted run is removed (written anew at the end).
+    void write_parameters(const std::string &complete);
+
+    /**
+     * summary.json: the common keys of @p loop's run (revision, the
+     * engine's steps, wall seconds and particle-steps per second so far)
+     * and the scene's keys @p scene (a scene key of the same name wins);
+     * returns the document written.
+     */
+    nlohmann::json write_summary(const RunLoop &loop,
+                                 const nlohmann::json &scene);
+
+    /// Rename DIR.partial to DIR.
+    void commit() { out_.commit(); }
+    /// Remove DIR.partial (refused input).
+    void discard() { out_.discard(); }
+
+  private:
+    bool continued_;
+    StagedDirectory out_;
   };
 
   /// The checkpoint file of a `dem` run: Output/Checkpoint file, or
