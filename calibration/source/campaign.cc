@@ -592,11 +592,7 @@ namespace shearzone::calibration
 
   std::string parameter_documentation()
   {
-    std::ostringstream text;
-    ParameterHandler prm;
-    declare(prm);
-    prm.print_parameters(text, ParameterHandler::PRM);
-    return text.str();
+    return parameter_listing(&declare);
   }
 
   int evaluate_command(const std::string &table_file, const double mu,

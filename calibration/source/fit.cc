@@ -191,6 +191,6 @@ namespace shearzone::calibration
 
   std::string LawFit::name() const
   {
-    return form == LawForm::mu_i ? "mu(I)" : "power law";
+    return rheology::form_name(form);
   }
 } // namespace shearzone::calibration

@@ -185,14 +185,12 @@ namespace shearzone
     throw InputError(msg.str());
   }
 
-  void require_magnitude(const std::string &section,
-                         const std::string &entry,
-                         const double value,
-                         const double limit)
+  std::string parameter_listing(void (*declare)(ParameterHandler &))
   {
-    std::ostringstream allowed;
-    allowed << "lie in [-" << limit << ", " << limit << "]";
-    require_parameter(std::fabs(value) <= limit, section, entry, value,
-                      allowed.str());
+    std::ostringstream text;
+    ParameterHandler prm;
+    declare(prm);
+    prm.print_parameters(text, ParameterHandler::PRM);
+    return text.str();
   }
 } // namespace shearzone

@@ -334,11 +334,7 @@ namespace shearzone::continuum
 
   std::string parameter_documentation()
   {
-    std::ostringstream text;
-    ParameterHandler prm;
-    RunParameters::declare(prm);
-    prm.print_parameters(text, ParameterHandler::PRM);
-    return text.str();
+    return parameter_listing(&RunParameters::declare);
   }
 
   int run_command(const ParameterFileInput &input, MPI_Comm comm)

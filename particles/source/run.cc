@@ -229,11 +229,7 @@ namespace shearzone::particles
 
   std::string parameter_documentation()
   {
-    std::ostringstream text;
-    dealii::ParameterHandler prm;
-    DemParameters::declare(prm);
-    prm.print_parameters(text, dealii::ParameterHandler::PRM);
-    return text.str();
+    return parameter_listing(&DemParameters::declare);
   }
 
   int dem_command(const ParameterFileInput &input)

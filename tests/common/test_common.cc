@@ -189,17 +189,27 @@ TEST(Overrides, FileErrorsQuoteTheLine)
 TEST(Parameters, RangeErrorsNameEntryValueAndFix)
 {
   const std::string e = input_error([] {
-    require_magnitude("Material 1", "Static friction", 1e300, 10.);
+    require_parameter(1e300 <= 10., "Material 1", "Static friction", 1e300,
+                      "lie in (0, 10]");
   });
   EXPECT_NE(e.find("Parameter 'Static friction' in subsection 'Material 1' "
-                   "has the value 1e+300"),
+                   "has the value 1e+300, which is not allowed: it must lie "
+                   "in (0, 10]"),
             std::string::npos) << e;
-  EXPECT_NE(e.find("lie in [-10, 10]"), std::string::npos) << e;
-  EXPECT_EQ(input_error([] { require_magnitude("A", "B", -3., 10.); }), "");
+  EXPECT_EQ(input_error([] { require_parameter(true, "A", "B", -3., ""); }),
+            "");
   EXPECT_NE(input_error([] {
               require_parameter(true, "A", "B", std::nan(""), "be finite");
             }),
             "");
+}
+
+TEST(Parameters, ListingHasEveryEntryWithItsDefault)
+{
+  const std::string text = parameter_listing(&declare);
+  EXPECT_NE(text.find("set Top = 1"), std::string::npos) << text;
+  EXPECT_NE(text.find("subsection Inner"), std::string::npos) << text;
+  EXPECT_NE(text.find("set Static friction"), std::string::npos) << text;
 }
 
 TEST(Log, OutputDirectoriesGetWhatTheTerminalShowed)

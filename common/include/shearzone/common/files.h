@@ -47,8 +47,6 @@ namespace shearzone
     ~StagedDirectory();
     /// Path of the staging directory (where files are written).
     const std::string &path() const { return staging; }
-    /// The final directory.
-    const std::string &final_path() const { return final_dir; }
     /// Rename the staging directory to its final name.
     void commit();
     /// Remove the staging directory (refused input: nothing is left that

@@ -60,12 +60,8 @@ namespace shearzone
                          const std::string &allowed);
 
   /**
-   * deal.II's Patterns::Double accepts any finite double; physical entries
-   * must be of a sensible size as well. Throw InputError (as
-   * require_parameter) unless 0 <= |@p value| <= @p limit.
+   * Every entry @p declare declares, with its documentation and default,
+   * as a parameter file (the end of a command's --help).
    */
-  void require_magnitude(const std::string &section,
-                         const std::string &entry,
-                         double value,
-                         double limit);
+  std::string parameter_listing(void (*declare)(dealii::ParameterHandler &));
 } // namespace shearzone
