@@ -72,12 +72,15 @@ namespace shearzone::particles
                              const geometry::SplitCylinder &geom,
                              const double V, const double ds,
                              const double wall_margin,
-                             const double inertial_scale)
+                             const double inertial_scale,
+                             geometry::ZoneOnInterface *zone = nullptr)
     {
       const Grid2 u = cg.velocity();
       const Grid2 rate = shear_rate(u);
       CylinderAngles a;
       const geometry::ZoneOnInterface z = measure_zone(u, rate, geom, V, ds);
+      if (zone)
+        *zone = z;
       const double deg = 180. / M_PI;
       a.phi1 = z.phi1 * deg;
       a.phi2 = z.phi2 * deg;
@@ -226,7 +229,13 @@ namespace shearzone::particles
       // the results of the analysis, for the final outputs
       double r_mean = 0.;
       CylinderAngles all;
+      /// the whole window's zone: its refraction and centre-line points (m)
+      geometry::ZoneOnInterface all_zone;
       std::vector<double> b1, b2, c1, c2, f1, f2, i1, i2;
+      /// each block's refraction point and centre-line point (of the
+      /// blocks where u changes sign on the interface): interface
+      /// coordinate s / R, for their block errors
+      std::vector<double> point_s, centre_s;
       CylinderAngles first_half, second_half;
     };
 
@@ -570,13 +579,23 @@ namespace shearzone::particles
                          "cylinder'.");
       r_mean = radius_sum / n_samples;
       const geometry::SplitCylinder geom(r_mean, alpha, cp.interface_offset * r_mean);
-      const auto measure = [&](const CoarseGrainer &cg) {
-        return angles_of(cg, geom, V, 0.25 * h, 3. * w, d * std::sqrt(pp.density));
+      const auto measure = [&](const CoarseGrainer &cg,
+                               geometry::ZoneOnInterface *zone = nullptr) {
+        return angles_of(cg, geom, V, 0.25 * h, 3. * w,
+                         d * std::sqrt(pp.density), zone);
       };
-      all = measure(total);
+      all = measure(total, &all_zone);
       std::vector<CylinderAngles> per_block;
       for (const auto &b : blocks)
-        per_block.push_back(measure(b));
+        {
+          geometry::ZoneOnInterface z;
+          per_block.push_back(measure(b, &z));
+          point_s.push_back(geom.interface_coordinate(z.refraction_point) /
+                            r_mean);
+          if (z.zero_crossing)
+            centre_s.push_back(geom.interface_coordinate(*z.zero_crossing) /
+                               r_mean);
+        }
       // steady state: the first against the second half of the window
       CoarseGrainer first = blocks.front(), second = blocks.back();
       const std::size_t half = blocks.size() / 2;
@@ -643,6 +662,21 @@ namespace shearzone::particles
             x *= factor;
           return g;
         };
+        // and each block's velocity and shear rate, for the standard error
+        // of the velocity at a node; with its volume fraction and snapshot
+        // count, which (one density: mass = density x volume) weight the
+        // blocks' velocities into the whole window's, u = sum_b n_b phi_b
+        // u_b / sum_b n_b phi_b where every block is valid
+        std::vector<GridBlock> block_fields;
+        for (const auto &b : blocks)
+          {
+            const Grid2 ub = b.velocity();
+            block_fields.push_back(
+              {b.snapshots(),
+               {{"u_over_V", scaled(ub, 1. / V)},
+                {"shear_rate_ti", scaled(shear_rate(ub), ti)},
+                {"volume_fraction", b.volume_fraction()}}});
+          }
         write_grid_fields({{"u_over_V", scaled(u, 1. / V)},
                            {"shear_rate_ti", scaled(rate, ti)},
                            {"volume_fraction", phi},
@@ -650,7 +684,7 @@ namespace shearzone::particles
                            {"normal_stress_over_p", scaled(st.normal, 1. / p)},
                            {"shear_stress_over_p", scaled(st.shear, 1. / p)},
                            {"friction", st.friction}},
-                          dir, "fields", r_mean);
+                          dir, "fields", r_mean, block_fields);
       }
     }
 
@@ -699,6 +733,23 @@ namespace shearzone::particles
       j["I_zone_wall_pressure"] = all.max_shear_rate * d / std::sqrt(p / pp.density);
       j["normal_stress_at_refraction_point_over_p"] = all.normal_stress / p;
       j["zone_crosses_interface"] = all.crosses;
+      // the points themselves, in units of R in the frame of fields.csv,
+      // with the block standard error of their position along the
+      // interface (the centre line's: null unless u changes sign in every
+      // block)
+      const auto point_over_R = [&](const geometry::Point2 &x) {
+        return nlohmann::json::array({x[0] / r_mean, x[1] / r_mean});
+      };
+      j["refraction_point_over_R"] = point_over_R(all_zone.refraction_point);
+      j["refraction_point_over_R_err"] = block_mean(point_s).second;
+      if (all_zone.zero_crossing)
+        j["centre_line_point_over_R"] = point_over_R(*all_zone.zero_crossing);
+      else
+        j["centre_line_point_over_R"] = nullptr;
+      if (centre_s.size() == point_s.size())
+        j["centre_line_point_over_R_err"] = block_mean(centre_s).second;
+      else
+        j["centre_line_point_over_R_err"] = nullptr;
       const auto put = [&](const std::string &key, const double v_all,
                            const std::vector<double> &v_blocks) {
         j[key] = v_all;

@@ -249,17 +249,40 @@ namespace shearzone::particles
 
   void write_grid_fields(const std::vector<GridField> &fields,
                          const std::string &dir, const std::string &stem,
-                         const double unit)
+                         const double unit,
+                         const std::vector<GridBlock> &blocks)
   {
     if (fields.empty())
       throw std::invalid_argument("write_grid_fields: no fields");
     const Grid2 &g = fields.front().grid;
-    for (const auto &f : fields)
+    const std::size_t nodes = static_cast<std::size_t>(g.nx) * g.ny;
+    const auto check_grid = [&](const GridField &f) {
       if (f.grid.nx != g.nx || f.grid.ny != g.ny || f.grid.x0 != g.x0 ||
           f.grid.y0 != g.y0 || f.grid.h != g.h ||
-          f.grid.value.size() != static_cast<std::size_t>(g.nx) * g.ny)
+          f.grid.value.size() != nodes || f.grid.valid.size() != nodes)
         throw std::invalid_argument("write_grid_fields: the grid of '" +
                                     f.name + "' differs");
+    };
+    for (const auto &f : fields)
+      check_grid(f);
+    for (const auto &b : blocks)
+      {
+        if (b.fields.size() != blocks.front().fields.size())
+          throw std::invalid_argument("write_grid_fields: the blocks hold "
+                                      "different fields");
+        for (std::size_t c = 0; c < b.fields.size(); ++c)
+          {
+            if (b.fields[c].name != blocks.front().fields[c].name)
+              throw std::invalid_argument("write_grid_fields: the blocks "
+                                          "hold different fields");
+            check_grid(b.fields[c]);
+          }
+      }
+    // a grid's values, its invalid nodes as NaN, appended to v
+    const auto append_values = [](const Grid2 &grid, std::vector<double> &v) {
+      for (std::size_t k = 0; k < grid.value.size(); ++k)
+        v.push_back(grid.valid[k] ? grid.value[k] : std::nan(""));
+    };
     const std::string file = dir + "/" + stem + ".h5", tmp = file + ".tmp";
     const hid_t h = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT,
                               H5P_DEFAULT);
@@ -269,16 +292,52 @@ namespace shearzone::particles
     std::vector<double> v;
     for (const auto &f : fields)
       {
-        v = f.grid.value;
-        for (std::size_t k = 0; k < v.size(); ++k)
-          if (!f.grid.valid[k])
-            v[k] = std::nan("");
+        v.clear();
+        append_values(f.grid, v);
         // the fields are scaled to dimensionless ratios (fields.csv)
         dataset(h, f.name.c_str(), v.data(), g.ny, g.nx, "1", ok);
+      }
+    // the node coordinates, by the same expressions as the nodes' own
+    // (Grid2::x, Grid2::y), so that they equal a table's written from them
+    std::vector<double> xs(g.nx), ys(g.ny);
+    for (unsigned int i = 0; i < g.nx; ++i)
+      xs[i] = g.x(i) / unit;
+    for (unsigned int j = 0; j < g.ny; ++j)
+      ys[j] = g.y(j) / unit;
+    dataset(h, "x", xs.data(), g.nx, 1, "1", ok);
+    dataset(h, "y", ys.data(), g.ny, 1, "1", ok);
+    if (!blocks.empty())
+      {
+        const hid_t group =
+          H5Gcreate2(h, "blocks", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        ok = ok && group >= 0;
+        const hsize_t dims[3] = {blocks.size(), g.ny, g.nx};
+        for (std::size_t c = 0; ok && c < blocks.front().fields.size(); ++c)
+          {
+            v.clear();
+            for (const auto &b : blocks)
+              append_values(b.fields[c].grid, v);
+            const std::string &name = blocks.front().fields[c].name;
+            ok = H5LTmake_dataset(group, name.c_str(), 3, dims,
+                                  H5T_NATIVE_DOUBLE, v.data()) >= 0 &&
+                 H5LTset_attribute_string(group, name.c_str(), "units", "1") >= 0;
+          }
+        std::vector<std::int64_t> counts;
+        for (const auto &b : blocks)
+          counts.push_back(static_cast<std::int64_t>(b.snapshots));
+        typed_dataset(group, "snapshots", counts.data(), counts.size(), 1, "1",
+                      ok);
+        if (group >= 0)
+          ok = (H5Gclose(group) >= 0) && ok;
       }
     const double origin[2] = {g.x0 / unit, g.y0 / unit}, spacing = g.h / unit;
     attribute(h, "origin_xy", origin, 2, ok);
     attribute(h, "spacing", &spacing, 1, ok);
+    ok = ok &&
+         H5LTset_attribute_string(
+           h, "/", "layout",
+           "NAME[j][i] at (x[i], y[j]), node j nx + i (x fastest); "
+           "blocks/NAME[b][j][i] the same node in block b") >= 0;
     close_and_commit(h, tmp, file, ok, "field file");
     std::ostringstream x;
     x << std::setprecision(17);

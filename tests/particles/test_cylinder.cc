@@ -5,14 +5,19 @@
 #include <gtest/gtest.h>
 
 #include <shearzone/common/errors.h>
+#include <shearzone/geometry/split_cylinder.h>
 #include <shearzone/particles/run.h>
 
 #include <deal.II/base/mpi.h>
 
+#include <hdf5.h>
+#include <hdf5_hl.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -123,6 +128,187 @@ namespace
     EXPECT_GT(mu2, mu1);
     EXPECT_NEAR(ratio, expected, 3. * sigma);
   }
+
+  /// A float64 dataset of @p file read whole, with its dimensions.
+  std::vector<double> read_doubles(const hid_t file, const char *name,
+                                   std::vector<hsize_t> &dims)
+  {
+    int rank = 0;
+    if (H5LTget_dataset_ndims(file, name, &rank) < 0)
+      {
+        ADD_FAILURE() << "no dataset " << name;
+        dims.clear();
+        return {};
+      }
+    dims.assign(rank, 0);
+    H5LTget_dataset_info(file, name, dims.data(), nullptr, nullptr);
+    std::size_t n = 1;
+    for (const hsize_t d : dims)
+      n *= d;
+    std::vector<double> v(n);
+    EXPECT_GE(H5LTread_dataset_double(file, name, v.data()), 0) << name;
+    return v;
+  }
+
+  /**
+   * The refraction point and the centre-line point of summary.json: on the
+   * interface line (a point of it, so within round-off, far below the grid
+   * spacing), inside the disk, and giving phi1_deg, phi2_deg (the centre
+   * line's angles) through SplitCylinder::angles_from_point; the geometry
+   * in units of R from the summary's interface angle and offset.
+   */
+  void check_refraction_points(const nlohmann::json &j, const double spacing)
+  {
+    const shearzone::geometry::SplitCylinder geom(
+      1., j.at("interface_angle_deg").get<double>() * M_PI / 180.,
+      j.at("interface_offset_over_R").get<double>());
+    const double deg = 180. / M_PI;
+    const auto check = [&](const char *key, const char *phi1,
+                           const char *phi2) {
+      const auto x = j.at(key).get<std::array<double, 2>>();
+      EXPECT_LT(std::fabs(geom.signed_distance(x)), 1e-6 * spacing) << key;
+      EXPECT_LT(std::hypot(x[0], x[1]), 1.) << key;
+      const auto a = geom.angles_from_point(x);
+      EXPECT_NEAR(a[0] * deg, j.at(phi1).get<double>(), 1e-9) << key;
+      EXPECT_NEAR(a[1] * deg, j.at(phi2).get<double>(), 1e-9) << key;
+    };
+    check("refraction_point_over_R", "phi1_deg", "phi2_deg");
+    ASSERT_TRUE(j.at("centre_line_point_over_R").is_array());
+    check("centre_line_point_over_R", "centre_line_phi1_deg",
+          "centre_line_phi2_deg");
+    // the block errors of the positions along the interface
+    const double e = j.at("refraction_point_over_R_err").get<double>();
+    EXPECT_TRUE(std::isfinite(e) && e >= 0.) << e;
+    EXPECT_LT(e, 0.5);
+    const auto &ec = j.at("centre_line_point_over_R_err");
+    if (!ec.is_null())
+      {
+        EXPECT_TRUE(std::isfinite(ec.get<double>()) && ec.get<double>() >= 0.);
+      }
+  }
+
+  /**
+   * fields.h5 of the split cylinder @p dir: the node coordinates x, y equal
+   * fields.csv's (row j nx + i); the blocks' u_over_V, shear_rate_ti and
+   * volume_fraction are blocks x ny x nx, NaN alike where u is invalid,
+   * their snapshots add up to the summary's samples; the window's sums are
+   * the blocks' (each sample enters the window's grainer and its block's),
+   * so the window's velocity is the blocks' weighted by their mass, n_b
+   * phi_b (one density), to round-off, and the plain mean over blocks
+   * differs from it by sum_b (w_b - 1/B)(u_b - mean) at most.
+   */
+  void check_field_file(const std::string &dir, const nlohmann::json &j,
+                        double &spacing)
+  {
+    const hid_t f = H5Fopen((dir + "/fields.h5").c_str(), H5F_ACC_RDONLY,
+                            H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    EXPECT_GE(H5LTget_attribute_double(f, "/", "spacing", &spacing), 0);
+    std::vector<hsize_t> dims, dx, dy, db, dr, dp;
+    const std::vector<double> u = read_doubles(f, "u_over_V", dims);
+    const std::vector<double> x = read_doubles(f, "x", dx);
+    const std::vector<double> y = read_doubles(f, "y", dy);
+    const std::vector<double> ub = read_doubles(f, "blocks/u_over_V", db);
+    const std::vector<double> rb = read_doubles(f, "blocks/shear_rate_ti", dr);
+    const std::vector<double> pb =
+      read_doubles(f, "blocks/volume_fraction", dp);
+    ASSERT_EQ(dims.size(), 2u);
+    const std::size_t ny = dims[0], nx = dims[1], nodes = nx * ny;
+    ASSERT_EQ(dx, std::vector<hsize_t>{nx});
+    ASSERT_EQ(dy, std::vector<hsize_t>{ny});
+    ASSERT_EQ(db.size(), 3u);
+    const std::size_t nb = db[0];
+    // the tiny run's Blocks = 2
+    EXPECT_EQ(nb, 2u);
+    ASSERT_EQ(db, (std::vector<hsize_t>{nb, ny, nx}));
+    ASSERT_EQ(dr, db);
+    ASSERT_EQ(dp, db);
+    int rank = 0;
+    hsize_t n_counts = 0;
+    ASSERT_GE(H5LTget_dataset_ndims(f, "blocks/snapshots", &rank), 0);
+    ASSERT_EQ(rank, 1);
+    H5LTget_dataset_info(f, "blocks/snapshots", &n_counts, nullptr, nullptr);
+    ASSERT_EQ(n_counts, nb);
+    std::vector<std::int64_t> counts(nb, 0);
+    EXPECT_GE(H5LTread_dataset(f, "blocks/snapshots", H5T_NATIVE_INT64,
+                               counts.data()), 0);
+    char layout[256] = {};
+    EXPECT_GE(H5LTget_attribute_string(f, "/", "layout", layout), 0);
+    EXPECT_NE(std::string(layout).find("x fastest"), std::string::npos);
+    H5Fclose(f);
+    std::int64_t samples = 0;
+    for (const auto c : counts)
+      {
+        EXPECT_GT(c, 0);
+        samples += c;
+      }
+    EXPECT_EQ(samples, j.at("samples").get<std::int64_t>());
+
+    // the coordinates of fields.csv's rows (10 digits)
+    std::ifstream csv(dir + "/fields.csv");
+    std::string line;
+    std::getline(csv, line);
+    std::size_t row = 0;
+    while (std::getline(csv, line))
+      {
+        ASSERT_LT(row, nodes);
+        std::stringstream s(line);
+        double cx, cy;
+        char c;
+        s >> cx >> c >> cy;
+        const double tol = 1e-9 * std::max(1., std::fabs(x[row % nx]));
+        EXPECT_NEAR(cx, x[row % nx], tol) << row;
+        EXPECT_NEAR(cy, y[row / nx], tol) << row;
+        ++row;
+      }
+    EXPECT_EQ(row, nodes);
+
+    std::size_t compared = 0;
+    double worst_weighted = 0., worst_plain = 0.;
+    for (std::size_t k = 0; k < nodes; ++k)
+      {
+        bool all_valid = std::isfinite(u[k]);
+        for (std::size_t b = 0; b < nb; ++b)
+          {
+            const std::size_t kb = b * nodes + k;
+            // the shear rate is undefined where the velocity is
+            if (!std::isfinite(ub[kb]))
+              {
+                EXPECT_FALSE(std::isfinite(rb[kb])) << b << ' ' << k;
+              }
+            all_valid = all_valid && std::isfinite(ub[kb]);
+          }
+        if (!all_valid)
+          continue;
+        double mean = 0., weight = 0., weighted = 0.;
+        for (std::size_t b = 0; b < nb; ++b)
+          {
+            const std::size_t kb = b * nodes + k;
+            const double wb = counts[b] * pb[kb];
+            mean += ub[kb] / nb;
+            weight += wb;
+            weighted += wb * ub[kb];
+          }
+        weighted /= weight;
+        double bound = 0.;
+        for (std::size_t b = 0; b < nb; ++b)
+          {
+            const std::size_t kb = b * nodes + k;
+            bound += std::fabs(counts[b] * pb[kb] / weight - 1. / nb) *
+                     std::fabs(ub[kb] - mean);
+          }
+        EXPECT_NEAR(weighted, u[k], 1e-12) << k;
+        EXPECT_LE(std::fabs(mean - u[k]), bound + 1e-12) << k;
+        worst_weighted = std::max(worst_weighted, std::fabs(weighted - u[k]));
+        worst_plain = std::max(worst_plain, std::fabs(mean - u[k]));
+        ++compared;
+      }
+    std::cout << compared << " nodes valid in the window and every block: "
+              << "mass-weighted block mean - u_over_V at most "
+              << worst_weighted << ", plain block mean - u_over_V at most "
+              << worst_plain << "\n";
+    EXPECT_GT(compared, nodes / 10);
+  }
 } // namespace
 
 TEST(SplitCylinder, TinyCylinderShears)
@@ -181,6 +367,11 @@ TEST(SplitCylinder, TinyCylinderShears)
   // the fields for ParaView
   for (const char *file : {"fields.h5", "fields.xdmf", "snapshots.xdmf"})
     EXPECT_TRUE(fs::exists(std::string("dem-cylinder-tiny/") + file)) << file;
+  // what a validation report reads: the block fields, the refraction points
+  double spacing = 0.;
+  ASSERT_NO_FATAL_FAILURE(check_field_file("dem-cylinder-tiny", j, spacing));
+  EXPECT_GT(spacing, 0.);
+  ASSERT_NO_FATAL_FAILURE(check_refraction_points(j, spacing));
   // the pictures (Fig. 1b, 1c analogues and the zone frictions): PNG files
   for (const char *file : {"spheres.png", "shear_rate.png", "friction.png"})
     {
@@ -247,6 +438,13 @@ TEST(SplitCylinder, TinyCylinderShears)
     EXPECT_EQ(slurp(std::string("dem-cylinder-tiny/") + file),
               slurp(std::string("dem-cylinder-restart/") + file))
       << file;
+  {
+    const nlohmann::json r =
+      nlohmann::json::parse(slurp("dem-cylinder-restart/summary.json"));
+    for (const char *k : {"refraction_point_over_R", "centre_line_point_over_R",
+                          "refraction_point_over_R_err"})
+      EXPECT_EQ(r.at(k), j.at(k)) << k;
+  }
 
   // another interface angle starts from the compressed state: its time
   // series holds the same compression, bitwise, and then shears

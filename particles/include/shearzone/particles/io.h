@@ -92,18 +92,39 @@ namespace shearzone::particles
     Grid2 grid;
   };
 
+  /// The fields of one time block of an averaging window, for
+  /// write_grid_fields().
+  struct GridBlock
+  {
+    /// snapshots averaged in the block
+    std::uint64_t snapshots = 0;
+    /// its fields (every block the same names, in the same order)
+    std::vector<GridField> fields;
+  };
+
   /**
    * Write coarse-grained fields on one node grid to the HDF5 file
    * @p dir/@p stem.h5 (float64 datasets ny x nx with units "1": the
    * fields are dimensionless ratios; NaN where a field is invalid;
-   * attributes origin and spacing, scaled by 1 / @p unit) and the XDMF
-   * file @p dir/@p stem.xdmf (a 2DCoRectMesh) so that ParaView opens
-   * them; both atomically. Throws OutputError, std::invalid_argument if
-   * the grids differ.
+   * attributes origin_xy and spacing, scaled by 1 / @p unit; float64
+   * datasets x (nx) and y (ny), the node coordinates scaled alike, so
+   * that value [j][i] lies at (x[i], y[j]); a string attribute layout
+   * saying so) and the XDMF file
+   * @p dir/@p stem.xdmf (a 2DCoRectMesh) so that ParaView opens them;
+   * both atomically.
+   *
+   * With @p blocks, also the group blocks/: for each field name of the
+   * blocks a float64 dataset blocks/NAME of blocks x ny x nx (block b's
+   * field at [b], NaN where invalid in that block) and the int64 dataset
+   * blocks/snapshots (blocks). The XDMF file shows only @p fields.
+   *
+   * Throws OutputError, std::invalid_argument if the grids or the blocks'
+   * field names differ.
    */
   void write_grid_fields(const std::vector<GridField> &fields,
                          const std::string &dir, const std::string &stem,
-                         double unit);
+                         double unit,
+                         const std::vector<GridBlock> &blocks = {});
 
   /**
    * Write a checkpoint: magic "SZDEMCP1", format version, number of
