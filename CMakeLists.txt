@@ -71,13 +71,14 @@ shearzone_data(${CMAKE_SOURCE_DIR}/continuum/bench/measure_p1.py bench)
 add_custom_target(shearzone_data ALL DEPENDS ${shearzone_data_files})
 
 # Dependencies point one way: common <- geometry, rheology <- continuum,
-# particles <- calibration <- app (README.md, "Layout").
+# particles <- calibration <- validation <- app (README.md, "Layout").
 add_subdirectory(common)
 add_subdirectory(geometry)
 add_subdirectory(rheology)
 add_subdirectory(continuum)
 add_subdirectory(particles)
 add_subdirectory(calibration)
+add_subdirectory(validation)
 add_subdirectory(app)
 
 enable_testing()

@@ -7,7 +7,7 @@ endif()
 add_executable(shearzone shearzone.cc)
 target_include_directories(shearzone PRIVATE ${SHEARZONE_CLI11_INCLUDE})
 target_link_libraries(shearzone shearzone_continuum shearzone_particles
-  shearzone_calibration)
+  shearzone_calibration shearzone_validation)
 deal_ii_setup_target(shearzone)
 set_target_properties(shearzone PROPERTIES RUNTIME_OUTPUT_DIRECTORY
   ${CMAKE_BINARY_DIR}/bin)

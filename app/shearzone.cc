@@ -6,6 +6,8 @@
 #include <shearzone/common/revision.h>
 #include <shearzone/continuum/run.h>
 #include <shearzone/particles/run.h>
+#include <shearzone/validation/campaign.h>
+#include <shearzone/validation/validate.h>
 
 #include <CLI/CLI.hpp>
 
@@ -223,6 +225,32 @@ int main(int argc, char **argv)
   evaluate_I_option->needs(evaluate);
   calibrate->footer(parameters_footer(&calibration::parameter_documentation));
 
+  // shearzone validate
+  validation::ValidateOptions validate_options;
+  CLI::App *validate = app.add_subcommand(
+    "validate",
+    "Validation campaign: the DEM split-cylinder runs it declares beside "
+    "each continuum model and Snell's law with the calibrated frictions. "
+    "Computes what is missing (calibration points, DEM runs continuing "
+    "from their checkpoints, continuum solves), then writes "
+    "DIR/report/index.html, report.md and report.json.");
+  validate->add_option("FILE", validate_options.input.file,
+                       "The campaign's parameter file.")
+    ->required();
+  CLI::Option *plan_flag =
+    validate->add_flag("--plan", validate_options.plan,
+                       "Print every run the campaign needs, which exist and "
+                       "the estimated cost of the rest; compute nothing.");
+  validate->add_flag("--report", validate_options.report_only,
+                     "Only regenerate the report from what exists.")
+    ->excludes(plan_flag);
+  validate->add_option("--jobs", validate_options.jobs,
+                       "Runs at the same time, instead of the file's "
+                       "Campaign/Jobs.")
+    ->check(CLI::Range(1, 64));
+  add_set_option(*validate, validate_options.input.overrides);
+  validate->footer(parameters_footer(&validation::parameter_documentation));
+
   CLI::App *version = app.add_subcommand(
     "version", "Print the git revision of this build (as --version).");
 
@@ -296,6 +324,10 @@ int main(int argc, char **argv)
     });
   if (*dem)
     return particles::dem_command(dem_input);
+  if (*validate)
+    return report_errors("validate", MPI_COMM_WORLD, [&]() {
+      return validation::validate_command(validate_options);
+    });
   if (*calibrate)
     {
       if (*evaluate)

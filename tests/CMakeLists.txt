@@ -22,7 +22,7 @@ deal_ii_setup_target(test_common)
 shearzone_discover(test_common common)
 
 # geometry: the exact reference and zone profiles (no deal.II).
-add_executable(test_geometry geometry/test_geometry.cc)
+add_executable(test_geometry geometry/test_geometry.cc geometry/test_zone_width.cc)
 target_link_libraries(test_geometry shearzone_geometry GTest::gtest_main)
 shearzone_discover(test_geometry geometry)
 

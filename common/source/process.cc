@@ -8,8 +8,10 @@
 
 #include <unistd.h>
 
+#include <csignal>
 #include <cerrno>
 #include <chrono>
+#include <thread>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -55,7 +57,10 @@ namespace shearzone
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 1, log.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+                                     O_WRONLY | O_CREAT |
+                                       (options.append_log ? O_APPEND :
+                                                             O_TRUNC),
+                                     0644);
     posix_spawn_file_actions_adddup2(&actions, 1, 2);
     std::vector<std::string> args;
     if (with_time)
@@ -95,17 +100,44 @@ namespace shearzone
 
     const auto start = std::chrono::steady_clock::now();
     pid_t pid = 0;
-    const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(),
-                                envp.data());
+    posix_spawnattr_t attributes;
+    posix_spawnattr_init(&attributes);
+    if (options.stop)
+      {
+        // a group of its own: GNU time and the program receive the stop
+        // together, and a terminal's SIGINT reaches only the caller
+        posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
+        posix_spawnattr_setpgroup(&attributes, 0);
+      }
+    const int rc = posix_spawnp(&pid, argv[0], &actions, &attributes,
+                                argv.data(), envp.data());
     posix_spawn_file_actions_destroy(&actions);
+    posix_spawnattr_destroy(&attributes);
     if (rc != 0)
       return result;
     int status = 0;
     struct rusage usage = {};
     pid_t waited = -1;
-    do
-      waited = wait4(pid, &status, 0, &usage);
-    while (waited < 0 && errno == EINTR);
+    if (options.stop)
+      {
+        bool signalled = false;
+        while (true)
+          {
+            waited = wait4(pid, &status, WNOHANG, &usage);
+            if (waited == pid || (waited < 0 && errno != EINTR))
+              break;
+            if (!signalled && options.stop->load())
+              {
+                ::kill(-pid, SIGTERM);
+                signalled = true;
+              }
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+          }
+      }
+    else
+      do
+        waited = wait4(pid, &status, 0, &usage);
+      while (waited < 0 && errno == EINTR);
     result.wall_seconds = std::chrono::duration<double>(
                             std::chrono::steady_clock::now() - start)
                             .count();

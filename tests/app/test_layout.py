@@ -19,6 +19,8 @@ ALLOWED = {
     "particles": {"particles", "common", "geometry"},
     "calibration": {"calibration", "particles", "rheology", "common",
                     "geometry"},
+    "validation": {"validation", "calibration", "particles", "rheology",
+                   "common", "geometry"},
 }
 LIBRARY = {"shearzone_common": "common", "shearzone_parameters": "common",
            "shearzone_geometry": "geometry", "shearzone_rheology": "rheology",
@@ -26,7 +28,8 @@ LIBRARY = {"shearzone_common": "common", "shearzone_parameters": "common",
            "shearzone_dem_core": "particles",
            "shearzone_particles": "particles",
            "shearzone_calibration_core": "calibration",
-           "shearzone_calibration": "calibration"}
+           "shearzone_calibration": "calibration",
+           "shearzone_validation": "validation"}
 include = re.compile(r'#include <shearzone/(\w+)/')
 failures = []
 for module, allowed in ALLOWED.items():

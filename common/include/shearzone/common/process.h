@@ -7,6 +7,7 @@
  * through a shell.
  */
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,14 @@ namespace shearzone
     /// the child's current directory, if not empty (@p log stays relative
     /// to the caller's)
     std::string working_directory;
+    /// append to the log instead of truncating it (a restarted run's log
+    /// keeps the interrupted part)
+    bool append_log = false;
+    /// if set, the child runs in a process group of its own and, once
+    /// *stop becomes true, the group receives SIGTERM (a terminal's Ctrl-C
+    /// then reaches the caller only, which decides); the result is then
+    /// the child's exit status after the signal
+    const std::atomic<bool> *stop = nullptr;
   };
 
   /// run_process() with a changed environment.
