@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 packages=(cmake g++ make git ccache libdeal.ii-dev nlohmann-json3-dev
           libgtest-dev python3 python3-numpy python3-matplotlib openmpi-bin
           libopenblas0-serial freefem++ rheolef librheolef-dev gmsh time
-          libhdf5-openmpi-dev lammps libeigen3-dev libcli11-dev)
+          libhdf5-openmpi-dev lammps libeigen3-dev libcli11-dev chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" \
