@@ -138,3 +138,31 @@ if(FREEFEM_NW AND TARGET rheolef_peer)
   set_tests_properties(continuum.peers_pipeline PROPERTIES
     ENVIRONMENT "ALG2=${CMAKE_BINARY_DIR}/bin/antiplane_alg2")
 endif()
+
+# validation: the campaign file, the interface fit, the profiles.
+add_executable(test_validation support/mpi_main.cc validation/test_validation.cc)
+target_link_libraries(test_validation shearzone_validation GTest::gtest)
+target_compile_definitions(test_validation PRIVATE
+  SHEARZONE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+deal_ii_setup_target(test_validation)
+shearzone_discover(test_validation validation)
+# validation: `shearzone validate` on results/validation/tiny.prm end to
+# end: bad campaign files, the campaign from nothing (run again: nothing
+# repeated), its page in a headless browser (Debian's chromium; skipped
+# where it is missing), and the campaign interrupted during a DEM run and
+# started again (the same report.json as the uninterrupted one).
+set(validation_work ${CMAKE_CURRENT_BINARY_DIR}/validation-campaign)
+foreach(step bad-input full interruption)
+  add_test(NAME validation.campaign_${step}
+    COMMAND ${SHEARZONE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/test_campaign.py
+            $<TARGET_FILE:shearzone> ${CMAKE_SOURCE_DIR} ${validation_work} ${step})
+endforeach()
+set_tests_properties(validation.campaign_full PROPERTIES
+  FIXTURES_SETUP validation_tiny PROCESSORS 2)
+set_tests_properties(validation.campaign_interruption PROPERTIES
+  FIXTURES_REQUIRED validation_tiny)
+add_test(NAME validation.page
+  COMMAND ${SHEARZONE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/validation/check_page.py
+          ${validation_work}/full/report)
+set_tests_properties(validation.page PROPERTIES
+  FIXTURES_REQUIRED validation_tiny SKIP_RETURN_CODE 77)

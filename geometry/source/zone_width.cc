@@ -44,7 +44,8 @@ namespace shearzone::geometry
     g.ny = n / g.nx;
     g.dx = (x[g.nx - 1] - x[0]) / (g.nx - 1.);
     g.dy = g.ny > 1 ? (y[n - 1] - y[0]) / (g.ny - 1.) : 1.;
-    const double tol = 1e-6 * std::max(std::abs(g.dx), std::abs(g.dy));
+    // coordinates as printed (6 significant digits in older tables)
+    const double tol = 1e-3 * std::max(std::abs(g.dx), std::abs(g.dy));
     for (std::size_t j = 0; j < g.ny; ++j)
       for (std::size_t i = 0; i < g.nx; ++i)
         {

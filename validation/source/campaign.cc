@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -28,6 +29,22 @@ namespace shearzone::validation
     {
       char b[32];
       std::snprintf(b, sizeof b, "%g", x);
+      return b;
+    }
+
+    /// the shortest text that reads back as @p x (as Python's repr)
+    std::string exact(const double x)
+    {
+      char b[40];
+      for (int p = 1; p <= 17; ++p)
+        {
+          std::snprintf(b, sizeof b, "%.*g", p, x);
+          // an exponent only where a plain number would need one
+          const bool plain = std::strchr(b, 'e') == nullptr ||
+                             std::abs(x) < 1e-4 || std::abs(x) >= 1e16;
+          if (std::strtod(b, nullptr) == x && plain)
+            break;
+        }
       return b;
     }
 
@@ -293,48 +310,47 @@ namespace shearzone::validation
     // compression (at most 2000 t_i) plus the wall displacement
     const double end = 2000. * ti + (r.transient + r.averaging) * d / v;
     std::ostringstream o;
-    o.precision(17);
     o << "# Split cylinder " << r.name() << ": system " << r.system.name
-      << " (mu1 = " << r.system.mu1 << ", mu2 = " << r.system.mu2
+      << " (mu1 = " << exact(r.system.mu1) << ", mu2 = " << r.system.mu2
       << "), written by `shearzone validate` for the campaign '" << name
       << "'\n"
       << "subsection Particles\n"
       << "  set Number = " << r.spheres(dem) << "\n"
-      << "  set Minimum radius = " << dem.min_radius << "\n"
-      << "  set Radius ratio = " << dem.radius_ratio << "\n"
-      << "  set Density = " << dem.density << "\n"
+      << "  set Minimum radius = " << exact(dem.min_radius) << "\n"
+      << "  set Radius ratio = " << exact(dem.radius_ratio) << "\n"
+      << "  set Density = " << exact(dem.density) << "\n"
       << "  set Seed = " << dem.seed << "\n"
       << "end\n"
       << "subsection Contact\n"
       << "  set Normal law = linear\n"
-      << "  set Normal stiffness = " << dem.stiffness * dem.pressure * d << "\n"
+      << "  set Normal stiffness = " << exact(dem.stiffness * dem.pressure * d) << "\n"
       << "  set Damping = restitution\n"
-      << "  set Restitution coefficient = " << dem.restitution << "\n"
-      << "  set Friction = " << r.system.mu1 << ", " << r.system.mu2 << "\n"
+      << "  set Restitution coefficient = " << exact(dem.restitution) << "\n"
+      << "  set Friction = " << exact(r.system.mu1) << ", " << exact(r.system.mu2) << "\n"
       << "end\n"
       << "subsection Box\n"
       << "  set Walls = split cylinder\n"
       << "end\n"
       << "subsection Pressure control\n"
-      << "  set Pressure = " << dem.pressure << "\n"
-      << "  set Servo rate = " << 0.1 / ti << "\n"
+      << "  set Pressure = " << exact(dem.pressure) << "\n"
+      << "  set Servo rate = " << exact(0.1 / ti) << "\n"
       << "end\n"
       << "subsection Split cylinder\n"
-      << "  set Length = " << r.length * dem.min_radius << "\n"
-      << "  set Interface angle = " << r.alpha_deg << "\n"
-      << "  set Interface offset = " << r.offset_over_R << "\n"
-      << "  set Target inertial number = " << r.inertial_number << "\n"
-      << "  set Transient displacement = " << r.transient << "\n"
-      << "  set Averaging displacement = " << r.averaging << "\n"
+      << "  set Length = " << exact(r.length * dem.min_radius) << "\n"
+      << "  set Interface angle = " << exact(r.alpha_deg) << "\n"
+      << "  set Interface offset = " << exact(r.offset_over_R) << "\n"
+      << "  set Target inertial number = " << exact(r.inertial_number) << "\n"
+      << "  set Transient displacement = " << exact(r.transient) << "\n"
+      << "  set Averaging displacement = " << exact(r.averaging) << "\n"
       << "  set Sample interval = " << dem.sample_interval << "\n"
-      << "  set Kernel width = " << dem.kernel_width << "\n"
-      << "  set Grid spacing = " << dem.grid_spacing << "\n"
+      << "  set Kernel width = " << exact(dem.kernel_width) << "\n"
+      << "  set Grid spacing = " << exact(dem.grid_spacing) << "\n"
       << "  set Blocks = " << r.blocks << "\n"
       << "  set Compressed state = " << directory << "/runs/"
       << r.compression_name() << ".compressed\n"
       << "end\n"
       << "subsection Run\n"
-      << "  set End time = " << end << "\n"
+      << "  set End time = " << exact(end) << "\n"
       << "  set Threads = " << dem.threads << "\n"
       << "end\n"
       << "subsection Output\n"
@@ -540,10 +556,17 @@ namespace shearzone::validation
                            trim(other) + "', not '" + c.name +
                            "'. Fix: another directory, or the same Name.");
       }
-    else if (fs::is_directory(c.directory) && !fs::is_empty(c.directory))
-      throw InputError("Parameter 'Directory' in subsection 'Campaign': '" +
-                       c.directory + "' exists and is not a campaign's "
-                       "directory. Fix: another directory, or an empty one.");
+    else if (fs::is_directory(c.directory))
+      // a new campaign's directory may hold runs made elsewhere (runs/),
+      // adopted where their parameters match; anything else is refused
+      for (const auto &e : fs::directory_iterator(c.directory))
+        if (e.path().filename() != "runs")
+          throw InputError("Parameter 'Directory' in subsection 'Campaign': '" +
+                           c.directory + "' exists and is not a campaign's "
+                           "directory (it holds '" +
+                           e.path().filename().string() +
+                           "'). Fix: another directory, or one that holds "
+                           "only runs/.");
 
     std::ostringstream o;
     prm.print_parameters(o, ParameterHandler::PRM);

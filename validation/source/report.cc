@@ -295,13 +295,14 @@ namespace shearzone::validation
       const double sigmas = has_error ? diff / e : std::nan("");
       const double percent =
         std::abs(dem) > 0. ? 100. * diff / std::abs(dem) : std::nan("");
-      bool pass = false;
+      // undecided (null) where either value is missing
+      json pass = nullptr;
       if (std::isfinite(sigmas))
         pass = std::abs(sigmas) <= tol.sigmas;
       else if (std::isfinite(percent))
         pass = std::abs(percent) <= tol.percent;
       if (!std::isfinite(dem) || !std::isfinite(value))
-        pass = false;
+        pass = nullptr;
       return {{"quantity", quantity}, {"dem", num(dem)},
               {"dem_err", num(has_error ? dem_err : std::nan(""))},
               {"model", model},       {"value", num(value)},
@@ -664,11 +665,17 @@ namespace shearzone::validation
             r["interface_offset_over_R"] = fit.offset_over_R;
             r["interface_misclassified"] = fit.misclassified;
             r["interface_misclassified_nominal"] = fit.misclassified_nominal;
-            const geometry::SplitCylinder measured(1., rad(fit.alpha_deg),
-                                                   fit.offset_over_R);
-            if (!measured.cut_points_in_same_material())
-              r["exact_path"]["at_I_zone_measured_interface"] =
-                exact_json(geometry::exact_path(measured, l1, l2));
+            // Snell's path for the measured interface (the geometry's
+            // convention: 0 <= alpha < 90 degrees)
+            if (fit.alpha_deg >= 0. && fit.alpha_deg < 90. &&
+                std::abs(fit.offset_over_R) < 1.)
+              {
+                const geometry::SplitCylinder measured(1., rad(fit.alpha_deg),
+                                                       fit.offset_over_R);
+                if (!measured.cut_points_in_same_material())
+                  r["exact_path"]["at_I_zone_measured_interface"] =
+                    exact_json(geometry::exact_path(measured, l1, l2));
+              }
           }
 
         // profiles across the zone at the stations of the DEM's centre line
@@ -685,17 +692,23 @@ namespace shearzone::validation
         r["profile_blocks"] = blocks.size();
         const auto write_profiles = [&](const std::string &source,
                                         const std::vector<StationProfile> &ps) {
+          // a station's number: its place in its material's list of
+          // zone_width_over_d
+          long long in_material[3] = {0, 0, 0};
           for (std::size_t k = 0; k < ps.size(); ++k)
-            for (std::size_t i = 0; i < ps[k].mean.n.size(); ++i)
-              if (ps[k].mean.u[i])
-                profiles.add_row(
-                  {name, source,
-                   static_cast<long long>(ps[k].station.material),
-                   static_cast<long long>(k), ps[k].station.s,
+            {
+              const unsigned int m = ps[k].station.material;
+              const long long station = in_material[m]++;
+              for (std::size_t i = 0; i < ps[k].mean.n.size(); ++i)
+                if (ps[k].mean.u[i])
+                  profiles.add_row(
+                    {name, source, static_cast<long long>(m), station,
+                     ps[k].station.s,
                    ps[k].mean.n[i] / d_over_R, *ps[k].mean.u[i],
-                   i < ps[k].error.size() && ps[k].error[i] ?
-                     CsvCell(*ps[k].error[i]) :
-                     CsvCell(std::nan(""))});
+                     i < ps[k].error.size() && ps[k].error[i] ?
+                       CsvCell(*ps[k].error[i]) :
+                       CsvCell(std::nan(""))});
+            }
         };
         write_profiles("DEM", dem_profiles);
 
@@ -823,7 +836,8 @@ namespace shearzone::validation
               }
             json v = verdict(tol, "velocity-profile RMS / V", 0., std::nan(""),
                              model, rms);
-            v["pass"] = std::isfinite(rms) && rms <= tol.velocity_rms;
+            v["pass"] = std::isfinite(rms) ? json(rms <= tol.velocity_rms) :
+                                             json(nullptr);
             add(v);
             models[model] = mj;
           }
@@ -833,11 +847,13 @@ namespace shearzone::validation
       }
     report["runs"] = runs;
     report["verdicts"] = all_verdicts;
-    std::size_t passed = 0;
+    std::size_t passed = 0, failed = 0;
     for (const auto &v : all_verdicts)
-      passed += v["pass"].get<bool>();
+      if (v["pass"].is_boolean())
+        (v["pass"].get<bool>() ? passed : failed) += 1;
     report["verdicts_passed"] = passed;
-    report["verdicts_failed"] = all_verdicts.size() - passed;
+    report["verdicts_failed"] = failed;
+    report["verdicts_undecided"] = all_verdicts.size() - passed - failed;
 
     profiles.write(report_dir + "/profiles.csv");
     write_file_atomically(report_dir + "/report.json", report.dump(1) + "\n");

@@ -411,7 +411,8 @@ namespace shearzone::validation
               return j.spec.name() == r.name();
             });
             std::cout << "  " << std::left << std::setw(36) << r.name() << " "
-                      << std::setw(6) << r.spheres(c.dem) << " spheres, V = "
+                      << std::right << std::setw(6) << r.spheres(c.dem)
+                      << std::left << " spheres, V = "
                       << std::setprecision(3) << r.wall_speed(c.dem) << " m/s: ";
             if (it == todo.end())
               std::cout << "finished ("

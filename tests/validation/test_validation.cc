@@ -1,0 +1,216 @@
+// The validation campaign's pieces: the campaign file (its checks before
+// anything runs, the runs it declares, their DEM parameter files), the
+// interface fitted to the spheres, the profiles with their block errors.
+#include <gtest/gtest.h>
+#include <shearzone/common/errors.h>
+#include <shearzone/validation/campaign.h>
+#include <shearzone/validation/report.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+using namespace shearzone;
+using namespace shearzone::validation;
+namespace fs = std::filesystem;
+
+namespace
+{
+  const std::string table =
+    std::string(SHEARZONE_SOURCE_DIR) + "/results/calibration/mu_eff.csv";
+
+  /// A campaign file in a fresh temporary directory; returns its path.
+  std::string campaign_file(const std::string &name, const std::string &body)
+  {
+    const fs::path dir = fs::temp_directory_path() / ("shearzone-validation-" + name);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::ofstream(dir / "campaign.prm")
+      << "subsection Campaign\n  set Name = " << name
+      << "\n  set Directory = " << (dir / "out").string()
+      << "\n  set Systems = C: 0.1, 0.5\nend\n"
+      << "subsection Calibration\n  set Table = " << table << "\nend\n"
+      << body;
+    return (dir / "campaign.prm").string();
+  }
+
+  Campaign read(const std::string &file, std::vector<std::string> sets = {})
+  {
+    ParameterFileInput in;
+    in.file = file;
+    in.overrides = std::move(sets);
+    return read_campaign(in);
+  }
+
+  /// The InputError's message of reading @p file (empty if it reads).
+  std::string error_of(const std::string &file,
+                       std::vector<std::string> sets = {})
+  {
+    try
+      {
+        read(file, std::move(sets));
+      }
+    catch (const InputError &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
+} // namespace
+
+TEST(Campaign, GroupsExpandIntoNamedRuns)
+{
+  const auto c = read(campaign_file(
+    "groups", "subsection Runs 1\n  set Systems = C\n  set Interface angles = "
+              "0, 30\n  set Inertial numbers = 0.01, 0.03\nend\n"
+              "subsection Runs 2\n  set Systems = C\n  set Interface angles = 15\n"
+              "  set Length = 10\n  set Averaging displacement = 160\nend\n"));
+  ASSERT_EQ(c.runs.size(), 5u);
+  std::vector<std::string> names;
+  for (const auto &r : c.runs)
+    names.push_back(r.name());
+  EXPECT_EQ(names[0], "C_alpha0_R40_L20_I0.01");
+  EXPECT_EQ(names[1], "C_alpha30_R40_L20_I0.01");
+  EXPECT_EQ(names[3], "C_alpha30_R40_L20_I0.03");
+  EXPECT_EQ(names[4], "C_alpha15_R40_L10_I0.03_T10_W160_B4");
+  EXPECT_EQ(c.runs[4].compression_name(), "C_R40_L10");
+  // the sweep's sphere count: 0.6 pi R^2 L / <v> at R = 40, L = 20 r_min
+  EXPECT_EQ(c.runs[0].spheres(c.dem), 9310u);
+  // V = 10 I sqrt(p / rho)
+  EXPECT_NEAR(c.runs[3].wall_speed(c.dem), 0.06, 1e-15);
+}
+
+TEST(Campaign, DemParameterFileHoldsTheRunsPhysics)
+{
+  const auto c = read(campaign_file(
+    "dem-file", "subsection Runs 1\n  set Systems = C\n  set Interface angles = "
+                "30\n  set Interface offsets = 0.1\nend\n"));
+  const std::string text = c.dem_parameter_file(c.runs[0], false);
+  for (const std::string line :
+       {"set Number = 9310", "set Friction = 0.1, 0.5",
+        "set Interface angle = 30", "set Interface offset = 0.1",
+        "set Normal stiffness = 1150", "set Walls = split cylinder",
+        "set Target inertial number = 0.03", "set Blocks = 4"})
+    EXPECT_NE(text.find(line), std::string::npos) << line << " in\n" << text;
+  EXPECT_EQ(text.find("Restart file"), std::string::npos);
+  EXPECT_NE(c.dem_parameter_file(c.runs[0], true).find("set Restart file = "),
+            std::string::npos);
+}
+
+TEST(Campaign, BadEntriesAreNamedBeforeAnythingRuns)
+{
+  const std::string runs = "subsection Runs 1\n  set Systems = C\nend\n";
+  // an angle out of range
+  EXPECT_NE(error_of(campaign_file("angle", "subsection Runs 1\n  set Systems = C\n"
+                                            "  set Interface angles = 95\nend\n"))
+              .find("'Interface angles'"),
+            std::string::npos);
+  // a system no one declared
+  EXPECT_NE(error_of(campaign_file("system", "subsection Runs 1\n  set Systems = "
+                                             "B\nend\n"))
+              .find("the system 'B' is not declared"),
+            std::string::npos);
+  // a material the table lacks, with no calibration campaign
+  const std::string f = campaign_file("material", runs);
+  const std::string missing =
+    error_of(f, {"Campaign/Systems=D: 0.33, 0.5", "Runs 1/Systems=D"});
+  EXPECT_NE(missing.find("mu = 0.33"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("'Calibration/Campaign'"), std::string::npos);
+  // a table that does not exist
+  EXPECT_NE(error_of(f, {"Calibration/Table=/nonexistent/mu_eff.csv"})
+              .find("'Table'"),
+            std::string::npos);
+  // a malformed system
+  EXPECT_NE(error_of(f, {"Campaign/Systems=C 0.1 0.5"}).find("'Systems'"),
+            std::string::npos);
+  // nothing wrong
+  EXPECT_EQ(error_of(f), "");
+}
+
+TEST(Campaign, DirectoryOfAnotherCampaignIsRefused)
+{
+  const std::string f = campaign_file("directory", "subsection Runs 1\n  set "
+                                                   "Systems = C\nend\n");
+  const Campaign c = read(f);
+  fs::create_directories(c.directory);
+  std::ofstream(c.directory + "/campaign.name") << "another\n";
+  const std::string e = error_of(f);
+  EXPECT_NE(e.find("'Directory'"), std::string::npos) << e;
+  EXPECT_NE(e.find("'another'"), std::string::npos) << e;
+  // its own name is fine
+  std::ofstream(c.directory + "/campaign.name") << "directory\n";
+  EXPECT_EQ(error_of(f), "");
+  // a directory with other files than runs/ and no name is refused
+  fs::remove(c.directory + "/campaign.name");
+  std::ofstream(c.directory + "/notes.txt") << "x\n";
+  EXPECT_NE(error_of(f).find("'notes.txt'"), std::string::npos);
+}
+
+// Spheres of two materials split by a known line (alpha = 33 deg, offset
+// 0.05 R) with a few strays: the fit finds the line, not the nominal one.
+TEST(InterfaceFit, RecoversATiltedShiftedBoundary)
+{
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1., 1.);
+  const double a = 33. * M_PI / 180., c = 0.05;
+  std::vector<SphereMaterial> s;
+  while (s.size() < 20000)
+    {
+      const double x = u(rng), y = u(rng);
+      if (x * x + y * y > 1.)
+        continue;
+      const double sd = x * std::cos(a) - y * std::sin(a) - c;
+      s.push_back({x, y, sd < 0. ? 1u : 2u});
+    }
+  // strays: 1 % on the wrong side, far from the line
+  for (std::size_t i = 0; i < 200; ++i)
+    s[i].material = 3 - s[i].material;
+  const auto fit = fit_interface(s, 30., 0.);
+  EXPECT_NEAR(fit.alpha_deg, 33., 0.1);
+  EXPECT_NEAR(fit.offset_over_R, 0.05, 0.003);
+  EXPECT_LE(fit.misclassified, 200u + 20u);
+  EXPECT_GT(fit.misclassified_nominal, fit.misclassified + 100u);
+  EXPECT_EQ(fit.spheres, s.size());
+  EXPECT_THROW(fit_interface({{0., 0., 1}}, 30., 0.), std::invalid_argument);
+}
+
+// Blocks u_b = u + b e: the profile's error is the standard error of the
+// blocks' values, and the width's that of their widths.
+TEST(StationProfiles, ErrorsFromTheBlocks)
+{
+  const auto field = [](const double shift, const double delta) {
+    std::vector<double> x, y, v;
+    std::vector<unsigned char> ok;
+    for (int j = 0; j < 101; ++j)
+      for (int i = 0; i < 101; ++i)
+        {
+          x.push_back(-1. + 0.02 * i);
+          y.push_back(-1. + 0.02 * j);
+          v.push_back(0.5 * std::tanh((y.back() - shift) / delta));
+          ok.push_back(1);
+        }
+    return geometry::GridField::from_nodes(x, y, v, ok);
+  };
+  const auto mean = field(0., 0.1);
+  std::vector<geometry::GridField> blocks{field(0., 0.09), field(0., 0.11),
+                                          field(0., 0.1), field(0., 0.1)};
+  geometry::Station st;
+  st.point = {{0.1, 0.}};
+  st.normal = {{0., 1.}};
+  const auto p = station_profiles(mean, blocks, {st}, 0.6, 0.01);
+  ASSERT_EQ(p.size(), 1u);
+  ASSERT_TRUE(p[0].width && p[0].width_error);
+  const double k = 2. * std::atanh(0.5);
+  EXPECT_NEAR(*p[0].width, k * 0.1, 2e-3);
+  // widths k (0.09, 0.11, 0.1, 0.1): standard error k 0.01 sqrt(2/3) / 2
+  EXPECT_NEAR(*p[0].width_error, k * 0.01 * std::sqrt(2. / 3.) / 2., 3e-4);
+  // at the centre every block has u = 0: no spread
+  const std::size_t mid = p[0].mean.n.size() / 2;
+  ASSERT_TRUE(p[0].error[mid].has_value());
+  EXPECT_NEAR(*p[0].error[mid], 0., 1e-12);
+  // without blocks: no errors
+  const auto q = station_profiles(mean, {}, {st}, 0.6, 0.01);
+  EXPECT_FALSE(q[0].width_error.has_value());
+  EXPECT_TRUE(q[0].error.empty());
+}
