@@ -1,6 +1,10 @@
 #include <deal.II/base/mpi.h>
+#include <deal.II/base/mpi_remote_point_evaluation.h>
 
 #include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q.h>
+
+#include <deal.II/matrix_free/fe_point_evaluation.h>
 
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/data_postprocessor.h>
@@ -11,6 +15,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
@@ -18,6 +23,7 @@
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
 
 namespace shearzone::continuum
 {
@@ -115,6 +121,200 @@ namespace shearzone::continuum
           csv.add_row(row);
         }
     csv.write(dir + "/cells.csv");
+  }
+
+  std::vector<GridSample> sample_on_grid(const AntiplaneSolver &solver,
+                                         const unsigned int n)
+  {
+    if (n < 2)
+      throw std::invalid_argument("sample_on_grid: fewer than 2 points per "
+                                  "axis");
+    const auto &tria = solver.triangulation();
+    const auto &dofs = solver.dof_handler();
+    MPI_Comm comm = tria.get_communicator();
+    const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
+    const double R = solver.geometry().radius();
+
+    // Under a mapping of degree 1 (the solver's) the discrete domain is
+    // the polygon of the boundary faces inscribed in the circle, so
+    // convex: a point is in it if it lies on the inner side of every
+    // boundary face. Process 0 gathers the faces (each owned by one
+    // process) and asks only for the grid's points in it: a point outside
+    // every cell makes the cell search try the whole mesh (about 30 ms
+    // each on the default scene's final mesh), and the points of the disk
+    // between the circle and the faces would not be found anyway. Under a
+    // curved mapping every point of the disk is searched for.
+    const auto *mapping_q =
+      dynamic_cast<const MappingQ<2> *>(&solver.mapping());
+    const bool straight_faces = mapping_q && mapping_q->get_degree() == 1;
+    std::vector<double> faces;
+    for (const auto &cell : tria.active_cell_iterators())
+      if (straight_faces && cell->is_locally_owned() && cell->at_boundary())
+        for (const auto &face : cell->face_iterators())
+          if (face->at_boundary())
+            for (const unsigned int v : {0u, 1u})
+              {
+                faces.push_back(face->vertex(v)[0]);
+                faces.push_back(face->vertex(v)[1]);
+              }
+    const std::vector<std::vector<double>> all_faces =
+      Utilities::MPI::gather(comm, faces, 0);
+
+    std::vector<GridSample> samples;
+    std::vector<Point<2>> points;
+    std::vector<std::size_t> sample_of_point;
+    if (root)
+      {
+        // each face as its line's inward unit normal, its distance from
+        // the origin and a margin: inside where normal . p <= distance +
+        // margin. The margin, 1e-6 of the face's length, is about the cell
+        // search's tolerance in the boundary cell, so that the points on a
+        // face or at a boundary vertex (A, B, others to gmsh's accuracy,
+        // some 1e-10 R) are searched for.
+        struct Line
+        {
+          Tensor<1, 2> normal;
+          double distance, margin;
+        };
+        std::vector<Line> lines;
+        double inscribed = R;
+        for (const auto &part : all_faces)
+          for (std::size_t f = 0; f + 3 < part.size(); f += 4)
+            {
+              const Point<2> a(part[f], part[f + 1]),
+                b(part[f + 2], part[f + 3]);
+              Tensor<1, 2> normal({b[1] - a[1], a[0] - b[0]});
+              const double length = normal.norm();
+              normal /= length;
+              if (normal * a < 0.)
+                normal = -normal;
+              lines.push_back({normal, normal * a, 1e-6 * length});
+              inscribed = std::min(inscribed, normal * a);
+            }
+        const auto in_domain = [&](const Point<2> &p) {
+          if (p.norm_square() > R * R * (1. + 1e-12))
+            return false;
+          if (!straight_faces || p.norm() <= inscribed)
+            return true;
+          for (const Line &line : lines)
+            if (line.normal * p > line.distance + line.margin)
+              return false;
+          return true;
+        };
+
+        samples.resize(std::size_t(n) * n);
+        // R (2 i - (n - 1)) / (n - 1): the grid symmetric about 0 in
+        // floating point, its ends at -R and R exactly
+        std::vector<double> coordinate(n);
+        for (unsigned int i = 0; i < n; ++i)
+          coordinate[i] = R * ((2. * i - (n - 1.)) / (n - 1.));
+        for (unsigned int j = 0; j < n; ++j)
+          for (unsigned int i = 0; i < n; ++i)
+            {
+              GridSample &s = samples[std::size_t(j) * n + i];
+              s.x = coordinate[i];
+              s.y = coordinate[j];
+              const Point<2> p(s.x, s.y);
+              if (in_domain(p))
+                {
+                  points.push_back(p);
+                  sample_of_point.push_back(std::size_t(j) * n + i);
+                }
+            }
+      }
+
+    // Each point in every owned cell that holds it, to 1e-6 in the cell's
+    // reference coordinates, whichever process owns it; the values come
+    // back to the process that asked.
+    Utilities::MPI::RemotePointEvaluation<2> cache(1e-6);
+    cache.reinit(points, tria, solver.mapping());
+
+    // per point and cell holding it: u, du/dx, du/dy, material id
+    using Value = Tensor<1, 4>;
+    const LA::MPI::Vector &u = solver.solution();
+    const auto evaluate =
+      [&](const ArrayView<Value> &values,
+          const Utilities::MPI::RemotePointEvaluation<2>::CellData &data) {
+        FEPointEvaluation<1, 2> point_evaluation(solver.mapping(),
+                                                 dofs.get_fe(),
+                                                 update_values |
+                                                   update_gradients);
+        std::vector<double> local(dofs.get_fe().n_dofs_per_cell());
+        for (unsigned int c = 0; c < data.cells.size(); ++c)
+          {
+            const DoFHandler<2>::active_cell_iterator cell(
+              &tria, data.cells[c].first, data.cells[c].second, &dofs);
+            const unsigned int first = data.reference_point_ptrs[c],
+                               end = data.reference_point_ptrs[c + 1];
+            const ArrayView<const Point<2>> unit_points(
+              data.reference_point_values.data() + first, end - first);
+            cell->get_dof_values(u, local.begin(), local.end());
+            point_evaluation.reinit(cell, unit_points);
+            point_evaluation.evaluate(local,
+                                      dealii::EvaluationFlags::values |
+                                        dealii::EvaluationFlags::gradients);
+            for (unsigned int q = 0; q < unit_points.size(); ++q)
+              {
+                const Tensor<1, 2> g = point_evaluation.get_gradient(q);
+                Value &v = values[first + q];
+                v[0] = point_evaluation.get_value(q);
+                v[1] = g[0];
+                v[2] = g[1];
+                v[3] = cell->material_id();
+              }
+          }
+      };
+    std::vector<Value> results, buffer;
+    cache.evaluate_and_process<Value>(results, buffer, evaluate);
+    if (!root)
+      return {};
+
+    // the results of point k are results[ptr[k]] to results[ptr[k + 1]]:
+    // none outside the mesh, several on a face or a vertex
+    const std::vector<unsigned int> &ptr = cache.get_point_ptrs();
+    for (std::size_t k = 0; k < points.size(); ++k)
+      {
+        const unsigned int m = ptr[k + 1] - ptr[k];
+        if (m == 0)
+          continue;
+        GridSample &s = samples[sample_of_point[k]];
+        Value sum;
+        unsigned int material = numbers::invalid_unsigned_int;
+        for (unsigned int r = ptr[k]; r < ptr[k + 1]; ++r)
+          {
+            sum += results[r];
+            material =
+              std::min(material, static_cast<unsigned int>(results[r][3]));
+          }
+        s.valid = true;
+        s.u = sum[0] / m;
+        s.shear_rate = Tensor<1, 2>({sum[1] / m, sum[2] / m}).norm();
+        s.material = material;
+      }
+    return samples;
+  }
+
+  std::size_t write_grid_table(const AntiplaneSolver &solver,
+                               const unsigned int n,
+                               const std::string &dir)
+  {
+    const std::vector<GridSample> samples = sample_on_grid(solver, n);
+    if (samples.empty())
+      return 0;
+    const double R = solver.geometry().radius(),
+                 V = solver.parameters().loading.wall_speed;
+    CsvWriter csv({"x_over_R", "y_over_R", "u_over_V", "shear_rate_R_over_V",
+                   "material", "valid"});
+    std::size_t valid = 0;
+    for (const GridSample &s : samples)
+      {
+        csv.add_row({s.x / R, s.y / R, s.u / V, s.shear_rate * R / V,
+                     static_cast<long long>(s.material),
+                     static_cast<long long>(s.valid)});
+        valid += s.valid;
+      }
+    csv.write(dir + "/grid.csv");
+    return valid;
   }
 
   bool draw_shear_rate_image(const std::string &dir)

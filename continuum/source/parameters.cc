@@ -456,6 +456,11 @@ namespace shearzone::continuum
                       "Write VTU/PVTU fields for ParaView.");
     prm.declare_entry("Write image", "true", Bool(),
                       "Write shear_rate.png (Python 3 with matplotlib).");
+    prm.declare_entry("Sample grid points", "0", Integer(0),
+                      "Points per axis of a regular grid over the square "
+                      "[-R, R]^2 on which the solution is sampled into "
+                      "grid.csv (0: no grid.csv), 0 or 2 to 10001 (see "
+                      "continuum/README.md, 'Outputs').");
     prm.declare_entry("Verbosity", "1", Integer(0, 2),
                       "0: continuation steps only; 1: Newton iterations; "
                       "2: line-search details.");
@@ -468,6 +473,7 @@ namespace shearzone::continuum
     directory = prm.get("Directory");
     write_fields = prm.get_bool("Write fields");
     write_image = prm.get_bool("Write image");
+    sample_grid_points = prm.get_integer("Sample grid points");
     verbosity = prm.get_integer("Verbosity");
     prm.leave_subsection();
   }
@@ -475,6 +481,12 @@ namespace shearzone::continuum
   void OutputParameters::check() const
   {
     output_directory_name(directory);
+    // one point per axis has no spacing; the upper bound keeps the table
+    // (n^2 rows) within memory
+    require_parameter(sample_grid_points == 0 ||
+                        (sample_grid_points >= 2 && sample_grid_points <= 10001),
+                      "Output", "Sample grid points", sample_grid_points,
+                      "be 0 (no grid.csv) or between 2 and 10001");
   }
 
   void RunParameters::declare(ParameterHandler &prm)

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -243,13 +244,31 @@ namespace shearzone::continuum
                 write_fields(solver, dir.path());
               if (out.write_image)
                 write_cell_table(solver, dir.path());
+              if (out.sample_grid_points > 0)
+                {
+                  Timer grid_timer;
+                  const std::size_t valid = write_grid_table(
+                    solver, out.sample_grid_points, dir.path());
+                  grid_timer.stop();
+                  if (out.verbosity >= 1)
+                    {
+                      std::ostringstream line;
+                      line << "grid.csv: " << out.sample_grid_points << " x "
+                           << out.sample_grid_points << " points, " << valid
+                           << " in the domain, sampled and written in "
+                           << std::setprecision(2) << grid_timer.wall_time()
+                           << " s";
+                      solver.pcout << line.str() << std::endl;
+                    }
+                }
             }
           catch (const std::exception &e)
             {
               local_error = e.what();
             }
           if (Utilities::MPI::max(local_error.empty() ? 0 : 1, comm) > 0)
-            throw OutputError("writing the fields or the cell table failed" +
+            throw OutputError("writing the fields, the cell table or the grid "
+                              "failed" +
                               (local_error.empty() ? std::string() :
                                                      ": " + local_error));
         }

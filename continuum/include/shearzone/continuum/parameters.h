@@ -156,6 +156,9 @@ namespace shearzone::continuum
     bool write_fields = true;
     /// write a PNG of the shear-rate map (needs Python 3 with matplotlib)
     bool write_image = true;
+    /// points per axis of the regular grid over [-R, R]^2 sampled into
+    /// grid.csv; 0: no grid.csv
+    unsigned int sample_grid_points = 0;
     /// print Newton iterations (1) or only continuation steps (0)
     unsigned int verbosity = 1;
 
