@@ -5,7 +5,7 @@ prediction uses exactly the law a continuum run uses (the form the table
 adopted for the material: power law or mu(I)).
 
 The executable is $SHEARZONE, else build/bin/shearzone of the repository.
-Used by results/calibration/summarise.py and results/dem-refraction/run.py.
+Used by results/calibration/summarise.py.
 """
 import csv
 import io

@@ -46,7 +46,7 @@ namespace shearzone::calibration
     std::vector<double> doubles(const std::string &text,
                                 const std::string &entry)
     {
-      return particles::parse_number_list(text, campaign_section, entry);
+      return parse_number_list(text, campaign_section, entry);
     }
 
     /// "mu=0.5 I=1e-2 N=8000 kappa=1e3 target=0.01; ..." on the defaults.

@@ -37,29 +37,6 @@ namespace shearzone::particles
     }
   } // namespace
 
-  std::vector<double> parse_number_list(const std::string &text,
-                                        const std::string &section,
-                                        const std::string &entry)
-  {
-    std::vector<double> out;
-    std::stringstream in(text);
-    std::string item;
-    while (std::getline(in, item, ','))
-      {
-        char *end = nullptr;
-        const double v = std::strtod(item.c_str(), &end);
-        while (end && *end == ' ')
-          ++end;
-        if (end == item.c_str() || (end && *end != '\0') || !std::isfinite(v))
-          throw InputError("Parameter '" + entry + "' in subsection '" +
-                           section + "' holds '" + item +
-                           "', which is not a number. Fix: a comma-"
-                           "separated list of numbers.");
-        out.push_back(v);
-      }
-    return out;
-  }
-
   void ParticleParameters::declare(ParameterHandler &prm)
   {
     prm.enter_subsection("Particles");

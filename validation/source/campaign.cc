@@ -67,24 +67,11 @@ namespace shearzone::validation
       return out;
     }
 
-    /// a comma-separated list of numbers; throws InputError naming the entry
     std::vector<double> numbers(const std::string &text,
                                 const std::string &section,
                                 const std::string &entry)
     {
-      std::vector<double> out;
-      for (const std::string &item : split(text, ','))
-        {
-          char *end = nullptr;
-          const double x = std::strtod(item.c_str(), &end);
-          if (end == item.c_str() || *end != '\0' || !std::isfinite(x))
-            throw InputError("Parameter '" + entry + "' in subsection '" +
-                             section + "': '" + item +
-                             "' is not a number. Fix: a comma-separated list "
-                             "of numbers, e.g. '0, 30, 60'.");
-          out.push_back(x);
-        }
-      return out;
+      return parse_number_list(text, section, entry);
     }
 
     std::string group_section(const unsigned int k)
@@ -129,7 +116,6 @@ namespace shearzone::validation
       prm.leave_subsection();
 
       prm.enter_subsection("DEM");
-      const DemSettings d;
       prm.declare_entry("Minimum radius", "5e-4", Double(0.),
                         "r_min (m), > 0; radii uniform in [r_min, ratio "
                         "r_min]. R and L of the runs are in r_min.");
@@ -155,7 +141,6 @@ namespace shearzone::validation
                         "run continues from its last one, bitwise).");
       prm.declare_entry("Threads", "1", Integer(1, 64),
                         "OpenMP threads of each DEM run.");
-      (void)d;
       prm.leave_subsection();
 
       for (unsigned int k = 1; k <= max_groups; ++k)

@@ -8,6 +8,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -142,6 +146,17 @@ namespace shearzone::validation
       return std::clamp(f, 0., 1.);
     }
 
+    /// Whether the run of this log finished its compression (or read it).
+    bool compressed_in(const std::string &log)
+    {
+      std::ifstream in(log);
+      std::string line;
+      while (std::getline(in, line))
+        if (line.rfind("dem: compressed to p", 0) == 0)
+          return true;
+      return false;
+    }
+
     /// The cost model of a DEM run: its particle-steps (free and wall
     /// spheres) for the shear and, where no compressed state exists yet,
     /// the compression.
@@ -274,7 +289,10 @@ namespace shearzone::validation
     {
       RunSpec spec;
       RunState state;
+      /// what is left of it
       Cost cost;
+      /// the fraction of its shear done before this command
+      double start = 0.;
     };
   } // namespace
 
@@ -362,8 +380,8 @@ namespace shearzone::validation
       }
     std::sort(speeds.begin(), speeds.end());
     // particle-steps per second of one run: the median of this campaign's
-    // finished runs, else the engine's measured rate on one core
-    // (results/dem-refraction: 5e6 to 1e7)
+    // finished runs, else the engine's measured rate on one core for
+    // frictional spheres (results/validation/README.md)
     const double speed = speeds.empty() ? 5e6 : speeds[speeds.size() / 2];
     double total_cost = 0.;
     for (Job &j : todo)
@@ -377,6 +395,7 @@ namespace shearzone::validation
             progress_of(c.run_directory(j.spec) + ".log") :
             0.;
         j.state == RunState::interrupted ? ++n_interrupted : 0;
+        j.start = done;
         const auto ti = compression_ti.find(cname);
         j.cost = dem_cost(c, j.spec, done, compress,
                           ti != compression_ti.end() ? ti->second : 200.);
@@ -448,7 +467,7 @@ namespace shearzone::validation
         return static_cast<int>(ExitCode::success);
       }
 
-    // the campaign's directory: marked as this campaign's
+    // the campaign's directory, marked as this campaign's
     fs::create_directories(runs_dir);
     write_file_atomically(c.directory + "/campaign.name", c.name + "\n");
     write_file_atomically(c.directory + "/campaign.prm", c.complete);
@@ -468,6 +487,15 @@ namespace shearzone::validation
                                         ExitCode::output_failure);
       }
 
+    // computing: this command alone in the directory (two would run the
+    // same runs; a report of what exists may be written meanwhile)
+    const int lock_fd =
+      ::open((c.directory + "/campaign.lock").c_str(), O_RDWR | O_CREAT, 0644);
+    if (lock_fd < 0 || ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0)
+      throw InputError("Parameter 'Directory' in subsection 'Campaign': another "
+                       "`shearzone validate` is working in '" + c.directory +
+                       "'. Fix: wait for it to end (or stop it; its runs "
+                       "continue from their checkpoints).");
     stop_requested.store(false);
     auto old_int = std::signal(SIGINT, validate_request_stop);
     auto old_term = std::signal(SIGTERM, validate_request_stop);
@@ -496,7 +524,7 @@ namespace shearzone::validation
     std::set<std::string> compressing;
     std::size_t next_done = 0, n_failed = 0, n_stopped = 0;
     double cost_done = 0.;
-    std::vector<bool> taken(todo.size(), false);
+    std::vector<bool> taken(todo.size(), false), running(todo.size(), false);
     const auto t0 = std::chrono::steady_clock::now();
     const auto elapsed = [&]() {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
@@ -530,6 +558,8 @@ namespace shearzone::validation
           {
             std::lock_guard<std::mutex> g(lock);
             k = take();
+            if (k)
+              running[*k] = true;
             left = std::find(taken.begin(), taken.end(), false) != taken.end();
           }
           if (!k)
@@ -556,6 +586,7 @@ namespace shearzone::validation
           const ProcessResult res =
             run_process({self, "dem", dir + ".prm"}, dir + ".log", po);
           std::lock_guard<std::mutex> g(lock);
+          running[*k] = false;
           compressing.erase(job.spec.compression_name());
           if (res.ok() && fs::is_regular_file(dir + "/summary.json"))
             {
@@ -602,9 +633,16 @@ namespace shearzone::validation
           std::lock_guard<std::mutex> g(lock);
           double going = 0.;
           for (std::size_t i = 0; i < todo.size(); ++i)
-            if (taken[i])
-              going += todo[i].cost.shear *
-                       progress_of(c.run_directory(todo[i].spec) + ".log");
+            if (running[i])
+              {
+                const std::string log = c.run_directory(todo[i].spec) + ".log";
+                // the shear done by this command: of the whole shear's cost
+                const double p = progress_of(log), p0 = todo[i].start;
+                if (p0 < 1.)
+                  going += todo[i].cost.shear / (1. - p0) * std::max(0., p - p0);
+                if (compressed_in(log))
+                  going += todo[i].cost.compression;
+              }
           const double done = cost_done + going;
           if (done > 0.)
             std::cout << "validate: " << next_done << " of " << todo.size()

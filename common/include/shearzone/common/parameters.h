@@ -60,6 +60,15 @@ namespace shearzone
                          const std::string &allowed);
 
   /**
+   * The numbers of a comma-separated list (empty items skipped); throws
+   * InputError naming @p entry of @p section and the item that is not a
+   * number.
+   */
+  std::vector<double> parse_number_list(const std::string &text,
+                                        const std::string &section,
+                                        const std::string &entry);
+
+  /**
    * Every entry @p declare declares, with its documentation and default,
    * as a parameter file (the end of a command's --help).
    */

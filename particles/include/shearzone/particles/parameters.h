@@ -208,14 +208,6 @@ namespace shearzone::particles
   };
 
   /**
-   * The numbers of a comma-separated list; throws InputError
-   * naming @p entry of @p section and the item that is not a number.
-   */
-  std::vector<double> parse_number_list(const std::string &text,
-                                        const std::string &section,
-                                        const std::string &entry);
-
-  /**
    * Read a parameter file (or, if @p is_text, parameter text) into
    * DemParameters. Throws InputError naming the line, the entry
    * and the fix for a malformed file or an unknown entry.
