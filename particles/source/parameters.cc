@@ -111,9 +111,10 @@ namespace shearzone::particles
                       "(dimensionless, >= 0), comma separated: material 0, "
                       "material 1, ...");
     prm.declare_entry("Friction mixing", "minimum",
-                      Selection("minimum|arithmetic mean|geometric mean"),
+                      Selection("minimum|arithmetic mean|geometric mean|maximum"),
                       "Friction of a contact between two materials: "
-                      "min(mu_a, mu_b), (mu_a + mu_b)/2 or sqrt(mu_a mu_b).");
+                      "min(mu_a, mu_b), (mu_a + mu_b)/2, sqrt(mu_a mu_b) or "
+                      "max(mu_a, mu_b).");
     prm.leave_subsection();
   }
 
@@ -135,6 +136,7 @@ namespace shearzone::particles
     const std::string mix = prm.get("Friction mixing");
     law.mixing = mix == "minimum"         ? FrictionMixing::minimum :
                  mix == "arithmetic mean" ? FrictionMixing::arithmetic_mean :
+                 mix == "maximum"         ? FrictionMixing::maximum :
                                             FrictionMixing::geometric_mean;
     prm.leave_subsection();
   }

@@ -526,11 +526,13 @@ TEST(Contact, FrictionMixing)
                    0.35);
   EXPECT_DOUBLE_EQ(mix_friction(FrictionMixing::geometric_mean, 0.2, 0.8),
                    0.4);
+  EXPECT_EQ(mix_friction(FrictionMixing::maximum, 0.2, 0.5), 0.5);
+  EXPECT_EQ(mix_friction(FrictionMixing::maximum, 0.5, 0.), 0.5);
   ContactParameters cp;
   cp.friction = {0., 0.3, 0.6};
   for (const FrictionMixing rule :
        {FrictionMixing::minimum, FrictionMixing::arithmetic_mean,
-        FrictionMixing::geometric_mean})
+        FrictionMixing::geometric_mean, FrictionMixing::maximum})
     {
       cp.mixing = rule;
       const ContactModel model(cp);

@@ -81,6 +81,23 @@ TEST(Campaign, GroupsExpandIntoNamedRuns)
   EXPECT_NEAR(c.runs[3].wall_speed(c.dem), 0.06, 1e-15);
 }
 
+// The friction across the interface: a run and its compressed state of
+// their own, and the DEM's rule in the parameter file.
+TEST(Campaign, FrictionMixingNamesItsRunsAndCompression)
+{
+  const auto c = read(campaign_file(
+    "mixing", "subsection Runs 1\n  set Systems = C\n  set Interface angles = "
+              "30\nend\nsubsection Runs 2\n  set Systems = C\n  set Interface "
+              "angles = 30\n  set Friction mixing = maximum\nend\n"));
+  ASSERT_EQ(c.runs.size(), 2u);
+  EXPECT_EQ(c.runs[0].name(), "C_alpha30_R40_L20_I0.03");
+  EXPECT_EQ(c.runs[1].name(), "C_alpha30_R40_L20_I0.03_mixmax");
+  EXPECT_EQ(c.runs[1].compression_name(), "C_R40_L20_mixmax");
+  EXPECT_NE(c.dem_parameter_file(c.runs[1], false)
+              .find("set Friction mixing = maximum"),
+            std::string::npos);
+}
+
 TEST(Campaign, DemParameterFileHoldsTheRunsPhysics)
 {
   const auto c = read(campaign_file(
@@ -91,7 +108,8 @@ TEST(Campaign, DemParameterFileHoldsTheRunsPhysics)
        {"set Number = 9310", "set Friction = 0.1, 0.5",
         "set Interface angle = 30", "set Interface offset = 0.1",
         "set Normal stiffness = 1150", "set Walls = split cylinder",
-        "set Target inertial number = 0.03", "set Blocks = 4"})
+        "set Target inertial number = 0.03", "set Blocks = 4",
+        "set Friction mixing = minimum"})
     EXPECT_NE(text.find(line), std::string::npos) << line << " in\n" << text;
   EXPECT_EQ(text.find("Restart file"), std::string::npos);
   EXPECT_NE(c.dem_parameter_file(c.runs[0], true).find("set Restart file = "),

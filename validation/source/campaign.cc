@@ -74,6 +74,18 @@ namespace shearzone::validation
       return parse_number_list(text, section, entry);
     }
 
+    /// "", "_mixmean", "_mixgeometric" or "_mixmax"
+    std::string mixing_suffix(const std::string &mixing)
+    {
+      if (mixing == "arithmetic mean")
+        return "_mixmean";
+      if (mixing == "geometric mean")
+        return "_mixgeometric";
+      if (mixing == "maximum")
+        return "_mixmax";
+      return "";
+    }
+
     std::string group_section(const unsigned int k)
     {
       return "Runs " + std::to_string(k);
@@ -173,6 +185,13 @@ namespace shearzone::validation
           prm.declare_entry("Engine", "native", Selection("native"),
                             "DEM engine of the group's runs: native (the "
                             "project's).");
+          prm.declare_entry("Friction mixing", "minimum",
+                            Selection("minimum|arithmetic mean|geometric "
+                                      "mean|maximum"),
+                            "Friction of the contacts between the two "
+                            "materials (the DEM's Contact/Friction mixing): "
+                            "min(mu1, mu2), their arithmetic or geometric "
+                            "mean, or max(mu1, mu2).");
           prm.leave_subsection();
         }
 
@@ -259,12 +278,13 @@ namespace shearzone::validation
            std::to_string(blocks);
     if (engine != "native")
       n += "_" + engine;
-    return n;
+    return n + mixing_suffix(mixing);
   }
 
   std::string RunSpec::compression_name() const
   {
-    return system.name + "_R" + number(radius) + "_L" + number(length);
+    return system.name + "_R" + number(radius) + "_L" + number(length) +
+           mixing_suffix(mixing);
   }
 
   unsigned int RunSpec::spheres(const DemSettings &dem) const
@@ -312,6 +332,7 @@ namespace shearzone::validation
       << "  set Damping = restitution\n"
       << "  set Restitution coefficient = " << exact(dem.restitution) << "\n"
       << "  set Friction = " << exact(r.system.mu1) << ", " << exact(r.system.mu2) << "\n"
+      << "  set Friction mixing = " << r.mixing << "\n"
       << "end\n"
       << "subsection Box\n"
       << "  set Walls = split cylinder\n"
@@ -419,6 +440,7 @@ namespace shearzone::validation
         base.averaging = prm.get_double("Averaging displacement");
         base.blocks = prm.get_integer("Blocks");
         base.engine = prm.get("Engine");
+        base.mixing = prm.get("Friction mixing");
         prm.leave_subsection();
         if (systems.empty())
           continue;

@@ -66,6 +66,35 @@ namespace shearzone::validation
       missing
     };
 
+    /// The value of ENTRY in a parameter file (its first "set ENTRY ="
+    /// line), empty if absent.
+    std::string parameter_of(const std::string &file, const std::string &entry)
+    {
+      std::ifstream in(file);
+      std::string line;
+      while (std::getline(in, line))
+        {
+          const auto a = line.find_first_not_of(" \t");
+          if (a == std::string::npos || line.compare(a, 4, "set ") != 0)
+            continue;
+          const auto eq = line.find('=', a);
+          if (eq == std::string::npos)
+            continue;
+          std::string name = line.substr(a + 4, eq - a - 4);
+          name.erase(name.find_last_not_of(" \t") + 1);
+          if (name != entry)
+            continue;
+          std::string value = line.substr(eq + 1);
+          const auto hash = value.find('#');
+          if (hash != std::string::npos)
+            value.erase(hash);
+          value.erase(0, value.find_first_not_of(" \t"));
+          value.erase(value.find_last_not_of(" \t") + 1);
+          return value;
+        }
+      return "";
+    }
+
     /// A run's state and, if it exists, its summary; throws InputError if
     /// runs/NAME holds a run of other parameters.
     RunState run_state(const Campaign &c, const RunSpec &r, json *summary)
@@ -107,6 +136,9 @@ namespace shearzone::validation
           if (!close(s.value("averaged_wall_displacement_over_d", -1.),
                      r.averaging))
             wrong.push_back("averaging window");
+          if (parameter_of(dir + "/parameters.prm", "Friction mixing") !=
+              r.mixing)
+            wrong.push_back("friction mixing");
           if (!wrong.empty())
             {
               std::string w;

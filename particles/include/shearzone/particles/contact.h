@@ -58,7 +58,9 @@ namespace shearzone::particles
     /// mu_ij = (mu_i + mu_j) / 2
     arithmetic_mean,
     /// mu_ij = sqrt(mu_i mu_j)
-    geometric_mean
+    geometric_mean,
+    /// mu_ij = max(mu_i, mu_j): the rougher surface governs
+    maximum
   };
 
   /// Parameters of the contact law (README, "Contact law").

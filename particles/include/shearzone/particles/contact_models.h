@@ -262,6 +262,8 @@ namespace shearzone::particles
           return 0.5 * (a + b);
         case FrictionMixing::geometric_mean:
           return std::sqrt(a * b);
+        case FrictionMixing::maximum:
+          return std::max(a, b);
       }
     return std::min(a, b);
   }

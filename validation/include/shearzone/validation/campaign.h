@@ -64,12 +64,18 @@ namespace shearzone::validation
     unsigned int blocks = 4;
     /// native (the project's engine)
     std::string engine = "native";
+    /// the friction of contacts between the materials (the DEM's
+    /// `Contact/Friction mixing`): minimum, arithmetic mean, geometric
+    /// mean or maximum
+    std::string mixing = "minimum";
 
-    /// SYSTEM_alphaA[_cC]_RR_LL_II[_TT_WW_BB], the sampling part only where
-    /// it differs from 10, 40, 4
+    /// SYSTEM_alphaA[_cC]_RR_LL_II[_TT_WW_BB][_mixM], the sampling part
+    /// only where it differs from 10, 40, 4, the mixing where it is not
+    /// the minimum (M: mean, geometric, max)
     std::string name() const;
-    /// the compressed state it shares with the runs of the same system and
-    /// size: SYSTEM_RR_LL (mu1, mu2 in the state's own check)
+    /// the compressed state it shares with the runs of the same system,
+    /// size and mixing: SYSTEM_RR_LL[_mixM] (mu1, mu2 in the state's own
+    /// check)
     std::string compression_name() const;
     /// spheres for its radius at a volume fraction of about 0.6
     unsigned int spheres(const DemSettings &dem) const;
