@@ -316,6 +316,41 @@ namespace shearzone::validation
       return rc;
     }
 
+    /// The continuum solves of a finished run: each model's parameter
+    /// file, solved again only where it changed (a new calibration, a new
+    /// run). Counts the solves done and failed; false if stopped.
+    bool solve_models(const Campaign &c, const RunSpec &r, const json &summary,
+                      const std::string &self, std::size_t &solved,
+                      std::size_t &failed)
+    {
+      for (const std::string &m : c.models)
+        {
+          if (stop_requested.load())
+            return false;
+          const std::string base = c.run_directory(r) + "." + m;
+          const std::string text =
+            model_parameter_file(c, r, summary.dump(), m);
+          if (fs::is_regular_file(base + "/summary.json") &&
+              fs::is_regular_file(base + ".prm") && read_text(base + ".prm") == text)
+            continue;
+          write_file_atomically(base + ".prm", text);
+          ProcessOptions po;
+          po.stop = &stop_requested;
+          const ProcessResult res =
+            run_process({self, "run", base + ".prm"}, base + ".log", po);
+          if (!res.ok())
+            {
+              ++failed;
+              std::cout << "validate: [" << r.name() << "] the " << m
+                        << " solve failed with exit code " << res.exit_code
+                        << " (see " << base << ".log)" << std::endl;
+            }
+          else
+            ++solved;
+        }
+      return true;
+    }
+
     /// A DEM run to do.
     struct Job
     {
@@ -555,6 +590,7 @@ namespace shearzone::validation
     std::mutex lock;
     std::set<std::string> compressing;
     std::size_t next_done = 0, n_failed = 0, n_stopped = 0;
+    std::size_t solved = 0, n_solve_failed = 0;
     double cost_done = 0.;
     std::vector<bool> taken(todo.size(), false), running(todo.size(), false);
     const auto t0 = std::chrono::steady_clock::now();
@@ -617,6 +653,28 @@ namespace shearzone::validation
           po.stop = &stop_requested;
           const ProcessResult res =
             run_process({self, "dem", dir + ".prm"}, dir + ".log", po);
+          if (res.ok() && fs::is_regular_file(dir + "/summary.json"))
+            {
+              // its continuum solves at once (seconds), so that a report of
+              // a campaign stopped later holds them
+              json s;
+              std::size_t ok = 0, bad = 0;
+              try
+                {
+                  run_state(c, job.spec, &s);
+                  solve_models(c, job.spec, s, self, ok, bad);
+                }
+              catch (const std::exception &e)
+                {
+                  ++bad;
+                  std::cout << "validate: [" << job.spec.name()
+                            << "] its continuum solves failed: " << e.what()
+                            << std::endl;
+                }
+              std::lock_guard<std::mutex> g(lock);
+              solved += ok;
+              n_solve_failed += bad;
+            }
           std::lock_guard<std::mutex> g(lock);
           running[*k] = false;
           compressing.erase(job.spec.compression_name());
@@ -720,37 +778,12 @@ namespace shearzone::validation
 
     // 4. the continuum solves of every finished run (again where the
     // calibration or the run changed their parameters)
-    std::size_t solved = 0, n_solve_failed = 0;
     for (const RunSpec &r : c.runs)
       {
         const auto it = summaries.find(r.name());
-        if (it == summaries.end())
-          continue;
-        for (const std::string &m : c.models)
-          {
-            if (stop_requested.load())
-              return static_cast<int>(ExitCode::interrupted);
-            const std::string base = c.run_directory(r) + "." + m;
-            const std::string text =
-              model_parameter_file(c, r, it->second.dump(), m);
-            if (fs::is_regular_file(base + "/summary.json") &&
-                fs::is_regular_file(base + ".prm") && read_text(base + ".prm") == text)
-              continue;
-            write_file_atomically(base + ".prm", text);
-            ProcessOptions po;
-            po.stop = &stop_requested;
-            const ProcessResult res = run_process({self, "run", base + ".prm"},
-                                                  base + ".log", po);
-            if (!res.ok())
-              {
-                ++n_solve_failed;
-                std::cout << "validate: [" << r.name() << "] the " << m
-                          << " solve failed with exit code " << res.exit_code
-                          << " (see " << base << ".log)" << std::endl;
-              }
-            else
-              ++solved;
-          }
+        if (it != summaries.end() &&
+            !solve_models(c, r, it->second, self, solved, n_solve_failed))
+          return static_cast<int>(ExitCode::interrupted);
       }
     if (solved > 0)
       std::cout << "validate: " << solved << " continuum solves done" << std::endl;
