@@ -1168,11 +1168,20 @@ def page(report, directory, figures, errors, colours):
         "<b>Models.</b> Continuum solutions with the calibrated laws "
         "(their names); DEM values carry standard errors of block means, "
         "models none.",
-        "<b>Verdicts.</b> The difference between model and DEM in "
-        "standard errors and in percent, as <code>shearzone validate</code> "
-        "computes them (signed where it gives a sign); pass/fail as it "
-        "decides under the tolerances above. &ldquo;%s&rdquo;: not "
-        "available." % DASH]
+        "<b>Zone width.</b> At each station, a point of the centre line "
+        "A &ndash; P &ndash; B (P: the DEM's centre-line crossing) at a "
+        "fraction of its segment from P, s its signed distance from P "
+        "(&lt; 0 in material 1): the distance between the velocity levels "
+        "u = &minus;V/4 and +V/4 (25 % and 75 % of the walls' jump) along "
+        "the segment's normal, in grain diameters d; the same definition "
+        "for the DEM and every model; DEM errors from the window's blocks. "
+        "A model's width below its sampling grid's spacing is the grid's.",
+        "<b>Verdicts.</b> Difference in standard errors: (model &minus; "
+        "DEM) / sqrt(err_DEM&sup2; + err_model&sup2;); in percent: 100 "
+        "(model &minus; DEM) / |DEM|. Pass: within the tolerance in "
+        "standard errors, or in percent where the DEM value has no error; "
+        "the velocity RMS (in V) below its tolerance. &ldquo;%s&rdquo;: "
+        "not available." % DASH]
     d.raw("<h2>Reading guide</h2><ul>%s</ul>"
           % "".join("<li>%s</li>" % g for g in guide),
           "\n## Reading guide\n\n" + "".join(
