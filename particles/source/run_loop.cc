@@ -29,6 +29,12 @@ namespace shearzone::particles
 
   PhaseEnd RunLoop::run(const RunPhase &phase)
   {
+    if (!started_)
+      {
+        // a restart reads its state after the loop was made
+        first_step_ = engine_.steps();
+        started_ = true;
+      }
     phase_t0_ = Clock::now();
     last_progress_ = phase_t0_;
     while (!(phase.finished && phase.finished()))

@@ -76,6 +76,18 @@ TEST(RunLoop, OrderOfSamplesCheckpointsAndStops)
   EXPECT_EQ(RunLoop::restore(again, file, 7), "state");
   EXPECT_EQ(again.steps(), 10u);
   EXPECT_THROW(RunLoop::restore(again, file, 8), InputError);
+  // a loop made before its state is read counts only the steps it runs
+  // itself in its rate
+  Engine restarted = make_set_up_engine(prm);
+  RunLoop continued(restarted, schedule, 7, file,
+                    []() { return std::string("state"); },
+                    [](const std::string &) {});
+  RunLoop::restore(restarted, file, 7);
+  RunPhase more;
+  more.finished = [&]() { return restarted.steps() >= 13; };
+  EXPECT_EQ(continued.run(more), PhaseEnd::finished);
+  EXPECT_EQ(continued.steps(), 13u);
+  EXPECT_EQ(continued.steps_done(), 3u);
   std::filesystem::remove(file);
 }
 

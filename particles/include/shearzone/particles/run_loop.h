@@ -129,12 +129,13 @@ namespace shearzone::particles
     /// phase started
     double elapsed() const;
     double phase_elapsed() const;
-    /// steps done since construction
+    /// steps this loop has run: since its first run(), so that the steps
+    /// of a checkpoint or compressed state read before it do not count
     std::uint64_t steps_done() const;
     /// the engine's steps (those before a restart included)
     std::uint64_t steps() const { return engine_.steps(); }
-    /// particle-steps per wall second since construction (0 before any
-    /// time has passed)
+    /// particle-steps per wall second: steps_done() over elapsed() (0
+    /// before any time has passed)
     double particle_steps_per_second() const;
 
     /**
@@ -155,6 +156,7 @@ namespace shearzone::particles
     Clock::time_point t0_, phase_t0_, last_progress_;
     double last_checkpoint_ = 0.;
     std::uint64_t first_step_;
+    bool started_ = false;
   };
 
   /**
