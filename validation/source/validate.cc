@@ -316,6 +316,26 @@ namespace shearzone::validation
       return rc;
     }
 
+    /// Whether the solve of @p model for the finished run @p r exists with
+    /// the parameter file the campaign would write now (@p text).
+    bool solve_is_current(const Campaign &c, const RunSpec &r,
+                          const std::string &model, const std::string &text)
+    {
+      const std::string base = c.run_directory(r) + "." + model;
+      return fs::is_regular_file(base + "/summary.json") &&
+             fs::is_regular_file(base + ".prm") && read_text(base + ".prm") == text;
+    }
+
+    /// Wall seconds of @p cost particle-steps at @p speed per run, @p jobs
+    /// of the @p runs at a time.
+    double wall_estimate(const double cost, const double speed,
+                         const unsigned int jobs, const std::size_t runs)
+    {
+      const std::size_t parallel =
+        std::max<std::size_t>(1, std::min<std::size_t>(jobs, runs));
+      return cost / speed / parallel;
+    }
+
     /// The continuum solves of a finished run: each model's parameter
     /// file, solved again only where it changed (a new calibration, a new
     /// run). Counts the solves done and failed; false if stopped.
@@ -330,8 +350,7 @@ namespace shearzone::validation
           const std::string base = c.run_directory(r) + "." + m;
           const std::string text =
             model_parameter_file(c, r, summary.dump(), m);
-          if (fs::is_regular_file(base + "/summary.json") &&
-              fs::is_regular_file(base + ".prm") && read_text(base + ".prm") == text)
+          if (solve_is_current(c, r, m, text))
             continue;
           write_file_atomically(base + ".prm", text);
           ProcessOptions po;
@@ -474,10 +493,8 @@ namespace shearzone::validation
         {
           const auto it = std::find_if(c.runs.begin(), c.runs.end(),
                                        [&](const RunSpec &r) { return r.name() == name; });
-          const std::string prm = c.run_directory(*it) + "." + m + ".prm";
-          if (!(fs::is_regular_file(c.run_directory(*it) + "." + m + "/summary.json") &&
-                fs::is_regular_file(prm) &&
-                read_text(prm) == model_parameter_file(c, *it, s.dump(), m)))
+          if (!solve_is_current(c, *it, m,
+                                model_parameter_file(c, *it, s.dump(), m)))
             ++n_models;
         }
     n_models += todo.size() * c.models.size();
@@ -528,7 +545,7 @@ namespace shearzone::validation
                   << " particle-steps/s per run (" 
                   << (speeds.empty() ? "the engine's rate on one core"
                                      : "the median of the finished runs")
-                  << "), " << minutes(total_cost / speed / std::max(1u, std::min<unsigned>(c.jobs, todo.size() ? todo.size() : 1)))
+                  << "), " << minutes(wall_estimate(total_cost, speed, c.jobs, todo.size()))
                   << " with " << c.jobs << " at a time; nothing was run"
                   << std::endl;
         return static_cast<int>(ExitCode::success);
@@ -599,7 +616,7 @@ namespace shearzone::validation
         .count();
     };
     std::cout << "validate: " << todo.size() << " DEM runs, " << c.jobs
-              << " at a time, about " << minutes(total_cost / speed / std::max(1u, std::min<unsigned>(c.jobs, std::max<std::size_t>(todo.size(), 1))))
+              << " at a time, about " << minutes(wall_estimate(total_cost, speed, c.jobs, todo.size()))
               << " (from the cost model at " << std::setprecision(3) << speed
               << " particle-steps/s per run)" << std::endl;
     const auto take = [&]() -> std::optional<std::size_t> {
