@@ -214,6 +214,10 @@ namespace shearzone::particles
         return CoarseGrainer(-extent, extent, -extent, extent, h, w, cp.length);
       }
       void check_servo_gain() const;
+      /// the spheres (positions and radii over @p r, material, group; with
+      /// their mean axial velocity over the window) into @p file
+      void write_spheres(const std::string &file, double r,
+                         bool with_velocity) const;
       void restore(const std::string &file, std::uint64_t file_hash);
       std::string state() const;
       void sample(const std::string &row);
@@ -318,6 +322,29 @@ namespace shearzone::particles
       series_file.open(dir + "/timeseries.csv", series);
       // the wall's inner radius (also that of a restored state)
       radius = wall_radius(engine, frame);
+    }
+
+    void SplitCylinderRun::write_spheres(const std::string &file,
+                                         const double r,
+                                         const bool with_velocity) const
+    {
+      const Particles &q = engine.particles();
+      std::vector<std::string> header{"x_over_R", "y_over_R", "radius_over_R",
+                                      "material", "group"};
+      if (with_velocity)
+        header.push_back("mean_vz_over_V");
+      CsvWriter f(header);
+      for (std::size_t i = 0; i < q.size(); ++i)
+        {
+          std::vector<CsvCell> row{(q.x[i].x - frame.cx) / r,
+                                   (q.x[i].y - frame.cy) / r, q.radius[i] / r,
+                                   static_cast<long long>(q.material[i]),
+                                   static_cast<long long>(q.group[i])};
+          if (with_velocity)
+            row.push_back(vz_sum[q.id[i]] / n_samples / V);
+          f.add_row(row);
+        }
+      f.write(file);
     }
 
     void SplitCylinderRun::check_servo_gain() const
@@ -486,9 +513,13 @@ namespace shearzone::particles
           const geometry::SplitCylinder geom(radius, alpha,
                                              cp.interface_offset * radius);
           Particles &q = engine.particles();
-          for (std::size_t i = 0; i < q.size(); ++i)
-            q.material[i] =
-              geom.material({{q.x[i].x - frame.cx, q.x[i].y - frame.cy}}) == 1 ? 0 : 1;
+          // the materials by the side of the interface now, or as they
+          // were placed and compressed (Preparation = own materials)
+          if (cp.preparation == "first material")
+            for (std::size_t i = 0; i < q.size(); ++i)
+              q.material[i] =
+                geom.material({{q.x[i].x - frame.cx, q.x[i].y - frame.cy}}) == 1 ? 0 : 1;
+          write_spheres(dir + "/spheres_shear_start.csv", radius, false);
           engine.walls()[0].velocity = {0., 0., 0.5 * V};
           engine.walls()[1].velocity = {0., 0., -0.5 * V};
           t_start = engine.time();
@@ -696,16 +727,7 @@ namespace shearzone::particles
       {
         // the spheres at the end, with their mean axial velocity over the
         // window (the paper's Fig. 1b marks the slow ones)
-        const Particles &q = engine.particles();
-        CsvWriter f({"x_over_R", "y_over_R", "radius_over_R", "material",
-                     "group", "mean_vz_over_V"});
-        for (std::size_t i = 0; i < q.size(); ++i)
-          f.add_row({(q.x[i].x - frame.cx) / r_mean,
-                     (q.x[i].y - frame.cy) / r_mean, q.radius[i] / r_mean,
-                     static_cast<long long>(q.material[i]),
-                     static_cast<long long>(q.group[i]),
-                     vz_sum[q.id[i]] / n_samples / V});
-        f.write(dir + "/spheres.csv");
+        write_spheres(dir + "/spheres.csv", r_mean, true);
       }
       write_snapshot(engine, dir + "/snapshot_end.h5");
       write_xdmf({{"snapshot_start.h5", 0., engine.particles().size()},
@@ -794,6 +816,8 @@ namespace shearzone::particles
       j["interface_angle_deg"] = cp.interface_angle;
       j["interface_offset_over_R"] = cp.interface_offset;
       j["frictions"] = prm.contact.law.friction;
+      j["wall_roughness"] = cp.wall_roughness;
+      j["preparation"] = cp.preparation;
       out->write_summary(*loop, j);
       draw_with_script("plot_cylinder.py", dir);
       out->commit();

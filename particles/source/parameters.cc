@@ -389,6 +389,21 @@ namespace shearzone::particles
                       "only in the interface, the wall speed, the "
                       "displacements and the coarse-graining share it. "
                       "Empty: neither.");
+    prm.declare_entry("Wall roughness", "random", Selection("random|lattice"),
+                      "random: wall spheres with radii drawn from the "
+                      "spheres' distribution, centres jittered radially by "
+                      "+-r_min/2; lattice: equal wall spheres of radius "
+                      "r_max on the same staggered rings, no jitter (a "
+                      "smoother wall).");
+    prm.declare_entry("Preparation", "first material",
+                      Selection("first material|own materials"),
+                      "first material: every sphere is compressed with "
+                      "material 0's friction and the materials are set by "
+                      "the side of the interface when the shear starts (so "
+                      "the shear starts from the nominal interface); own "
+                      "materials: the materials are set by the side of the "
+                      "interface at the random placement, each compressed "
+                      "with its own friction, and kept.");
     prm.leave_subsection();
   }
 
@@ -407,6 +422,8 @@ namespace shearzone::particles
     grid_spacing = prm.get_double("Grid spacing");
     blocks = prm.get_integer("Blocks");
     compressed_state = prm.get("Compressed state");
+    wall_roughness = prm.get("Wall roughness");
+    preparation = prm.get("Preparation");
     prm.leave_subsection();
   }
 
@@ -509,9 +526,19 @@ namespace shearzone::particles
       << ' ' << pressure.servo_velocity << ' ' << run.time_step << ' '
       << run.skin << ' ' << run.overlap_limit;
     // the split cylinder's entries only where they matter, so that the
-    // hashes of other scenes (and their checkpoints) are unchanged
+    // hashes of other scenes (and their checkpoints) are unchanged; the
+    // wall and the preparation only where they are not the defaults (a
+    // preparation with the materials placed first compresses each
+    // interface differently)
+    std::ostringstream variant;
+    variant.precision(17);
+    if (cylinder.wall_roughness != "random")
+      variant << " wall " << cylinder.wall_roughness;
+    if (cylinder.preparation != "first material")
+      variant << " preparation " << cylinder.preparation << ' '
+              << cylinder.interface_angle << ' ' << cylinder.interface_offset;
     if (box.walls == "split cylinder" && !with_shear)
-      s << ' ' << cylinder.length << " compression";
+      s << ' ' << cylinder.length << " compression" << variant.str();
     else if (box.walls == "split cylinder")
       s << ' ' << cylinder.length << ' ' << cylinder.interface_angle << ' '
         << cylinder.interface_offset << ' ' << cylinder.wall_speed << ' '
@@ -519,7 +546,7 @@ namespace shearzone::particles
         << cylinder.transient_displacement << ' '
         << cylinder.averaging_displacement << ' ' << cylinder.sample_interval
         << ' ' << cylinder.kernel_width << ' ' << cylinder.grid_spacing << ' '
-        << cylinder.blocks;
+        << cylinder.blocks << variant.str();
     return fnv1a(s.str());
   }
 

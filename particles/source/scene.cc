@@ -1,4 +1,5 @@
 #include <shearzone/common/parameters.h>
+#include <shearzone/geometry/split_cylinder.h>
 #include <shearzone/particles/scene.h>
 
 #include <algorithm>
@@ -118,9 +119,19 @@ namespace shearzone::particles
       random_placement(box, {fr.cx - fr.radius, fr.cy - fr.radius, 0.},
                        {fr.cx + fr.radius, fr.cy + fr.radius, L}, radii,
                        pp.seed + 1, inside);
+    // the materials: all 0 until the shear starts, or (Preparation = own
+    // materials) by the side of the interface at the placement radius,
+    // which the affine compression keeps
+    const auto &cp = prm.cylinder;
+    const bool own = cp.preparation == "own materials";
+    const geometry::SplitCylinder geom(fr.radius, cp.interface_angle * M_PI / 180.,
+                                       cp.interface_offset * fr.radius);
+    const auto material_at = [&](const Vec3 &c) -> unsigned int {
+      return own && geom.material({{c.x - fr.cx, c.y - fr.cy}}) == 2 ? 1 : 0;
+    };
     Particles p;
     for (std::size_t i = 0; i < x.size(); ++i)
-      p.add(x[i], radii[i], pp.density, 0, 0);
+      p.add(x[i], radii[i], pp.density, material_at(x[i]), 0);
     // centres at R0 + r_max + r_min/2 +- r_min/2: no wall sphere reaches
     // inside R0, where the free spheres are
     const double rw = fr.radius + rmax + 0.5 * pp.min_radius;
@@ -128,6 +139,7 @@ namespace shearzone::particles
     const int nt = std::max(8, static_cast<int>(2. * M_PI * rw / (2. * rmax)));
     const auto wr = uniform_radii(static_cast<std::size_t>(nz) * nt,
                                   pp.min_radius, pp.radius_ratio, pp.seed + 2);
+    const bool lattice = cp.wall_roughness == "lattice";
     std::mt19937_64 rng(pp.seed + 3);
     std::size_t k = 0;
     for (int iz = 0; iz < nz; ++iz)
@@ -137,10 +149,14 @@ namespace shearzone::particles
           const double th = 2. * M_PI * (it + 0.5 * (iz % 2) + 0.25) / nt;
           const double jitter =
             pp.min_radius * ((rng() >> 11) * 0x1.0p-53 - 0.5);
-          const double r = rw + jitter;
-          const double y = fr.cy + r * std::sin(th);
-          p.add({fr.cx + r * std::cos(th), y, (iz + 0.5) * L / nz}, wr[k++],
-                pp.density, 0, y > fr.cy ? 1 : 2);
+          // the lattice wall: equal spheres of r_max at centres R0 + r_max +
+          // r_min/2, whose inner surface lies at R0 + r_min/2 all round
+          const double r = lattice ? rw : rw + jitter;
+          const double rad = lattice ? rmax : wr[k];
+          ++k;
+          const Vec3 c{fr.cx + r * std::cos(th), fr.cy + r * std::sin(th),
+                       (iz + 0.5) * L / nz};
+          p.add(c, rad, pp.density, material_at(c), c.y > fr.cy ? 1 : 2);
         }
     EngineParameters ep;
     ep.skin = prm.run.skin * pp.min_radius;

@@ -7,6 +7,7 @@
 #include <shearzone/common/errors.h>
 #include <shearzone/geometry/split_cylinder.h>
 #include <shearzone/particles/run.h>
+#include <shearzone/particles/scene.h>
 
 #include <deal.II/base/mpi.h>
 
@@ -523,4 +524,78 @@ TEST(SplitCylinder, BadInput)
   refused("subsection Pressure control\n  set Pressure = 100\n"
           "  set Servo rate = 1e7\nend\n",
           "Servo rate");
+}
+
+// The wall's roughness and the preparation: the lattice wall is equal
+// spheres of r_max with their inner surface at R0 + r_min/2 all round,
+// the default wall's radii and radial positions scatter; with its own
+// materials placed first every sphere's material is the side of the
+// interface it was placed on, by default all are material 0 until the
+// shear starts. The hashes change only where the state does: the default
+// compression is shared by every interface, the own-materials one is not.
+TEST(SplitCylinder, WallRoughnessAndPreparation)
+{
+  using namespace shearzone::particles;
+  const auto prm_of = [](const std::string &cyl) {
+    return read_parameters(
+      "subsection Particles\n  set Number = 400\n  set Minimum radius = 5e-4\n"
+      "  set Radius ratio = 1.3\nend\n"
+      "subsection Box\n  set Walls = split cylinder\nend\n"
+      "subsection Contact\n  set Friction = 0, 0.5\nend\n"
+      "subsection Pressure control\n  set Pressure = 100\nend\n"
+      "subsection Split cylinder\n  set Length = 0.004\n" + cyl + "end\n",
+      true);
+  };
+  const DemParameters random = prm_of(""),
+                      lattice = prm_of("  set Wall roughness = lattice\n"),
+                      own30 = prm_of("  set Preparation = own materials\n"),
+                      own45 = prm_of("  set Preparation = own materials\n"
+                                     "  set Interface angle = 45\n"),
+                      default45 = prm_of("  set Interface angle = 45\n");
+  const double rmin = 5e-4, rmax = 1.3 * rmin;
+  const CylinderFrame fr = cylinder_frame(random);
+
+  const Engine er = make_engine(random), el = make_engine(lattice);
+  const Particles &pr = er.particles(), &pl = el.particles();
+  ASSERT_EQ(pr.size(), pl.size());
+  double r_lo = 1e9, r_hi = 0., d_lo = 1e9, d_hi = 0.;
+  std::size_t n_wall = 0;
+  for (std::size_t i = 0; i < pl.size(); ++i)
+    {
+      EXPECT_EQ(pr.group[i], pl.group[i]);
+      if (pl.group[i] == 0)
+        continue;
+      ++n_wall;
+      EXPECT_DOUBLE_EQ(pl.radius[i], rmax);
+      EXPECT_NEAR(std::hypot(pl.x[i].x - fr.cx, pl.x[i].y - fr.cy) - pl.radius[i],
+                  fr.radius + 0.5 * rmin, 1e-12);
+      r_lo = std::min(r_lo, pr.radius[i]);
+      r_hi = std::max(r_hi, pr.radius[i]);
+      const double d = std::hypot(pr.x[i].x - fr.cx, pr.x[i].y - fr.cy);
+      d_lo = std::min(d_lo, d);
+      d_hi = std::max(d_hi, d);
+    }
+  EXPECT_GT(n_wall, 100u);
+  EXPECT_GT(r_hi - r_lo, 0.2 * rmin);
+  EXPECT_GT(d_hi - d_lo, 0.8 * rmin);
+
+  const Engine eo = make_engine(own30);
+  const shearzone::geometry::SplitCylinder geom(fr.radius, M_PI / 6., 0.);
+  std::size_t n[2] = {0, 0};
+  for (std::size_t i = 0; i < eo.particles().size(); ++i)
+    {
+      const auto &x = eo.particles().x[i];
+      const unsigned int side = geom.material({{x.x - fr.cx, x.y - fr.cy}});
+      EXPECT_EQ(eo.particles().material[i], side == 1 ? 0u : 1u);
+      ++n[eo.particles().material[i]];
+      EXPECT_EQ(pr.material[i], 0u);
+    }
+  EXPECT_GT(n[0], 150u);
+  EXPECT_GT(n[1], 150u);
+
+  EXPECT_EQ(random.compression_hash(), default45.compression_hash());
+  EXPECT_NE(random.physics_hash(), default45.physics_hash());
+  EXPECT_NE(random.compression_hash(), lattice.compression_hash());
+  EXPECT_NE(random.compression_hash(), own30.compression_hash());
+  EXPECT_NE(own30.compression_hash(), own45.compression_hash());
 }

@@ -232,3 +232,71 @@ TEST(StationProfiles, ErrorsFromTheBlocks)
   EXPECT_FALSE(q[0].width_error.has_value());
   EXPECT_TRUE(q[0].error.empty());
 }
+
+// The wall and the preparation: names, the compressed state they share
+// (the own-materials preparation compresses each interface anew), the
+// DEM entries only where they are not the defaults, and the reference
+// group of each run.
+TEST(Campaign, WallAndPreparationNameTheirRunsAndCompression)
+{
+  const auto c = read(campaign_file(
+    "variants", "subsection Runs 1\n  set Systems = C\n  set Interface angles = "
+                "30\nend\nsubsection Runs 2\n  set Systems = C\n  set Interface "
+                "angles = 30\n  set Wall roughness = lattice\nend\n"
+                "subsection Runs 3\n  set Systems = C\n  set Interface angles = "
+                "30, 45\n  set Preparation = own materials\nend\n"));
+  ASSERT_EQ(c.runs.size(), 4u);
+  EXPECT_EQ(c.runs[1].name(), "C_alpha30_R40_L20_I0.03_wallL");
+  EXPECT_EQ(c.runs[1].compression_name(), "C_R40_L20_wallL");
+  EXPECT_EQ(c.runs[2].name(), "C_alpha30_R40_L20_I0.03_prepOwn");
+  EXPECT_EQ(c.runs[2].compression_name(), "C_alpha30_R40_L20_prepOwn");
+  EXPECT_EQ(c.runs[3].compression_name(), "C_alpha45_R40_L20_prepOwn");
+  EXPECT_EQ(c.runs[0].group, 1u);
+  EXPECT_EQ(c.runs[1].group, 2u);
+  EXPECT_EQ(c.runs[3].group, 3u);
+  const std::string plain = c.dem_parameter_file(c.runs[0], false);
+  EXPECT_EQ(plain.find("Wall roughness"), std::string::npos);
+  EXPECT_EQ(plain.find("Preparation"), std::string::npos);
+  EXPECT_NE(c.dem_parameter_file(c.runs[1], false).find("set Wall roughness = lattice"),
+            std::string::npos);
+  EXPECT_NE(c.dem_parameter_file(c.runs[2], false).find("set Preparation = own materials"),
+            std::string::npos);
+}
+
+// The centre line against another interface: a straight zone along y = 0
+// (u = tanh(y / w) / 2) crosses the line x cos a - y sin a = c at (c /
+// cos a, 0), where the lines to A and B make the angle a with its normal
+// if c = 0, and the angles of angles_from_point() in general.
+TEST(CentreCrossing, OfAStraightZoneOnATiltedShiftedInterface)
+{
+  std::vector<double> x, y, v;
+  std::vector<unsigned char> ok;
+  for (int j = 0; j < 201; ++j)
+    for (int i = 0; i < 201; ++i)
+      {
+        x.push_back(-1. + 0.01 * i);
+        y.push_back(-1. + 0.01 * j);
+        v.push_back(0.5 * std::tanh(y.back() / 0.05));
+        ok.push_back(std::hypot(x.back(), y.back()) < 0.98);
+      }
+  const auto u = geometry::GridField::from_nodes(x, y, v, ok);
+  for (const auto &[a, c] : std::vector<std::pair<double, double>>{
+         {30., 0.}, {28.6, -0.018}, {58.3, 0.012}})
+    {
+      const geometry::SplitCylinder g(1., a * M_PI / 180., c);
+      const auto x0 = centre_crossing(u, g, 0.005);
+      ASSERT_TRUE(x0.has_value()) << a;
+      EXPECT_NEAR(x0->point[0], c / std::cos(a * M_PI / 180.), 1e-3) << a;
+      EXPECT_NEAR(x0->point[1], 0., 1e-3) << a;
+      const auto ang = g.angles_from_point({{c / std::cos(a * M_PI / 180.), 0.}});
+      EXPECT_NEAR(x0->phi1_deg, ang[0] * 180. / M_PI, 0.05) << a;
+      EXPECT_NEAR(x0->phi2_deg, ang[1] * 180. / M_PI, 0.05) << a;
+      if (c == 0.)
+        EXPECT_NEAR(x0->phi1_deg, a, 0.05);
+    }
+  // a field without a sign change has no crossing
+  std::vector<double> w(v.size(), 0.3);
+  EXPECT_FALSE(centre_crossing(geometry::GridField::from_nodes(x, y, w, ok),
+                               geometry::SplitCylinder(1., 0.5, 0.), 0.005)
+                 .has_value());
+}

@@ -86,6 +86,19 @@ namespace shearzone::validation
       return "";
     }
 
+    /// "[_wallL][_prepOwn]": the wall where it is not random, the
+    /// preparation where it is not the first material
+    std::string variant_suffix(const std::string &wall,
+                               const std::string &preparation)
+    {
+      std::string n;
+      if (wall == "lattice")
+        n += "_wallL";
+      if (preparation == "own materials")
+        n += "_prepOwn";
+      return n;
+    }
+
     std::string group_section(const unsigned int k)
     {
       return "Runs " + std::to_string(k);
@@ -192,6 +205,20 @@ namespace shearzone::validation
                             "materials (the DEM's Contact/Friction mixing): "
                             "min(mu1, mu2), their arithmetic or geometric "
                             "mean, or max(mu1, mu2).");
+          prm.declare_entry("Wall roughness", "random",
+                            Selection("random|lattice"),
+                            "The DEM's wall (its Split cylinder/Wall "
+                            "roughness): random (radii from the spheres' "
+                            "distribution, jittered radially) or lattice "
+                            "(equal spheres of r_max, no jitter).");
+          prm.declare_entry("Preparation", "first material",
+                            Selection("first material|own materials"),
+                            "The DEM's preparation (its Split cylinder/"
+                            "Preparation): first material (compressed with "
+                            "material 1's friction, the materials set by the "
+                            "side of the interface when the shear starts) or "
+                            "own materials (set at the placement, each "
+                            "compressed with its own friction).");
           prm.leave_subsection();
         }
 
@@ -278,13 +305,20 @@ namespace shearzone::validation
            std::to_string(blocks);
     if (engine != "native")
       n += "_" + engine;
-    return n + mixing_suffix(mixing);
+    return n + mixing_suffix(mixing) + variant_suffix(wall_roughness, preparation);
   }
 
   std::string RunSpec::compression_name() const
   {
-    return system.name + "_R" + number(radius) + "_L" + number(length) +
-           mixing_suffix(mixing);
+    std::string n = system.name;
+    if (preparation != "first material")
+      {
+        n += "_alpha" + number(alpha_deg);
+        if (offset_over_R != 0.)
+          n += "_c" + number(offset_over_R);
+      }
+    return n + "_R" + number(radius) + "_L" + number(length) +
+           mixing_suffix(mixing) + variant_suffix(wall_roughness, preparation);
   }
 
   unsigned int RunSpec::spheres(const DemSettings &dem) const
@@ -353,7 +387,14 @@ namespace shearzone::validation
       << "  set Grid spacing = " << exact(dem.grid_spacing) << "\n"
       << "  set Blocks = " << r.blocks << "\n"
       << "  set Compressed state = " << directory << "/runs/"
-      << r.compression_name() << ".compressed\n"
+      << r.compression_name() << ".compressed\n";
+    // the variants only where they are not the defaults, so that the
+    // parameter files of the runs before them are unchanged
+    if (r.wall_roughness != "random")
+      o << "  set Wall roughness = " << r.wall_roughness << "\n";
+    if (r.preparation != "first material")
+      o << "  set Preparation = " << r.preparation << "\n";
+    o
       << "end\n"
       << "subsection Run\n"
       << "  set End time = " << exact(end) << "\n"
@@ -441,6 +482,9 @@ namespace shearzone::validation
         base.blocks = prm.get_integer("Blocks");
         base.engine = prm.get("Engine");
         base.mixing = prm.get("Friction mixing");
+        base.wall_roughness = prm.get("Wall roughness");
+        base.preparation = prm.get("Preparation");
+        base.group = k;
         prm.leave_subsection();
         if (systems.empty())
           continue;

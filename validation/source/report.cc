@@ -3,6 +3,7 @@
 #include <shearzone/common/files.h>
 #include <shearzone/common/revision.h>
 #include <shearzone/geometry/split_cylinder.h>
+#include <shearzone/geometry/zone_profile.h>
 #include <shearzone/rheology/calibration_table.h>
 #include <shearzone/validation/report.h>
 
@@ -312,6 +313,88 @@ namespace shearzone::validation
               {"pass", pass}};
     }
 
+    /**
+     * Each run's centre-line ratio against the reference set-up's: the
+     * run of the first group (`Runs 1`) with the same frictions, angle and
+     * offset, with what differs between them. Runs without such a
+     * reference, or without a ratio, are left out.
+     */
+    json comparisons(const Campaign &c, const json &runs)
+    {
+      const auto ratio_of = [&](const std::string &name) -> const json * {
+        for (const auto &r : runs)
+          if (r["name"] == name && r["centre_sin_ratio"].is_number() &&
+              r["centre_sin_ratio_err"].is_number())
+            return &r;
+        return nullptr;
+      };
+      const auto text = [](const double x) {
+        std::ostringstream o;
+        o << x;
+        return o.str();
+      };
+      json out = json::array();
+      for (const RunSpec &x : c.runs)
+        {
+          if (x.group == 1)
+            continue;
+          const json *rx = ratio_of(x.name());
+          if (!rx)
+            continue;
+          for (const RunSpec &y : c.runs)
+            {
+              if (y.group != 1 || y.system.mu1 != x.system.mu1 ||
+                  y.system.mu2 != x.system.mu2 || y.alpha_deg != x.alpha_deg ||
+                  y.offset_over_R != x.offset_over_R)
+                continue;
+              const json *ry = ratio_of(y.name());
+              if (!ry)
+                continue;
+              json differs = json::array();
+              const auto differ = [&](const bool d, const std::string &what,
+                                      const std::string &a, const std::string &b) {
+                if (d)
+                  differs.push_back(what + " " + a + " against " + b);
+              };
+              differ(x.system.name != y.system.name, "system", x.system.name,
+                     y.system.name);
+              differ(x.inertial_number != y.inertial_number, "inertial number",
+                     text(x.inertial_number), text(y.inertial_number));
+              differ(x.radius != y.radius, "radius", text(x.radius),
+                     text(y.radius) + " r_min");
+              differ(x.length != y.length, "length", text(x.length),
+                     text(y.length) + " r_min");
+              differ(x.transient != y.transient, "transient", text(x.transient),
+                     text(y.transient) + " d");
+              differ(x.averaging != y.averaging, "averaging window",
+                     text(x.averaging), text(y.averaging) + " d");
+              differ(x.blocks != y.blocks, "blocks", std::to_string(x.blocks),
+                     std::to_string(y.blocks));
+              differ(x.mixing != y.mixing, "friction mixing", x.mixing, y.mixing);
+              differ(x.wall_roughness != y.wall_roughness, "wall roughness",
+                     x.wall_roughness, y.wall_roughness);
+              differ(x.preparation != y.preparation, "preparation",
+                     x.preparation, y.preparation);
+              differ(x.engine != y.engine, "engine", x.engine, y.engine);
+              const double a = (*rx)["centre_sin_ratio"], ea = (*rx)["centre_sin_ratio_err"],
+                           b = (*ry)["centre_sin_ratio"], eb = (*ry)["centre_sin_ratio_err"];
+              const double e = std::hypot(ea, eb);
+              out.push_back({{"run", x.name()},
+                             {"reference", y.name()},
+                             {"differs_in", differs},
+                             {"ratio", a},
+                             {"ratio_err", ea},
+                             {"reference_ratio", b},
+                             {"reference_ratio_err", eb},
+                             {"difference", a - b},
+                             {"difference_err", e},
+                             {"difference_sigmas", num(e > 0. ? (a - b) / e : std::nan(""))},
+                             {"difference_percent", num(100. * (a - b) / b)}});
+            }
+        }
+      return out;
+    }
+
     std::string machine_name()
     {
       char host[256] = {0};
@@ -486,6 +569,30 @@ namespace shearzone::validation
     return out;
   }
 
+  std::optional<CentreCrossing>
+  centre_crossing(const geometry::GridField &u,
+                  const geometry::SplitCylinder &geom, const double step)
+  {
+    // the samples along the chord where u is defined, and |du/ds| between
+    // them: the DEM's measurement of its centre line on the interface
+    std::vector<std::pair<double, double>> values, rates;
+    const double h = geom.chord_half_length();
+    for (double s = -h; s <= h; s += step)
+      if (const auto v = u.at(geom.interface_point(s)))
+        values.emplace_back(s, *v);
+    if (values.size() < 2)
+      return std::nullopt;
+    for (std::size_t i = 0; i + 1 < values.size(); ++i)
+      rates.emplace_back(0.5 * (values[i].first + values[i + 1].first),
+                         std::abs(values[i + 1].second - values[i].second) /
+                           (values[i + 1].first - values[i].first));
+    rates.push_back(rates.back());
+    const auto m = geometry::measure_zone_on_interface(geom, rates, values, 1.);
+    if (!m.zero_crossing)
+      return std::nullopt;
+    return CentreCrossing{*m.zero_crossing, deg(m.centre_phi1), deg(m.centre_phi2)};
+  }
+
   nlohmann::json write_report(const Campaign &c)
   {
     const std::string report_dir = c.directory + "/report";
@@ -555,10 +662,51 @@ namespace shearzone::validation
                                 {"mu_eff", t.at("mu_eff", points_file)[i]},
                                 {"err", t.at("mu_eff_err", points_file)[i]}});
         }
+      // Snell's ratio mu_eff2 / mu_eff1 of each pair of frictions the runs
+      // use, against I, with the range both laws' points cover
+      json ratio_curves = json::array();
+      std::vector<std::pair<double, double>> pairs;
+      for (const auto &r : c.runs)
+        {
+          const std::pair<double, double> q{r.system.mu1, r.system.mu2};
+          if (std::find(pairs.begin(), pairs.end(), q) == pairs.end())
+            pairs.push_back(q);
+        }
+      for (const auto &[mu1, mu2] : pairs)
+        {
+          const auto &l1 = law(mu1), &l2 = law(mu2);
+          const auto ratio = [&](const double I) {
+            const double a = l1.evaluate(I), b = l2.evaluate(I);
+            return std::pair<double, double>{
+              b / a, b / a * std::hypot(l1.standard_error(I) / a,
+                                        l2.standard_error(I) / b)};
+          };
+          json points = json::array();
+          for (int k = 0; k <= 48; ++k)
+            {
+              const double I = std::pow(10., -4. + 3. * k / 48.);
+              const auto [q, e] = ratio(I);
+              points.push_back({{"I", I}, {"ratio", num(q)}, {"err", num(e)}});
+            }
+          json names = json::array();
+          for (const auto &sys : c.systems)
+            if (sys.mu1 == mu1 && sys.mu2 == mu2)
+              names.push_back(sys.name);
+          const auto [q0, e0] = ratio(0.);
+          ratio_curves.push_back({{"systems", names},
+                                  {"mu1", mu1},
+                                  {"mu2", mu2},
+                                  {"quasi_static", num(q0)},
+                                  {"quasi_static_err", num(e0)},
+                                  {"I_min", std::max(l1.I_min, l2.I_min)},
+                                  {"I_max", std::min(l1.I_max, l2.I_max)},
+                                  {"points", points}});
+        }
       report["calibration"] = {{"table", c.table},
                                {"curves", curves},
                                {"measured", measured},
-                               {"materials_used", used}};
+                               {"materials_used", used},
+                               {"ratio_curves", ratio_curves}};
     }
 
     CsvWriter profiles({"run", "source", "material", "station", "s_over_R",
@@ -590,6 +738,10 @@ namespace shearzone::validation
         r["length_over_Rmin"] = num(get(s, "length_over_Rmin"));
         r["particles"] = s.value("spheres", 0);
         r["engine"] = spec.engine;
+        r["friction_mixing"] = spec.mixing;
+        r["wall_roughness"] = spec.wall_roughness;
+        r["preparation"] = spec.preparation;
+        r["group"] = spec.group;
         r["I_target"] = spec.inertial_number;
         r["I_zone"] = num(I_zone);
         for (const auto &[key, src] :
@@ -656,7 +808,36 @@ namespace shearzone::validation
                                            law2.evaluate(0.)))},
           {"at_I_zone", exact_json(geometry::exact_path(geom, l1, l2))}};
 
+        // the material boundary of the spheres when the shear started:
+        // fitted where the run wrote them, else known by construction
+        // (materials set by the side of the nominal interface then)
+        if (fs::is_regular_file(dir + "/spheres_shear_start.csv"))
+          {
+            const auto fit0 =
+              fit_interface(read_spheres(dir + "/spheres_shear_start.csv"),
+                            alpha, spec.offset_over_R);
+            r["interface_before_shear"] = {
+              {"alpha_deg", fit0.alpha_deg},
+              {"offset_over_R", fit0.offset_over_R},
+              {"misclassified", fit0.misclassified},
+              {"misclassified_nominal", fit0.misclassified_nominal},
+              {"source", "fitted to spheres_shear_start.csv"}};
+          }
+        else if (s.value("preparation", std::string("first material")) ==
+                 "first material")
+          r["interface_before_shear"] = {
+            {"alpha_deg", alpha},
+            {"offset_over_R", spec.offset_over_R},
+            {"misclassified", 0},
+            {"misclassified_nominal", 0},
+            {"source", "the nominal interface: the materials were set by its "
+                       "side when the shear started"}};
+        else
+          r["interface_before_shear"] = nullptr;
+
         // the material boundary of the spheres at the end
+        std::optional<geometry::SplitCylinder> measured_geom;
+        std::optional<geometry::ExactPath> measured_exact;
         if (fs::is_regular_file(dir + "/spheres.csv"))
           {
             const auto fit = fit_interface(read_spheres(dir + "/spheres.csv"),
@@ -673,8 +854,12 @@ namespace shearzone::validation
                 const geometry::SplitCylinder measured(1., rad(fit.alpha_deg),
                                                        fit.offset_over_R);
                 if (!measured.cut_points_in_same_material())
-                  r["exact_path"]["at_I_zone_measured_interface"] =
-                    exact_json(geometry::exact_path(measured, l1, l2));
+                  {
+                    measured_geom = measured;
+                    measured_exact = geometry::exact_path(measured, l1, l2);
+                    r["exact_path"]["at_I_zone_measured_interface"] =
+                      exact_json(*measured_exact);
+                  }
               }
           }
 
@@ -727,6 +912,18 @@ namespace shearzone::validation
         const bool oblique = alpha > 0. && crosses;
         const auto q_max = sin_ratio(phi1, phi1e, phi2, phi2e);
         const auto q_centre = sin_ratio(c1, c1e, c2, c2e);
+        const double nan = std::nan("");
+        r["centre_sin_ratio"] = num(oblique ? q_centre.first : nan);
+        r["centre_sin_ratio_err"] = num(oblique ? q_centre.second : nan);
+        r["largest_sin_ratio"] = num(oblique ? q_max.first : nan);
+        r["largest_sin_ratio_err"] = num(oblique ? q_max.second : nan);
+        {
+          const double e = std::hypot(q_centre.second, ratio_I_err);
+          r["centre_sin_ratio_vs_expected_sigmas"] =
+            num(oblique && e > 0. ? (q_centre.first - ratio_I) / e : nan);
+          r["centre_sin_ratio_vs_expected_percent"] =
+            num(oblique ? 100. * (q_centre.first - ratio_I) / ratio_I : nan);
+        }
         if (oblique)
           {
             add(verdict(tol, "sin-ratio, centre line", q_centre.first,
@@ -735,6 +932,67 @@ namespace shearzone::validation
             add(verdict(tol, "sin-ratio, largest shear rate", q_max.first,
                         q_max.second, "Snell (calibrated, I_zone)", ratio_I,
                         ratio_I_err));
+          }
+
+        // the centre line against the interface fitted at the end: where
+        // the zone crosses it, the angles to its normal (block errors from
+        // the blocks' own crossings), against Snell's path for it
+        r["interface_measured"] = nullptr;
+        if (measured_geom && alpha > 0.)
+          {
+            const double ds = 0.25 * d_over_R;
+            const auto all = centre_crossing(u_dem, *measured_geom, ds);
+            std::vector<double> m1, m2;
+            for (const auto &b : blocks)
+              if (const auto x = centre_crossing(b, *measured_geom, ds))
+                {
+                  m1.push_back(x->phi1_deg);
+                  m2.push_back(x->phi2_deg);
+                }
+            // an error where every block crosses; runs without block
+            // fields take the errors of their angles on the nominal
+            // interface (the same zone, on a line a degree or two away)
+            const bool every = !blocks.empty() && m1.size() == blocks.size();
+            const double e1m = every ? standard_error(m1) :
+                               blocks.empty() ? c1e : nan,
+                         e2m = every ? standard_error(m2) :
+                               blocks.empty() ? c2e : nan;
+            if (all)
+              {
+                const auto q = sin_ratio(all->phi1_deg, e1m, all->phi2_deg, e2m);
+                const double e = std::hypot(q.second, ratio_I_err);
+                const double x1 = measured_exact->phi1 ? deg(*measured_exact->phi1) : nan,
+                             x2 = measured_exact->phi2 ? deg(*measured_exact->phi2) : nan;
+                r["interface_measured"] = {
+                  {"alpha_deg", deg(measured_geom->alpha())},
+                  {"offset_over_R", measured_geom->offset()},
+                  {"centre_point_over_R", point_json(all->point)},
+                  {"centre_phi1_deg", all->phi1_deg},
+                  {"centre_phi1_err", num(e1m)},
+                  {"centre_phi2_deg", all->phi2_deg},
+                  {"centre_phi2_err", num(e2m)},
+                  {"centre_sin_ratio", num(q.first)},
+                  {"centre_sin_ratio_err", num(q.second)},
+                  {"centre_errors_from",
+                   every ? "blocks" :
+                   blocks.empty() ? "the centre line's angles on the nominal interface" :
+                                    "none: a block does not cross"},
+                  {"centre_sin_ratio_vs_expected_sigmas",
+                   num(e > 0. ? (q.first - ratio_I) / e : nan)},
+                  {"exact_phi1_deg", num(x1)},
+                  {"exact_phi2_deg", num(x2)}};
+                add(verdict(tol, "sin-ratio, centre line, measured interface",
+                            q.first, q.second, "Snell (calibrated, I_zone)",
+                            ratio_I, ratio_I_err));
+                add(verdict(tol, "phi1, centre line, measured interface",
+                            all->phi1_deg, e1m,
+                            "Snell's path (calibrated, I_zone, measured interface)",
+                            x1));
+                add(verdict(tol, "phi2, centre line, measured interface",
+                            all->phi2_deg, e2m,
+                            "Snell's path (calibrated, I_zone, measured interface)",
+                            x2));
+              }
           }
         for (const unsigned int k : {1u, 2u})
           {
@@ -764,6 +1022,15 @@ namespace shearzone::validation
             mj["phi2_deg"] = num(get(ms, "largest_shear_rate_phi2_deg"));
             mj["centre_phi1_deg"] = num(get(ms, "centre_line_phi1_deg"));
             mj["centre_phi2_deg"] = num(get(ms, "centre_line_phi2_deg"));
+            mj["centre_sin_ratio"] =
+              num(oblique ? std::sin(rad(get(ms, "centre_line_phi1_deg"))) /
+                              std::sin(rad(get(ms, "centre_line_phi2_deg"))) :
+                            nan);
+            mj["largest_sin_ratio"] =
+              num(oblique ?
+                    std::sin(rad(get(ms, "largest_shear_rate_phi1_deg"))) /
+                      std::sin(rad(get(ms, "largest_shear_rate_phi2_deg"))) :
+                    nan);
             mj["reported_phi1_deg"] = num(get(ms, "phi1_deg"));
             mj["reported_phi2_deg"] = num(get(ms, "phi2_deg"));
             mj["refraction_point_over_R"] =
@@ -846,6 +1113,7 @@ namespace shearzone::validation
         runs.push_back(r);
       }
     report["runs"] = runs;
+    report["comparisons"] = comparisons(c, runs);
     report["verdicts"] = all_verdicts;
     std::size_t passed = 0, failed = 0;
     for (const auto &v : all_verdicts)

@@ -139,6 +139,13 @@ namespace shearzone::validation
           if (parameter_of(dir + "/parameters.prm", "Friction mixing") !=
               r.mixing)
             wrong.push_back("friction mixing");
+          // runs from before these entries existed had the defaults
+          if (s.value("wall_roughness", std::string("random")) !=
+              r.wall_roughness)
+            wrong.push_back("wall roughness");
+          if (s.value("preparation", std::string("first material")) !=
+              r.preparation)
+            wrong.push_back("preparation");
           if (!wrong.empty())
             {
               std::string w;

@@ -157,6 +157,15 @@ namespace shearzone::particles
     /// the state at the end of the compression: read if the file exists,
     /// else written there (empty: neither)
     std::string compressed_state;
+    /// the wall: "random" (radii from the spheres' distribution, centres
+    /// jittered radially by +-r_min/2) or "lattice" (equal spheres of
+    /// radius r_max on the same staggered rings, no jitter)
+    std::string wall_roughness = "random";
+    /// "first material": every sphere compressed as material 0, the
+    /// materials set by the side of the interface when the shear starts;
+    /// "own materials": set by the side of the interface at the placement,
+    /// compressed with their own frictions and kept
+    std::string preparation = "first material";
 
     static void declare(dealii::ParameterHandler &prm);
     void parse(dealii::ParameterHandler &prm);

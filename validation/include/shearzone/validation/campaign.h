@@ -68,14 +68,26 @@ namespace shearzone::validation
     /// `Contact/Friction mixing`): minimum, arithmetic mean, geometric
     /// mean or maximum
     std::string mixing = "minimum";
+    /// the DEM's `Split cylinder/Wall roughness`: random or lattice
+    std::string wall_roughness = "random";
+    /// the DEM's `Split cylinder/Preparation`: first material or own
+    /// materials
+    std::string preparation = "first material";
+    /// the run group (`Runs K`) that declared it first; group 1's runs are
+    /// the reference set-up the report compares the others with
+    unsigned int group = 1;
 
-    /// SYSTEM_alphaA[_cC]_RR_LL_II[_TT_WW_BB][_mixM], the sampling part
-    /// only where it differs from 10, 40, 4, the mixing where it is not
-    /// the minimum (M: mean, geometric, max)
+    /// SYSTEM_alphaA[_cC]_RR_LL_II[_TT_WW_BB][_mixM][_wallL][_prepOwn],
+    /// the sampling part only where it differs from 10, 40, 4, the mixing
+    /// where it is not the minimum (M: mean, geometric, max), the wall
+    /// where it is not random, the preparation where it is not the first
+    /// material
     std::string name() const;
     /// the compressed state it shares with the runs of the same system,
-    /// size and mixing: SYSTEM_RR_LL[_mixM] (mu1, mu2 in the state's own
-    /// check)
+    /// size, mixing and wall: SYSTEM_RR_LL[_mixM][_wallL] (mu1, mu2 in the
+    /// state's own check); with its own materials placed first, a run's
+    /// compression depends on its interface too:
+    /// SYSTEM_alphaA[_cC]_RR_LL[_mixM][_wallL]_prepOwn
     std::string compression_name() const;
     /// spheres for its radius at a volume fraction of about 0.6
     unsigned int spheres(const DemSettings &dem) const;

@@ -47,6 +47,25 @@ namespace shearzone::validation
                              double alpha_deg, double offset_over_R,
                              double window_deg = 6.);
 
+  /// The centre line's crossing of an interface and its angles.
+  struct CentreCrossing
+  {
+    geometry::Point2 point;
+    /// the angles (degrees) of the lines from the point to A and to B
+    /// against the interface's normal
+    double phi1_deg = 0., phi2_deg = 0.;
+  };
+
+  /**
+   * Where @p u (in units of V) first changes sign along the interface of
+   * @p geom, sampled every @p step over the chord (as the DEM measures its
+   * centre line on the nominal interface), and the angles from there;
+   * empty where u does not change sign on the samples it defines.
+   */
+  std::optional<CentreCrossing>
+  centre_crossing(const geometry::GridField &u,
+                  const geometry::SplitCylinder &geom, double step);
+
   /// The profile of a field and of its blocks at one station.
   struct StationProfile
   {
