@@ -9,6 +9,14 @@ DIR:
   definitions of the zone) against the models and the exact Snell paths;
 * fig3.png: the paper's Fig. 3: mu_eff against mu, one curve per
   calibration curve, the plane-shear points, the materials used;
+* fig_ratio_vs_I.png: sin phi1 / sin phi2 against I_zone (log axis), one
+  panel per pair of frictions: every oblique run (centre line filled,
+  largest shear rate open, a colour per system, a shape per alpha), the
+  models' centre-line ratios, and calibration.ratio_curves (the calibrated
+  mu_eff2 / mu_eff1 with its +-1 standard-error band, dashed outside the
+  measured [I_min, I_max], the quasi-static value at the left edge); where
+  report.json has no ratio curves, the calibrated ratio at each run's
+  I_zone;
 * fig1_<run>.png per run: the paper's Fig. 1b/c: the spheres coloured by
   material and motion, the DEM shear-rate map and each model's, on one
   colour scale, with the interface, the exact paths and the refraction
@@ -16,7 +24,15 @@ DIR:
 * profiles_<run>.png per run: the velocity across the zone at each station
   and the zone width against the distance from the interface;
 * index.html (one self-contained page, images by relative file name) and
-  report.md (the same as markdown).
+  report.md (the same as markdown), with the comparisons table
+  (`comparisons`), the runs' overview (each run's centre-line ratio
+  against the calibrated one, against the fitted interface, its set-up
+  variants) and per run the interfaces before and after the shear.
+
+The newer keys (the runs' `*_sin_ratio*`, `interface_measured`,
+`interface_before_shear`, the variants, `calibration.ratio_curves`,
+`comparisons`) may be absent or null, as in older reports: the ratios are
+then computed from the angles, the rest is left out.
 
 The shear-rate maps of Fig. 1 share one linear colour scale, gamma_dot t_i
 from 0 to the 99th percentile of the DEM map's valid nodes (the models'
@@ -28,7 +44,7 @@ nothing written); 3 if the page was written but a figure could not be
 drawn (a bug: the traceback on stderr, the page says which). Any other
 missing piece (profiles.csv, a run's directory, a model's grid) is left
 out of the page with a warning on stderr. The runs' figures are drawn in
-parallel, one process per CPU (at most 8).
+parallel with the report's own, one process per CPU (at most 8).
 
 usage: validation_report.py DIR
 """
@@ -48,10 +64,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.patheffects as pe  # noqa: E402
+import matplotlib.ticker  # noqa: E402
+import matplotlib.transforms  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.patches import Circle  # noqa: E402
+from matplotlib.patches import Circle, Patch  # noqa: E402
 
 DASH = "\u2013"
 DPI = 100
@@ -85,6 +103,23 @@ POINT_STYLES = {"largest": dict(marker="o", ms=7, mfc="#00e5ff", mec="k",
                                 mew=1.0, ls="none"),
                 "centre": dict(marker="s", ms=6, mfc="#7fff00", mec="k",
                                mew=1.0, ls="none")}
+# the ratio against I: one colour per system (ColorBrewer's Dark2, apart
+# from the models' colours of Fig. 2), a marker shape per interface angle,
+# a small marker per model
+RATIO_FIGURE = "fig_ratio_vs_I.png"
+SYSTEM_COLOURS = ["#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e",
+                  "#e6ab02", "#a6761d", "#666666"]
+ALPHA_MARKERS = ["o", "s", "^", "D", "v", "p", "h", "P", "X", "*"]
+MODEL_MARKERS = ["x", "+", "1", "2", "3", "4"]
+CURVE_COLOUR = "0.15"
+# runs at nearly the same I are spread along I by at least this (decades);
+# a run's two definitions lie RATIO_PAIR apart about its position
+RATIO_SPACING = 0.03
+RATIO_PAIR = 0.011
+# a run's set-up variants and their defaults (the campaign's reference)
+VARIANTS = (("friction_mixing", "mixing", "minimum"),
+            ("wall_roughness", "wall", "random"),
+            ("preparation", "preparation", "first material"))
 
 
 class ReportError(Exception):
@@ -199,6 +234,153 @@ def errorbar(ax, x, y, yerr, fmt, label=None, capsize=2, **style):
 
 def at_zero_alpha(run):
     return known(run.get("alpha_deg")) and abs(num(run["alpha_deg"])) < 1e-9
+
+
+def dem_ratio(run, which):
+    """The DEM's sin phi1 / sin phi2 and its error for `which` ("centre":
+    the centre line, "largest": the largest shear rate): report.json's
+    `centre_sin_ratio` / `largest_sin_ratio` (and `_err`) where given, else
+    from the angles; NaN at alpha = 0."""
+    key = which + "_sin_ratio"
+    if known(run.get(key)):
+        return num(run[key]), num(run.get(key + "_err"))
+    if at_zero_alpha(run):
+        return float("nan"), float("nan")
+    p = "centre_" if which == "centre" else ""
+    return sin_ratio(run.get(p + "phi1_deg"), run.get(p + "phi1_err"),
+                     run.get(p + "phi2_deg"), run.get(p + "phi2_err"))
+
+
+def model_ratio(model, which, zero):
+    """A model's own sin-ratio (its `centre_sin_ratio` /
+    `largest_sin_ratio`, else from its angles)."""
+    key = which + "_sin_ratio"
+    if known(model.get(key)):
+        return num(model[key])
+    if zero:
+        return float("nan")
+    p = "centre_" if which == "centre" else ""
+    return sin_ratio(model.get(p + "phi1_deg"), 0,
+                     model.get(p + "phi2_deg"), 0)[0]
+
+
+def difference(value, err, reference, reference_err):
+    """(value - reference, its error, in combined standard errors, in %
+    of |reference|), NaN where unknown; an unknown error counts as 0 in
+    the combination unless both are unknown."""
+    v, e, r, re_ = (num(x) for x in (value, err, reference, reference_err))
+    d = v - r
+    errs = [x for x in (e, re_) if math.isfinite(x)]
+    de = math.hypot(*errs) if errs else float("nan")
+    sig = d / de if math.isfinite(de) and de > 0 else float("nan")
+    pct = 100.0 * d / abs(r) if math.isfinite(r) and r != 0 \
+        else float("nan")
+    return d, de, sig, pct
+
+
+def given_or(value, fallback):
+    return num(value) if known(value) else num(fallback)
+
+
+def centre_vs_expected(run):
+    """The DEM's centre-line ratio against the calibrated one at I_zone,
+    (sigmas, percent): report.json's
+    `centre_sin_ratio_vs_expected_sigmas` / `_percent` where given, else
+    computed the same way (DEM - calibrated over the combined standard
+    error; in % of the calibrated ratio)."""
+    r, e = dem_ratio(run, "centre")
+    _, _, sig, pct = difference(r, e, run.get("ratio_expected_at_I"),
+                                run.get("ratio_expected_at_I_err"))
+    return (given_or(run.get("centre_sin_ratio_vs_expected_sigmas"), sig),
+            given_or(run.get("centre_sin_ratio_vs_expected_percent"), pct))
+
+
+def measured_interface(run):
+    """`interface_measured` (an object) or {}."""
+    m = run.get("interface_measured")
+    return m if isinstance(m, dict) else {}
+
+
+def measured_centre_ratio(run):
+    """The centre line's (ratio, err, sigmas, percent) against the fitted
+    interface, from `interface_measured` (the ratio from its angles where
+    not given; the differences against the calibrated ratio at I_zone)."""
+    m = measured_interface(run)
+    if not m:
+        nan = float("nan")
+        return nan, nan, nan, nan
+    if known(m.get("centre_sin_ratio")):
+        r, e = num(m["centre_sin_ratio"]), num(m.get("centre_sin_ratio_err"))
+    elif at_zero_alpha(run):
+        # 0/0 as for the set interface (a fitted line a little off the
+        # nominal one does not make the angles' ratio meaningful)
+        r = e = float("nan")
+    else:
+        r, e = sin_ratio(m.get("centre_phi1_deg"), m.get("centre_phi1_err"),
+                         m.get("centre_phi2_deg"), m.get("centre_phi2_err"))
+    _, _, sig, pct = difference(r, e, run.get("ratio_expected_at_I"),
+                                run.get("ratio_expected_at_I_err"))
+    return r, e, given_or(m.get("centre_sin_ratio_vs_expected_sigmas"),
+                          sig), pct
+
+
+def variants(run):
+    """The run's set-up variants that differ from the defaults, e.g.
+    ["mixing maximum", "wall lattice"]."""
+    out = []
+    for key, word, default in VARIANTS:
+        v = run.get(key)
+        if isinstance(v, str) and v and v != default:
+            out.append("%s %s" % (word, v))
+    return out
+
+
+def system_names(report):
+    """The systems in report.json's order, then any only the runs name."""
+    names = [s["name"] for s in report.get("systems") or []]
+    for r in report["runs"]:
+        if r.get("system") not in names:
+            names.append(r.get("system"))
+    return names
+
+
+def system_colours(report):
+    return {s: SYSTEM_COLOURS[k % len(SYSTEM_COLOURS)]
+            for k, s in enumerate(system_names(report))}
+
+
+def friction_key(mu1, mu2):
+    a, b = num(mu1), num(mu2)
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return None
+    return (round(a, 9), round(b, 9))
+
+
+def dodge(xs, spacing):
+    """Positions for the values xs (in any order) at least `spacing`
+    apart: every cluster of values closer than that is spread evenly
+    about its mean, clusters merged until none overlap; the order is
+    kept."""
+    order = sorted(range(len(xs)), key=lambda k: xs[k])
+    groups = [[xs[k], 1, [k]] for k in order]    # mean, count, members
+    merged = True
+    while merged:
+        merged = False
+        for g in range(len(groups) - 1):
+            a, b = groups[g], groups[g + 1]
+            a_hi = a[0] + spacing * (a[1] - 1) / 2.0
+            b_lo = b[0] - spacing * (b[1] - 1) / 2.0
+            if b_lo - a_hi < spacing - 1e-12:
+                n = a[1] + b[1]
+                groups[g] = [(a[0] * a[1] + b[0] * b[1]) / n, n, a[2] + b[2]]
+                del groups[g + 1]
+                merged = True
+                break
+    out = [0.0] * len(xs)
+    for mean, n, members in groups:
+        for j, k in enumerate(members):
+            out[k] = mean + spacing * (j - (n - 1) / 2.0)
+    return out
 
 
 # ------------------------------------------------------------- files
@@ -595,6 +777,281 @@ def fig3(calibration, path):
         ax.text(0.5, 0.5, "no calibration data", ha="center",
                 transform=ax.transAxes)
     fig.tight_layout()
+    save_figure(fig, path)
+
+
+# ------------------------------------------------------------- ratio vs I
+
+def ratio_curves(report):
+    """calibration.ratio_curves: its objects, each with `points` as a list
+    of (I, ratio, err) sorted by I (I > 0, the ratio finite) and `systems`
+    as a list of names ([] where not given)."""
+    curves = (report.get("calibration") or {}).get("ratio_curves")
+    if not isinstance(curves, list):
+        return []
+    out = []
+    for c in curves:
+        if not isinstance(c, dict):
+            continue
+        pts = sorted((num(p.get("I")), num(p.get("ratio")), num(p.get("err")))
+                     for p in (c.get("points") if isinstance(
+                         c.get("points"), list) else [])
+                     if isinstance(p, dict))
+        pts = [p for p in pts if math.isfinite(p[0]) and p[0] > 0
+               and math.isfinite(p[1])]
+        systems = c.get("systems")
+        systems = [str(x) for x in systems] if isinstance(systems, list) \
+            else []
+        out.append(dict(c, points=pts, systems=systems))
+    return out
+
+
+def run_frictions(run, info):
+    """The run's (mu1, mu2) key: its own frictions, else its system's."""
+    s = info.get(run.get("system")) or {}
+    return friction_key(given_or(run.get("mu1"), s.get("mu1")),
+                        given_or(run.get("mu2"), s.get("mu2")))
+
+
+def draw_ratio_curve(ax, c, colour):
+    """The calibrated ratio: solid within [I_min, I_max], dashed outside,
+    the +-1 standard-error band (lighter outside), the quasi-static value
+    as a tick at the left edge. Returns whether any part is extrapolated."""
+    pts = c["points"]
+    if not pts:
+        return False
+    i = np.array([p[0] for p in pts])
+    r = np.array([p[1] for p in pts])
+    e = np.array([p[2] for p in pts])
+    lo, hi = num(c.get("I_min")), num(c.get("I_max"))
+    lo = lo if math.isfinite(lo) and lo > 0 else -np.inf
+    hi = hi if math.isfinite(hi) and hi > 0 else np.inf
+    # the range's ends as points of their own, so that the solid and
+    # dashed parts and the bands meet there
+    ends = [x for x in (lo, hi) if math.isfinite(x) and i[0] < x < i[-1]
+            and not np.any(np.isclose(i, x, rtol=1e-9, atol=0))]
+    if ends and len(i) > 1:
+        li = np.log10(i)
+        ok = np.isfinite(e)
+        new_e = [float(np.interp(math.log10(x), li[ok], e[ok]))
+                 if ok.sum() > 1 else float("nan") for x in ends]
+        new_r = [float(np.interp(math.log10(x), li, r)) for x in ends]
+        i = np.concatenate([i, ends])
+        r = np.concatenate([r, new_r])
+        e = np.concatenate([e, new_e])
+        order = np.argsort(i)
+        i, r, e = i[order], r[order], e[order]
+    tol = 1e-9
+    inside = (i >= lo * (1 - tol)) & (i <= hi * (1 + tol))
+    below = i <= lo * (1 + tol)
+    above = i >= hi * (1 - tol)
+    if np.isfinite(e).any():
+        for part, alpha in ((inside, 0.25), (below, 0.12), (above, 0.12)):
+            if part.sum() > 1:
+                ax.fill_between(i[part], (r - e)[part], (r + e)[part],
+                                color=colour, alpha=alpha, lw=0, zorder=1)
+    for part, ls in ((inside, "-"), (below, "--"), (above, "--")):
+        if part.sum() > 1:
+            ax.plot(i[part], r[part], ls=ls, color=colour, lw=1.5, zorder=2)
+    qs, qse = num(c.get("quasi_static")), num(c.get("quasi_static_err"))
+    if math.isfinite(qs):
+        tr = matplotlib.transforms.blended_transform_factory(ax.transAxes,
+                                                             ax.transData)
+        ax.plot([0.0, 0.03], [qs, qs], transform=tr, color=colour, lw=2.6,
+                solid_capstyle="butt", clip_on=False, zorder=4)
+        if math.isfinite(qse) and qse > 0:
+            ax.plot([0.015, 0.015], [qs - qse, qs + qse], transform=tr,
+                    color=colour, lw=1.0, zorder=4)
+        # the label on the side away from the curve's left end
+        up = r[0] <= qs
+        ax.annotate("quasi-static %s" % pm(qs, qse), (0.0, qs),
+                    xycoords=tr, xytext=(2, 4 if up else -4),
+                    textcoords="offset points", fontsize=7.5, color=colour,
+                    va="bottom" if up else "top", ha="left", zorder=4)
+    return bool(below.sum() > 1 or above.sum() > 1)
+
+
+def ratio_fig(report, colours, path):
+    """sin phi1 / sin phi2 against I_zone: one panel per pair of frictions
+    (the systems sharing it), every oblique run (both definitions), the
+    models' centre-line ratios, the calibrated ratio curves."""
+    runs = report["runs"]
+    curves = ratio_curves(report)
+    sys_colour = system_colours(report)
+    info = {s["name"]: s for s in report.get("systems") or []}
+    oblique = [r for r in runs if not at_zero_alpha(r)
+               and known(r.get("I_zone")) and num(r["I_zone"]) > 0
+               and any(math.isfinite(dem_ratio(r, w)[0])
+                       for w in ("centre", "largest"))]
+    panels = []
+    for key in [friction_key(c.get("mu1"), c.get("mu2")) for c in curves] \
+            + [run_frictions(r, info) for r in oblique]:
+        if key not in panels:
+            panels.append(key)
+    panels = panels or [None]
+    alphas = sorted({round(num(r.get("alpha_deg")), 1) for r in oblique
+                     if known(r.get("alpha_deg"))})
+    marker_of = {a: ALPHA_MARKERS[k % len(ALPHA_MARKERS)]
+                 for k, a in enumerate(alphas)}
+    models = [m for m in colours
+              if any(m in (r.get("models") or {}) for r in oblique)]
+    model_marker = {m: MODEL_MARKERS[k % len(MODEL_MARKERS)]
+                    for k, m in enumerate(models)}
+    systems_shown = [s for s in system_names(report)
+                     if any(r.get("system") == s for r in oblique)]
+
+    # the I range: the curves' grid (1e-4 to 0.1) and every run
+    xs = [p[0] for c in curves for p in c["points"]] + \
+        [num(r["I_zone"]) for r in oblique]
+    if xs:
+        left = min(xs) / 10 ** (0.3 if curves else 0.4)
+        right = max(xs) * 10 ** (0.12 if curves else 0.4)
+    else:
+        left, right = 1e-4, 0.1
+    halo = [pe.withStroke(linewidth=2.4, foreground="w")]
+
+    n = len(panels)
+    fig, axes = plt.subplots(n, 1, squeeze=False,
+                             figsize=(12.5, 3.5 * n + 0.9))
+    axes = [row[0] for row in axes]
+    extrapolated = fallback = False
+    for ax, key in zip(axes, panels):
+        here = [c for c in curves
+                if friction_key(c.get("mu1"), c.get("mu2")) == key]
+        for c in here:
+            extrapolated |= draw_ratio_curve(ax, c, CURVE_COLOUR)
+        rs = [r for r in oblique if run_frictions(r, info) == key]
+        if not here:
+            # no curve: the calibrated ratio at each run's I_zone
+            for r in rs:
+                v, e = num(r.get("ratio_expected_at_I")), \
+                    num(r.get("ratio_expected_at_I_err"))
+                if math.isfinite(v):
+                    fallback = True
+                    ax.errorbar([num(r["I_zone"])], [v],
+                                yerr=[e] if math.isfinite(e) and e > 0
+                                else None, fmt="_", color="0.45", ms=14,
+                                mew=1.6, elinewidth=0.8, capsize=0,
+                                zorder=2)
+        pos = dodge([math.log10(num(r["I_zone"])) for r in rs],
+                    RATIO_SPACING)
+        for r, x in zip(rs, pos):
+            colour = sys_colour.get(r.get("system"), DEM_COLOUR)
+            marker = marker_of.get(round(num(r.get("alpha_deg")), 1), "o")
+            for which, dx, filled in (("centre", -RATIO_PAIR / 2, True),
+                                      ("largest", RATIO_PAIR / 2, False)):
+                v, e = dem_ratio(r, which)
+                if not math.isfinite(v):
+                    continue
+                ax.errorbar([10 ** (x + dx)], [v],
+                            yerr=[e] if math.isfinite(e) and e > 0 else None,
+                            fmt=marker, color=colour,
+                            mfc=colour if filled else "w", mec=colour,
+                            ms=6, mew=1.2, elinewidth=1.0, capsize=2,
+                            zorder=5 if filled else 4)
+            zero = at_zero_alpha(r)
+            for m in models:
+                q = (r.get("models") or {}).get(m)
+                v = model_ratio(q, "centre", zero) if isinstance(q, dict) \
+                    else float("nan")
+                if math.isfinite(v):
+                    ax.plot([10 ** x], [v], model_marker[m], color=colour,
+                            ms=6, mew=1.3, zorder=6, path_effects=halo)
+        ax.set_xscale("log")
+        ax.set_xlim(left, right)
+        # plain numbers at 1, 3 of each decade (1e-4 reads as 0.0001),
+        # more where the range is short
+        subs = (1.0, 3.0) if math.log10(right / left) > 2 else \
+            (1.0, 2.0, 3.0, 5.0)
+        ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(
+            base=10, subs=subs))
+        ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(
+            lambda v, _: "%g" % float("%.1g" % v)))
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.grid(alpha=0.3, which="major")
+        ax.grid(alpha=0.12, which="minor")
+        ax.set_ylabel("sin $\\phi_1$ / sin $\\phi_2$")
+        if key is None:
+            title = "frictions unknown"
+        else:
+            title = "$\\mu_1$ = %s, $\\mu_2$ = %s" % (friction(key[0]),
+                                                      friction(key[1]))
+        names = [s for s in systems_shown
+                 if any(r.get("system") == s for r in rs)]
+        for c in here:
+            names += [s for s in c["systems"] if s not in names]
+        if names:
+            title += ": system%s %s" % ("s" if len(names) > 1 else "",
+                                        ", ".join(str(s) for s in names))
+        ax.set_title(title, fontsize=10)
+        if not rs and not here:
+            ax.text(0.5, 0.5, "no oblique runs with a ratio", ha="center",
+                    va="center", transform=ax.transAxes, color="0.4")
+    axes[-1].set_xlabel("inertial number of the zone, $I_{zone}$")
+
+    # the legend in blocks, each under a header line (an empty handle)
+    entries = []
+
+    def header(text):
+        entries.append((Line2D([], [], ls="none"), text))
+
+    header("colour: system")
+    for s in systems_shown:
+        label = "system %s" % s
+        si = info.get(s) or {}
+        if known(si.get("mu1")) or known(si.get("mu2")):
+            label += " ($\\mu_1$ = %s, $\\mu_2$ = %s)" % (
+                friction(si.get("mu1")), friction(si.get("mu2")))
+        entries.append((Line2D([], [], marker="s", ls="none", ms=8,
+                               color=sys_colour.get(s, DEM_COLOUR)), label))
+    header("fill: the DEM's zone definition")
+    entries.append((Line2D([], [], marker="o", ls="none", color="0.3",
+                           ms=6), "filled: centre line (u = 0)"))
+    entries.append((Line2D([], [], marker="o", ls="none", color="0.3",
+                           mfc="w", ms=6, mew=1.2),
+                    "open: largest shear rate"))
+    if alphas:
+        header("shape: interface angle")
+        for a in alphas:
+            entries.append((Line2D([], [], marker=marker_of[a], ls="none",
+                                   color="0.3", ms=6, fillstyle="left",
+                                   mfc="0.3", mfcalt="w", mew=1.0),
+                            "$\\alpha$ = %g\u00b0" % a))
+    if models:
+        header("models, centre line")
+        for m in models:
+            entries.append((Line2D([], [], marker=model_marker[m],
+                                   ls="none", color="0.3", ms=6, mew=1.3),
+                            m))
+    if curves or fallback:
+        header("calibration")
+    if curves:
+        entries.append(((Patch(color=CURVE_COLOUR, alpha=0.25, lw=0),
+                         Line2D([], [], color=CURVE_COLOUR, lw=1.5)),
+                        "$\\mu_{eff,2}/\\mu_{eff,1}$ $\\pm$ 1 s.e."))
+        if extrapolated:
+            entries.append((Line2D([], [], color=CURVE_COLOUR, lw=1.5,
+                                   ls="--"), "extrapolated"))
+        entries.append((Line2D([], [], color=CURVE_COLOUR, lw=2.6),
+                        "quasi-static (left edge)"))
+    if fallback:
+        entries.append((Line2D([], [], marker="_", ls="none", color="0.45",
+                               ms=14, mew=1.6), "at the run's $I_{zone}$"))
+    handles = [h for h, _ in entries]
+    labels = [t for _, t in entries]
+    right = 0.77
+    fig.tight_layout(rect=(0, 0, right, 1))
+    legend = fig.legend(handles=handles, labels=labels, loc="center left",
+                        bbox_to_anchor=(right, 0.5), fontsize=8.5,
+                        frameon=False, handlelength=2.0, borderaxespad=0.3)
+    # the headers: no handle, bold, shifted left over their entries
+    for h, t in zip(legend.legend_handles if hasattr(
+            legend, "legend_handles") else legend.legendHandles,
+            legend.get_texts()):
+        if isinstance(h, Line2D) and h.get_marker() in ("None", None, "") \
+                and h.get_linestyle() in ("None", "none", ""):
+            t.set_fontweight("bold")
+            t.set_x(-25)
     save_figure(fig, path)
 
 
@@ -1027,10 +1484,12 @@ h3 { margin-top: 1.6em; }
 table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.88em; }
 th, td { border: 1px solid #aaa; padding: 0.2em 0.5em; text-align: left; }
 th { background: #eee; }
-td.num, th.num { text-align: right; white-space: nowrap; }
+td.num, th.num { text-align: right; }
+td.num { white-space: nowrap; }
 tr.pass td.verdict { background: #c7e9c0; color: #00441b; font-weight: bold; }
 tr.fail td.verdict { background: #fcbba1; color: #67000d; font-weight: bold; }
 tr.undecided td.verdict { background: #eee; color: #555; }
+tr.significant td { font-weight: bold; }
 .count span { padding: 0.1em 0.5em; border-radius: 3px; margin-right: 0.4em; }
 .count .pass { background: #c7e9c0; } .count .fail { background: #fcbba1; }
 .count .undecided { background: #eee; }
@@ -1044,8 +1503,24 @@ pre { background: #f6f6f6; border: 1px solid #ccc; padding: 0.6em;
 nav ul { columns: 3; font-size: 0.9em; }
 """
 
-# the browser check (tests/validation/check_page.py) reads what this
-# records on the body once every image has loaded or failed
+# the browser check (tests/validation/check_page.py) reads what these
+# record: the page's script errors and console errors from the start (in
+# <head>), and on the body, once every image has loaded or failed, the
+# images and those errors
+HEAD_SCRIPT = """<script>
+window.pageErrors = [];
+window.addEventListener('error', function (e) {
+  if (e.target && e.target !== window && e.target.tagName) return;
+  window.pageErrors.push(String(e.message || e));
+}, true);
+(function () {
+  var original = console.error;
+  console.error = function () {
+    window.pageErrors.push(Array.prototype.join.call(arguments, ' '));
+    return original.apply(console, arguments);
+  };
+})();
+</script>"""
 LOAD_SCRIPT = """<script>
 window.addEventListener('load', function () {
   var images = document.images, loaded = 0, failed = [];
@@ -1057,6 +1532,8 @@ window.addEventListener('load', function () {
   document.body.setAttribute('data-images-loaded',
                              loaded + '/' + images.length);
   document.body.setAttribute('data-images-failed', JSON.stringify(failed));
+  document.body.setAttribute('data-console-errors',
+                             JSON.stringify(window.pageErrors || []));
 });
 </script>"""
 
@@ -1070,6 +1547,34 @@ FIG2_CAPTION = (
     "with the quasi-static laws, dashed with the laws at each run's I_zone. "
     "Markers are shifted a little in alpha to stay apart. The ratio is "
     "omitted at alpha = 0 (0/0).")
+RATIO_CAPTION = (
+    "sin phi1 / sin phi2 against the zone's inertial number I_zone (log "
+    "scale) for every run at alpha &gt; 0, one panel per pair of frictions "
+    "(the systems that share it). Colour: the system; filled markers: the "
+    "centre line (u = 0), open markers: the largest shear rate on the "
+    "interface (the paper's definition), with standard errors propagated "
+    "from the angles' block errors; marker shape: the interface angle "
+    "alpha; small markers of the same colour (white halo): the models' "
+    "centre-line ratios. %s Runs at nearly the same I are spread a little "
+    "along I so that their bars stay apart, a run's two definitions side by "
+    "side. Snell's law with the calibrated laws holds where the markers "
+    "lie on the curve, whatever alpha; a trend with alpha at one I, or a "
+    "systematic offset from the curve, is what the DEM adds.")
+RATIO_CURVE_TEXT = (
+    "Black line and grey band: the calibrated ratio mu_eff(mu2, I) / "
+    "mu_eff(mu1, I) and its &plusmn;1 standard error, solid where the "
+    "calibration's points cover I for both materials, dashed (lighter "
+    "band) where the laws are extrapolated; the tick at the left edge: the "
+    "quasi-static ratio (I &rarr; 0).")
+RATIO_NO_CURVE_TEXT = (
+    "Grey bars: the calibrated ratio at each run's I_zone (report.json has "
+    "no calibration.ratio_curves).")
+COMPARISONS_TEXT = (
+    "Each run's centre-line sin phi1 / sin phi2 against the run of the "
+    "reference set-up at the same frictions and angle, and what tells the "
+    "two apart. Difference: run &minus; reference, with the combined "
+    "standard error; in standard errors and in %% of the reference's "
+    "ratio. Bold: beyond %s standard errors (the campaign's Sigmas).")
 FIG3_CAPTION = (
     "Effective friction mu_eff against the microscopic friction mu: one "
     "curve per calibration curve (black: quasi-static, colours: at fixed "
@@ -1113,6 +1618,167 @@ def ratio_cell(phi1, e1, phi2, e2, zero):
         return DASH
     r, e = sin_ratio(phi1, e1, phi2, e2)
     return pm(r, e)
+
+
+def report_comparisons(report):
+    """The `comparisons` objects, or None where report.json has none (an
+    older report); a malformed entry is left out with a warning."""
+    c = report.get("comparisons")
+    if c is None:
+        return None
+    if not isinstance(c, list):
+        warn("report.json: 'comparisons' is not a list: left out")
+        return None
+    bad = [k for k, x in enumerate(c) if not isinstance(x, dict)]
+    if bad:
+        warn("report.json: comparisons %s are not objects: left out"
+             % ", ".join(str(k) for k in bad))
+    return [x for x in c if isinstance(x, dict)]
+
+
+def run_link(name, figures):
+    """A table cell: the run's name, linked to its section if it has one."""
+    if not isinstance(name, str) or not name:
+        return DASH
+    target = figures.get(name)
+    if target:
+        return ('<a href="#run-%s">%s</a>' % (html.escape(target["safe"]),
+                                              html.escape(name)), name)
+    return (html.escape(name), name)
+
+
+def comparisons_table(d, comparisons, figures, tol):
+    d.heading(2, "Comparisons", "comparisons-section")
+    limit = num(tol.get("sigmas"))
+    limit = limit if math.isfinite(limit) and limit > 0 else 3.0
+    text = COMPARISONS_TEXT % ("%g" % limit)
+    d.para(text, strip_tags(text))
+    rows, classes = [], {}
+    for k, c in enumerate(comparisons):
+        diff, diff_err, sig, pct = difference(
+            c.get("ratio"), c.get("ratio_err"), c.get("reference_ratio"),
+            c.get("reference_ratio_err"))
+        diff = given_or(c.get("difference"), diff)
+        diff_err = given_or(c.get("difference_err"), diff_err)
+        sig = given_or(c.get("difference_sigmas"), sig)
+        pct = given_or(c.get("difference_percent"), pct)
+        what = c.get("differs_in")
+        if isinstance(what, list):
+            what = "; ".join(str(x) for x in what) or DASH
+        elif not isinstance(what, str) or not what:
+            what = DASH
+        if math.isfinite(sig) and abs(sig) > limit:
+            classes[k] = "significant"
+        rows.append([run_link(c.get("run"), figures),
+                     run_link(c.get("reference"), figures), what,
+                     pm(c.get("ratio"), c.get("ratio_err")),
+                     pm(c.get("reference_ratio"),
+                        c.get("reference_ratio_err")),
+                     pm(diff, diff_err), fixed(sig, 1), fixed(pct, 1)])
+    header = ["run", "reference", "differs in", "ratio",
+              "reference ratio", "difference", "difference (std. errors)",
+              "difference (%)"]
+    d.table(header, rows, attrs=' id="comparisons"', row_classes=classes,
+            numeric={3, 4, 5, 6, 7})
+    if not comparisons:
+        d.raw('<p class="absent">no comparisons: no run differs from the '
+              "reference set-up at the frictions and angle of one of its "
+              "runs</p>", "*no comparisons*\n")
+
+
+def runs_overview(d, runs, figures):
+    """The runs at a glance: the centre-line ratio against the calibrated
+    one, against the fitted interface, and the set-up variants."""
+    any_variant = any(variants(r) for r in runs)
+    any_measured = any(measured_interface(r) for r in runs)
+    text = ("The runs at a glance: the DEM's centre-line sin phi1 / sin "
+            "phi2 against the calibrated ratio at I_zone (the difference in "
+            "combined standard errors and in %% of the calibrated ratio)%s%s."
+            % (", and the same with the angles measured against the "
+               "interface fitted to the spheres" if any_measured else "",
+               "; the set-up variant: how the run differs from the default "
+               "set-up (friction mixing %s, wall roughness %s, preparation "
+               "%s)" % tuple(v[2] for v in VARIANTS) if any_variant else ""))
+    d.para(html.escape(text), text)
+    header = ["run", "system", "alpha (deg)", "I zone", "centre ratio",
+              "calibrated at I zone", "difference (std. errors)",
+              "difference (%)"]
+    if any_measured:
+        header += ["centre ratio, fitted interface",
+                   "its difference (std. errors)"]
+    if any_variant:
+        header.append("set-up variant")
+    rows = []
+    for r in runs:
+        ratio, err = dem_ratio(r, "centre")
+        sig, pct = centre_vs_expected(r)
+        row = [run_link(r["name"], figures), str(r.get("system") or DASH),
+               fmt(r.get("alpha_deg")), fmt(r.get("I_zone")),
+               pm(ratio, err), pm(r.get("ratio_expected_at_I"),
+                                  r.get("ratio_expected_at_I_err")),
+               fixed(sig, 1), fixed(pct, 1)]
+        if any_measured:
+            mr, me, msig, _ = measured_centre_ratio(r)
+            row += [pm(mr, me), fixed(msig, 1)]
+        if any_variant:
+            row.append(", ".join(variants(r)))
+        rows.append(row)
+    d.table(header, rows, attrs=' id="runs-overview"',
+            numeric={2, 3, 4, 5, 6, 7, 8, 9})
+
+
+def interface_facts(run):
+    """The lines of a run's facts on its interfaces: set, before and after
+    the shear."""
+    out = []
+    before = run.get("interface_before_shear")
+    if isinstance(before, dict):
+        source = before.get("source")
+        out.append("interface before the shear: alpha = %s deg, offset = %s "
+                   "R, misclassified spheres: %s%s%s" % (
+                       fmt(before.get("alpha_deg")),
+                       fmt(before.get("offset_over_R")),
+                       fixed(before.get("misclassified"), 0),
+                       ", against %s for the set interface"
+                       % fixed(before["misclassified_nominal"], 0)
+                       if "misclassified_nominal" in before else "",
+                       " (%s)" % source if isinstance(source, str) and source
+                       else ""))
+    m = measured_interface(run)
+    after = "interface after the shear (fitted to the spheres at the end):"\
+        " alpha = %s deg, offset = %s R" % (
+            fmt(given_or(m.get("alpha_deg"), run.get("interface_alpha_deg"))),
+            fmt(given_or(m.get("offset_over_R"),
+                         run.get("interface_offset_over_R"))))
+    if "interface_misclassified" in run:
+        after += " (misclassified spheres: %s, against %s for the set " \
+            "interface)" % (fixed(run.get("interface_misclassified"), 0),
+                            fixed(run.get("interface_misclassified_nominal"),
+                                  0))
+    out.append(after)
+    if at_zero_alpha(run):
+        # no ratio at normal incidence (0/0)
+        v = variants(run)
+        return out + (["set-up variant: " + ", ".join(v)] if v else [])
+    sig, pct = centre_vs_expected(run)
+    ratio, err = dem_ratio(run, "centre")
+    line = "centre-line ratio %s against the calibrated %s at I_zone: %s " \
+        "std. errors, %s %%" % (pm(ratio, err),
+                                pm(run.get("ratio_expected_at_I"),
+                                   run.get("ratio_expected_at_I_err")),
+                                fixed(sig, 1), fixed(pct, 1))
+    if m:
+        mr, me, msig, mpct = measured_centre_ratio(run)
+        line += "; against the fitted interface %s: %s std. errors, %s %%" \
+            % (pm(mr, me), fixed(msig, 1), fixed(mpct, 1))
+        if isinstance(m.get("centre_errors_from"), str) \
+                and m["centre_errors_from"]:
+            line += " (its errors: %s)" % m["centre_errors_from"]
+    out.append(line)
+    v = variants(run)
+    if v:
+        out.append("set-up variant: " + ", ".join(v))
+    return out
 
 
 def page(report, directory, figures, errors, colours):
@@ -1162,6 +1828,13 @@ def page(report, directory, figures, errors, colours):
         "alpha = 0 it is 0/0 and not shown. <i>Expected</i>: mu_eff2 / "
         "mu_eff1 of the calibrated laws, at the zone's inertial number "
         "I_zone and quasi-static.",
+        "<b>Interfaces.</b> The interface as set (the campaign's alpha "
+        "and offset); before the shear, the materials' boundary as the "
+        "spheres were assigned or fitted to them at the start of the "
+        "shear; after it, the line fitted to the spheres' material "
+        "boundary at the end of the run. The centre line's angles and "
+        "ratio are also given against the fitted line's normal, at the "
+        "point where the centre line crosses it.",
         "<b>Exact path.</b> The zero-width path of least integrated "
         "mu_eff (Snell's law exactly) with the quasi-static laws and with "
         "the laws at I_zone.",
@@ -1187,9 +1860,13 @@ def page(report, directory, figures, errors, colours):
           "\n## Reading guide\n\n" + "".join(
               "* %s\n" % strip_tags(g.replace("<b>", "**").replace(
                   "</b>", "**")) for g in guide))
+    comparisons = report_comparisons(report)
     contents = [("verdicts", "Verdicts"), ("fig2", "Angles against alpha "
                                            "(Fig. 2)"),
-                ("fig3", "Calibration (Fig. 3)"), ("runs", "Runs")]
+                ("fig-ratio-I", "Ratio against the inertial number")]
+    if comparisons is not None:
+        contents.append(("comparisons-section", "Comparisons"))
+    contents += [("fig3", "Calibration (Fig. 3)"), ("runs", "Runs")]
     contents += [("run-" + figures[r["name"]]["safe"], r["name"])
                  for r in runs]
     contents.append(("setup", "Set-up"))
@@ -1245,6 +1922,16 @@ def page(report, directory, figures, errors, colours):
     else:
         d.image("fig2.png", "phi1, phi2 and sin phi1 / sin phi2 against "
                 "alpha", "fig2", caption=FIG2_CAPTION)
+    d.heading(2, "Ratio against the inertial number", "fig-ratio-I")
+    if "ratio_vs_I" in errors:
+        d.failed("ratio_vs_I", None, errors["ratio_vs_I"])
+    else:
+        d.image(RATIO_FIGURE, "sin phi1 / sin phi2 against I_zone",
+                "ratio_vs_I", caption=RATIO_CAPTION % (
+                    RATIO_CURVE_TEXT if ratio_curves(report)
+                    else RATIO_NO_CURVE_TEXT))
+    if comparisons is not None:
+        comparisons_table(d, comparisons, figures, tol)
     d.heading(2, "Calibration (Fig. 3)", "fig3")
     if "fig3" in errors:
         d.failed("fig3", None, errors["fig3"])
@@ -1254,6 +1941,7 @@ def page(report, directory, figures, errors, colours):
 
     # per run
     d.heading(2, "Runs", "runs")
+    runs_overview(d, runs, figures)
     for run in runs:
         f = figures[run["name"]]
         d.heading(3, run["name"], "run-" + f["safe"])
@@ -1277,16 +1965,9 @@ def page(report, directory, figures, errors, colours):
                 fmt(run.get("friction1_expected_at_zone_I")),
                 pm(run.get("zone_friction2"), run.get("zone_friction2_err")),
                 fmt(run.get("friction2_expected_at_zone_I"))),
-            "interface fitted to the spheres: alpha = %s deg, offset = %s R"
-            "%s; steady: %s" % (
-                fmt(run.get("interface_alpha_deg")),
-                fmt(run.get("interface_offset_over_R")),
-                " (misclassified spheres: %s, against %s for the set "
-                "interface)" % (
-                    fixed(run.get("interface_misclassified"), 0),
-                    fixed(run.get("interface_misclassified_nominal"), 0))
-                if "interface_misclassified" in run else "",
-                {True: "yes", False: "NO"}.get(run.get("steady"), DASH))]
+            "steady: %s" % {True: "yes", False: "NO"}.get(run.get("steady"),
+                                                          DASH)]
+        facts += interface_facts(run)
         directory_link = run.get("directory")
         link_html = link_md = ""
         if isinstance(directory_link, str):
@@ -1311,21 +1992,42 @@ def page(report, directory, figures, errors, colours):
                   "centre point / R", "u rms / V"]
         rows = [["DEM", pm(run.get("phi1_deg"), run.get("phi1_err")),
                  pm(run.get("phi2_deg"), run.get("phi2_err")),
-                 ratio_cell(run.get("phi1_deg"), run.get("phi1_err"),
-                            run.get("phi2_deg"), run.get("phi2_err"), zero),
+                 pm(*dem_ratio(run, "largest")),
                  pm(run.get("centre_phi1_deg"), run.get("centre_phi1_err")),
                  pm(run.get("centre_phi2_deg"), run.get("centre_phi2_err")),
-                 ratio_cell(run.get("centre_phi1_deg"),
-                            run.get("centre_phi1_err"),
-                            run.get("centre_phi2_deg"),
-                            run.get("centre_phi2_err"), zero),
+                 pm(*dem_ratio(run, "centre")),
                  point_text(run.get("refraction_point_over_R")),
                  point_text(run.get("centre_point_over_R")), DASH]]
-        for which in ("quasi-static", "at_I_zone"):
-            p = (run.get("exact_path") or {}).get(which)
+        measured = measured_interface(run)
+        if measured:
+            mr, me, _, _ = measured_centre_ratio(run)
+            rows.append(["DEM, against the fitted interface", DASH, DASH,
+                         DASH, pm(measured.get("centre_phi1_deg"),
+                                  measured.get("centre_phi1_err")),
+                         pm(measured.get("centre_phi2_deg"),
+                            measured.get("centre_phi2_err")),
+                         pm(mr, me), DASH,
+                         point_text(measured.get("centre_point_over_R")),
+                         DASH])
+        paths = (run.get("exact_path") or {})
+        for which in ("quasi-static", "at_I_zone",
+                      "at_I_zone_measured_interface"):
+            p = paths.get(which)
+            if which == "at_I_zone_measured_interface":
+                # the fitted interface's exact path: interface_measured's
+                # angles where given, else exact_path's
+                p = dict(p) if isinstance(p, dict) else {}
+                for k in (1, 2):
+                    if known(measured.get("exact_phi%d_deg" % k)):
+                        p["phi%d_deg" % k] = measured["exact_phi%d_deg" % k]
+                if not p:
+                    continue
+                label = "exact path, at I zone, fitted interface"
+            else:
+                label = "exact path, " + which.replace("_", " ")
             if isinstance(p, dict):
                 vs = p.get("vertices_over_R") or []
-                rows.append(["exact path, " + which.replace("_", " "),
+                rows.append([label,
                              fixed(p.get("phi1_deg"), 2),
                              fixed(p.get("phi2_deg"), 2),
                              ratio_cell(p.get("phi1_deg"), 0,
@@ -1336,12 +2038,10 @@ def page(report, directory, figures, errors, colours):
         for m, model in (run.get("models") or {}).items():
             rows.append([m, fixed(model.get("phi1_deg"), 2),
                          fixed(model.get("phi2_deg"), 2),
-                         ratio_cell(model.get("phi1_deg"), 0,
-                                    model.get("phi2_deg"), 0, zero),
+                         fmt(model_ratio(model, "largest", zero)),
                          fixed(model.get("centre_phi1_deg"), 2),
                          fixed(model.get("centre_phi2_deg"), 2),
-                         ratio_cell(model.get("centre_phi1_deg"), 0,
-                                    model.get("centre_phi2_deg"), 0, zero),
+                         fmt(model_ratio(model, "centre", zero)),
                          point_text(model.get("refraction_point_over_R")),
                          point_text(model.get("centre_point_over_R")),
                          fmt(model.get("velocity_rms_over_V"))])
@@ -1369,6 +2069,17 @@ def page(report, directory, figures, errors, colours):
     header = ["run", "system", "mu1", "mu2", "alpha (deg)", "offset / R",
               "R / r_min", "L / r_min", "particles", "engine", "I target",
               "I zone", "revision", "wall time (s)", "steps", "steady"]
+    # the variants' columns where any run names one
+    shown = [key for key, _, _ in VARIANTS
+             if any(isinstance(r.get(key), str) for r in runs)]
+    if shown:
+        header.append(" / ".join(
+            {"friction_mixing": "friction mixing",
+             "wall_roughness": "wall roughness",
+             "preparation": "preparation"}[k] for k in shown))
+    groups = any(known(r.get("group")) for r in runs)
+    if groups:
+        header.append("group")
     rows = []
     for r in runs:
         rows.append([r["name"], str(r.get("system") or DASH),
@@ -1381,7 +2092,11 @@ def page(report, directory, figures, errors, colours):
                      fmt(r.get("I_zone")), str(r.get("revision") or DASH),
                      fixed(r.get("wall_seconds"), 0),
                      fixed(r.get("steps"), 0),
-                     {True: "yes", False: "no"}.get(r.get("steady"), DASH)])
+                     {True: "yes", False: "no"}.get(r.get("steady"), DASH)]
+                    + ([" / ".join(r[k] if isinstance(r.get(k), str)
+                                   and r[k] else DASH for k in shown)]
+                       if shown else [])
+                    + ([fixed(r.get("group"), 0)] if groups else []))
     d.table(header, rows, numeric={2, 3, 4, 5, 6, 7, 8, 11, 13, 14})
     params = campaign.get("parameters")
     title = "Campaign parameters"
@@ -1397,8 +2112,9 @@ def page(report, directory, figures, errors, colours):
     body = "\n".join(d.h)
     page_html = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta "
                  "charset=\"utf-8\"><title>shearzone validate: %s</title>"
-                 "<style>%s</style></head>\n<body>\n%s\n%s\n</body></html>\n"
-                 % (html.escape(name), CSS, body, LOAD_SCRIPT))
+                 "<style>%s</style>%s</head>\n<body>\n%s\n%s\n</body>"
+                 "</html>\n" % (html.escape(name), CSS, HEAD_SCRIPT, body,
+                                LOAD_SCRIPT))
     return page_html, "\n".join(d.m)
 
 
@@ -1409,6 +2125,28 @@ def failure(e):
     warn("".join(traceback.format_exception(e)).rstrip())
     plt.close("all")
     return "".join(traceback.format_exception_only(e)).strip()
+
+
+def report_figure(job):
+    """One of the report's own figures (in a worker process): (its key,
+    None or the error for the page)."""
+    kind, directory, report, colours = job
+    try:
+        if kind == "fig2":
+            fig2(report, colours, os.path.join(directory, "fig2.png"))
+        elif kind == "fig3":
+            fig3(report.get("calibration") or {},
+                 os.path.join(directory, "fig3.png"))
+        elif kind == "ratio_vs_I":
+            ratio_fig(report, colours, os.path.join(directory, RATIO_FIGURE))
+        else:
+            raise ValueError("no figure '%s'" % kind)
+    except Exception as e:  # a bug or unforeseen data: the page goes on
+        return kind, failure(e)
+    return kind, None
+
+
+REPORT_FIGURES = ("fig2", "ratio_vs_I", "fig3")
 
 
 def run_figures(job):
@@ -1457,29 +2195,29 @@ def main(directory):
         warn("profiles.csv has runs that report.json lacks: %s"
              % ", ".join(sorted(unknown)))
 
-    errors = {}
-    try:
-        fig2(report, colours, os.path.join(directory, "fig2.png"))
-    except Exception as e:
-        errors["fig2"] = failure(e)
-    try:
-        fig3(report.get("calibration") or {},
-             os.path.join(directory, "fig3.png"))
-    except Exception as e:
-        errors["fig3"] = failure(e)
-    # the runs' figures in parallel: they are most of the time
+    # the report's figures and the runs' (most of the time) in parallel
+    report_jobs = [(kind, directory, report, colours)
+                   for kind in REPORT_FIGURES]
     jobs = [(directory, run, profiles.get(run["name"], []), colours,
              safe[run["name"]]) for run in report["runs"]]
-    n = workers(len(jobs))
-    results = None
+    n = workers(len(jobs) + len(report_jobs))
+    results = drawn = None
     if n > 1:
         try:
             with ProcessPoolExecutor(n) as pool:
+                pending = [pool.submit(report_figure, job)
+                           for job in report_jobs]
                 results = list(pool.map(run_figures, jobs))
+                drawn = [f.result() for f in pending]
         except (OSError, BrokenProcessPool) as e:
-            warn("no worker processes (%s): drawing one run at a time" % e)
+            warn("no worker processes (%s): drawing one figure at a time"
+                 % e)
+            results = drawn = None
+    if drawn is None:
+        drawn = [report_figure(job) for job in report_jobs]
     if results is None:
         results = [run_figures(job) for job in jobs]
+    errors = {kind: error for kind, error in drawn if error}
     figures = dict(zip(names, results))
     page_html, page_md = page(report, directory, figures, errors, colours)
     write_text(os.path.join(directory, "report.md"), page_md)

@@ -7,10 +7,17 @@ chromium) and check what a reader would see:
   window's load event, `data-images-loaded="k/n"` and
   `data-images-failed='["src", ...]'` on <body> (complete and
   naturalWidth > 0); the DOM is read back after that with --dump-dom;
-* the Fig. 2 and Fig. 3 images are there, and for every run of
-  REPORT_DIR/report.json its Fig. 1 image, and its profiles image or the
-  page's note that it has none;
-* <table id="verdicts"> exists with at least one row.
+* the Fig. 2, Fig. 3 and ratio-against-I (data-figure="ratio_vs_I")
+  images are there, and for every run of REPORT_DIR/report.json its Fig. 1
+  image, and its profiles image or the page's note that it has none; the
+  page has no other images (their count is those);
+* <table id="verdicts"> exists with at least one row; where report.json
+  has a non-empty `comparisons` list, <table id="comparisons"> exists with
+  a row per comparison;
+* no console errors: the page's own record of script errors and
+  console.error calls (`data-console-errors` on <body>, written by the
+  same load script) is empty, and the browser's log (--enable-logging)
+  has no console message of an uncaught exception or an error.
 
 Exit status 0 if all hold, 1 with a message per failure, 2 for usage, 77
 (skipped) if chromium is not installed. $CHROMIUM names another browser
@@ -21,6 +28,7 @@ usage: check_page.py REPORT_DIR [--screenshot FILE] [--timeout SECONDS]
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -28,6 +36,13 @@ import tempfile
 from html.parser import HTMLParser
 
 SKIP = 77
+# the report's own figures, one image each
+REPORT_FIGURES = (("fig2", "Fig. 2"), ("fig3", "Fig. 3"),
+                  ("ratio_vs_I", "the ratio against I"))
+# a console message of the browser's log (--enable-logging=stderr):
+# [pid:tid:time:INFO:CONSOLE:line] "message", source: url (line)
+CONSOLE_LINE = re.compile(r":CONSOLE[^\]]*\]\s*\"(.*)\", source: (\S*)")
+CONSOLE_ERROR = re.compile(r"Uncaught|Error|error")
 
 
 class Page(HTMLParser):
@@ -38,10 +53,18 @@ class Page(HTMLParser):
         self.body = None
         self.images = []
         self.absent = []
-        self.verdict_tables = 0
-        self.verdict_rows = 0
-        self._in_verdicts = 0
+        # table id -> [tables of that id, rows with a cell]
+        self.tables = {}
+        self._stack = []          # the open tables' ids (None: no id)
         self._row_has_cell = False
+
+    @property
+    def verdict_tables(self):
+        return self.tables.get("verdicts", [0, 0])[0]
+
+    @property
+    def verdict_rows(self):
+        return self.tables.get("verdicts", [0, 0])[1]
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
@@ -52,21 +75,19 @@ class Page(HTMLParser):
         elif "data-absent" in a:
             self.absent.append(a)
         if tag == "table":
-            if self._in_verdicts:
-                self._in_verdicts += 1
-            elif a.get("id") == "verdicts":
-                self.verdict_tables += 1
-                self._in_verdicts = 1
-        elif self._in_verdicts == 1 and tag == "tr":
+            self._stack.append(a.get("id"))
+            if a.get("id"):
+                self.tables.setdefault(a["id"], [0, 0])[0] += 1
+        elif self._stack and self._stack[-1] and tag == "tr":
             self._row_has_cell = False
-        elif self._in_verdicts == 1 and tag == "td" \
+        elif self._stack and self._stack[-1] and tag == "td" \
                 and not self._row_has_cell:
             self._row_has_cell = True
-            self.verdict_rows += 1
+            self.tables[self._stack[-1]][1] += 1
 
     def handle_endtag(self, tag):
-        if tag == "table" and self._in_verdicts:
-            self._in_verdicts -= 1
+        if tag == "table" and self._stack:
+            self._stack.pop()
 
 
 def chromium():
@@ -91,15 +112,31 @@ def browse(browser, url, extra, timeout):
         return p.returncode, p.stdout, p.stderr
 
 
-def run_names(report_dir, failures):
+def read_report(report_dir, failures):
+    """(run names, comparisons: the number of objects in report.json's
+    `comparisons`, 0 where absent or empty)."""
     path = os.path.join(report_dir, "report.json")
     try:
         with open(path, encoding="utf-8") as f:
             report = json.load(f)
-        return [r["name"] for r in report["runs"]]
+        names = [r["name"] for r in report["runs"]]
     except (OSError, ValueError, KeyError, TypeError) as e:
         failures.append("cannot read the runs of %s (%s)" % (path, e))
-        return []
+        return [], 0
+    comparisons = report.get("comparisons")
+    if not isinstance(comparisons, list):
+        return names, 0
+    return names, sum(isinstance(c, dict) for c in comparisons)
+
+
+def console_errors(log):
+    """The console messages of the browser's log that report an error."""
+    out = []
+    for line in log.splitlines():
+        m = CONSOLE_LINE.search(line)
+        if m and CONSOLE_ERROR.search(m.group(1)):
+            out.append("%s (%s)" % (m.group(1), m.group(2)))
+    return out
 
 
 def main():
@@ -123,7 +160,8 @@ def main():
         return 1
     url = "file://" + index
     try:
-        rc, dom, err = browse(browser, url, ["--dump-dom"], a.timeout)
+        rc, dom, err = browse(browser, url, [
+            "--enable-logging=stderr", "--v=0", "--dump-dom"], a.timeout)
     except subprocess.TimeoutExpired:
         print("check_page: FAIL: %s did not finish within %g s on %s"
               % (browser, a.timeout, url))
@@ -169,22 +207,54 @@ def main():
         return [i for i in page.images if i.get("data-figure") == kind
                 and (run is None or i.get("data-run") == run)]
 
-    for kind, what in (("fig2", "Fig. 2"), ("fig3", "Fig. 3")):
+    expected = 0
+    for kind, what in REPORT_FIGURES:
         if not images(kind):
             failures.append("no %s image (data-figure=\"%s\")" % (what, kind))
-    runs = run_names(a.report_dir, failures)
+        expected += 1
+    runs, comparisons = read_report(a.report_dir, failures)
     for run in runs:
+        expected += 1
         if not images("fig1", run):
             failures.append("run '%s': no Fig. 1 image" % run)
-        if not images("profiles", run) and not any(
+        if images("profiles", run):
+            expected += 1
+        elif not any(
                 x.get("data-absent") == "profiles" and x.get("data-run") == run
                 for x in page.absent):
             failures.append("run '%s': no profiles image and no note that "
                             "it has none" % run)
+    if len(page.images) != expected:
+        failures.append("the page has %d images, expected %d (%s, a Fig. 1 "
+                        "per run and the runs' profiles)"
+                        % (len(page.images), expected,
+                           ", ".join(w for _, w in REPORT_FIGURES)))
     if page.verdict_tables == 0:
         failures.append('no <table id="verdicts">')
     elif page.verdict_rows == 0:
         failures.append('<table id="verdicts"> has no rows')
+    table = page.tables.get("comparisons")
+    if comparisons:
+        if table is None:
+            failures.append('report.json has %d comparisons, the page no '
+                            '<table id="comparisons">' % comparisons)
+        elif table[1] != comparisons:
+            failures.append('<table id="comparisons"> has %d rows for the '
+                            "%d comparisons of report.json"
+                            % (table[1], comparisons))
+
+    if "data-console-errors" in body:
+        try:
+            errors = json.loads(body.get("data-console-errors") or "[]")
+        except ValueError:
+            errors = [body.get("data-console-errors")]
+        for e in errors if isinstance(errors, list) else [errors]:
+            failures.append("console error on the page: %s" % e)
+    elif loaded is not None:
+        failures.append("the page's load script does not record console "
+                        "errors (no data-console-errors on <body>)")
+    for e in console_errors(err):
+        failures.append("console error in the browser's log: %s" % e)
 
     if a.screenshot:
         shot = os.path.abspath(a.screenshot)
@@ -205,8 +275,10 @@ def main():
         for f in failures:
             print("check_page: FAIL: %s" % f)
         return 1
-    print("check_page: OK: %s: %s images loaded, %d runs, %d verdict rows%s"
+    print("check_page: OK: %s: %s images loaded, %d runs, %d verdict rows, "
+          "%d comparison rows, no console errors%s"
           % (index, loaded, len(runs), page.verdict_rows,
+             (table or [0, 0])[1],
              ", screenshot %s" % a.screenshot if a.screenshot else ""))
     return 0
 

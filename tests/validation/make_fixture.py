@@ -22,15 +22,39 @@ values only:
 * the verdicts follow the rule of `shearzone validate` with its
   tolerances made up here;
 * one run's name gets odd characters (space, parentheses, '|', '=') to
-  exercise the renderer's safe file names.
+  exercise the renderer's safe file names; the same run is labelled
+  friction mixing "geometric mean" and wall roughness "lattice", which it
+  was NOT run with (every DEM run here has the defaults: minimum, random,
+  first material), to exercise the page's set-up variants;
+* the calibrated ratio curves (calibration.ratio_curves) and the errors of
+  the expected ratios come from the calibration's fits and their
+  covariances (mu_eff.csv), propagated to first order, the measured range
+  from its I_min, I_max;
+* the interface before the shear is the nominal one (the materials set by
+  its side, no sphere misclassified); the interface after it is fitted
+  here (a coarser search than `shearzone validate`'s), and the centre
+  line's angles against it (oblique runs only) are those of the straight
+  lines from A and B to the point where the DEM's centre line A - P - B
+  crosses it, with the nominal angles' errors (not the blocks' own
+  crossings);
+* the comparisons pair each run with the run of the same frictions and
+  angle at the reference set-up (R = 40, L = 20 r_min, I = 0.03, the
+  default variants) where the fixture has one.
 
 With --sparse the report loses optional pieces on purpose (a run
 without its directory, widths or models, a run whose numbers are all null,
 a model grid that does not exist, no calibration, no systems, no
 profiles.csv), to check that the page renders them as absent.
 
+With --sparse, the newer keys are also missing or null for some runs
+(the DEM's and a model's sin-ratios, the measured interfaces, the
+variants), the ratio curves are gone with the calibration, and one
+comparison has only nulls and a run the report lacks.
+
 usage: make_fixture.py OUTDIR [--all | --runs PREFIX ...] [--sparse]
-  (default runs: A_alpha0, A_alpha30 and C_alpha30)
+  (default runs: A_alpha0; A_alpha30 and C_alpha30 at I = 0.03 and 0.01;
+  B_alpha30 (L = 10 r_min); a prefix matches a run's whole name or up to
+  an '_')
   then: python3 scripts/validation_report.py OUTDIR/report
         python3 tests/validation/check_page.py OUTDIR/report
 """
@@ -55,9 +79,23 @@ RUN_PLACES = [os.path.join(ROOT, "results", "validation", "refraction",
                            "runs"),
               os.path.join(ROOT, "results", "dem-refraction", "runs")]
 CALIBRATION = os.path.join(ROOT, "results", "calibration")
-DEFAULT_RUNS = ["A_alpha0", "A_alpha30", "C_alpha30"]
+DEFAULT_RUNS = ["A_alpha0_R40_L20_I0.03", "A_alpha30_R40_L20_I0.03",
+                "A_alpha30_R40_L20_I0.01", "B_alpha30_R40_L10_I0.03",
+                "C_alpha30_R40_L20_I0.03", "C_alpha30_R40_L20_I0.01"]
+# the runs the fixture can use: R = 40 r_min, any length, I = 0.0..., no
+# sampling or mixing suffix
+RUN_PATTERN = r"[ABC]_alpha\d+_R40(_L\d+)?_I0\.\d+"
+# the reference set-up of the comparisons and the variants' defaults
+REFERENCE = {"R_over_Rmin": 40, "length_over_Rmin": 20, "I_target": 0.03}
+VARIANT_DEFAULTS = {"friction_mixing": "minimum", "wall_roughness": "random",
+                    "preparation": "first material"}
+# what the odd-named run is labelled with (it was not run so)
+ODD_VARIANTS = {"friction_mixing": "geometric mean",
+                "wall_roughness": "lattice"}
+# the calibrated ratio curves' grid of I
+RATIO_GRID = np.logspace(-4, -1, 49)
 # the run whose report name gets odd characters
-ODD_NAME_RUN = "C_alpha30"
+ODD_NAME_RUN = "C_alpha30_R40_L20_I0.01"
 R_MIN = 5e-4          # m, as results/dem-refraction/run.py
 STATIONS = [0.15, 0.35, 0.55]   # |s| / R of the profile stations per side
 
@@ -94,6 +132,76 @@ def calibrated_laws():
             laws[mu] = (lambda c0, c1, th: lambda i:
                         c0 + c1 * i ** th)(c0, c1, th)
     return laws
+
+
+def law_parameters():
+    """mu -> (f(p, I), p, covariance of p, I_min, I_max) of the adopted
+    form in mu_eff.csv: mu(I): p = (mu_s, mu_2, I_0), f = mu_s + (mu_2 -
+    mu_s) I / (I_0 + I); power law: p = (mu_0, a, b), f = mu_0 + a I^b."""
+    def mu_i(p, i):
+        return p[0] + (p[1] - p[0]) * i / (p[2] + i)
+
+    def power(p, i):
+        return p[0] + p[1] * i ** p[2]
+
+    out = {}
+    for r in rows(os.path.join(CALIBRATION, "mu_eff.csv")):
+        if r["mu_eff_form"] == "mu(I)":
+            f, names, cov = mu_i, ("mu_s", "mu_2", "I_0"), "mu_i_cov_"
+        else:
+            f, names, cov = power, ("power_mu_0", "power_a", "power_b"), \
+                "power_cov_"
+        p = np.array([fl(r[n]) for n in names])
+        c = np.zeros((3, 3))
+        for a in range(3):
+            for b in range(a, 3):
+                c[a, b] = c[b, a] = fl(r["%s%d%d" % (cov, a, b)])
+        out[fl(r["mu"])] = (f, p, c, fl(r["I_min"]), fl(r["I_max"]))
+    return out
+
+
+def law_with_error(law, i):
+    """mu_eff(I) and its standard error (first order in the parameters)."""
+    f, p, c, _, _ = law
+    v = f(p, i)
+    g = np.zeros(3)
+    for k in range(3):
+        h = 1e-6 * max(abs(p[k]), 1e-3)
+        q = p.copy()
+        q[k] += h
+        g[k] = (f(q, i) - v) / h
+    return float(v), float(math.sqrt(max(0.0, g @ c @ g)))
+
+
+def ratio_with_error(params, mu1, mu2, i):
+    """mu_eff(mu2, I) / mu_eff(mu1, I) and its standard error (the two
+    materials' calibrations independent)."""
+    a, ea = law_with_error(params[mu1], i)
+    b, eb = law_with_error(params[mu2], i)
+    r = b / a
+    return r, abs(r) * math.hypot(ea / a, eb / b)
+
+
+def ratio_curves(params, systems):
+    """calibration.ratio_curves: one per pair of frictions."""
+    pairs = {}
+    for s in systems:
+        pairs.setdefault((s["mu1"], s["mu2"]), []).append(s["name"])
+    out = []
+    for (mu1, mu2), names in pairs.items():
+        if mu1 not in params or mu2 not in params:
+            continue
+        qs, qse = ratio_with_error(params, mu1, mu2, 0.0)
+        pts = []
+        for i in RATIO_GRID:
+            r, e = ratio_with_error(params, mu1, mu2, float(i))
+            pts.append({"I": float(i), "ratio": r, "err": e})
+        out.append({"systems": names, "mu1": mu1, "mu2": mu2,
+                    "quasi_static": qs, "quasi_static_err": qse,
+                    "I_min": max(params[mu1][3], params[mu2][3]),
+                    "I_max": min(params[mu1][4], params[mu2][4]),
+                    "points": pts})
+    return out
 
 
 def calibration_section(laws, materials):
@@ -179,6 +287,9 @@ def fitted_interface(spheres, alpha_deg, offset):
     best, searched near the nominal one."""
     free = spheres[spheres[:, 4] == 0]
     xy, mat = free[:, :2], free[:, 3]
+    a = math.radians(alpha_deg)
+    nominal = int(np.count_nonzero(
+        (xy @ np.array([math.cos(a), -math.sin(a)]) > offset) != (mat == 1)))
     best = None
     for da in np.linspace(-3, 3, 25):
         a = math.radians(alpha_deg + da)
@@ -187,7 +298,7 @@ def fitted_interface(spheres, alpha_deg, offset):
             wrong = np.count_nonzero((d > offset + do) != (mat == 1))
             if best is None or wrong < best[0]:
                 best = (wrong, alpha_deg + da, offset + do)
-    return best[1], best[2]
+    return best[1], best[2], best[0], nominal
 
 
 # ---------------------------------------------------------------- fields
@@ -333,7 +444,21 @@ def point(p, scale):
     return [p[0] / scale, p[1] / scale] if p else None
 
 
-def build_run(src, out, laws, tol, rng, profile_rows):
+def centre_crossing(centre, alpha_deg, offset):
+    """Where the centre line A - P - B (P = centre) crosses the line
+    x cos a - y sin a = offset, or None."""
+    n, _, _ = frame(alpha_deg, offset)
+    pts = [np.array([-1.0, 0.0]), np.array(centre, dtype=float),
+           np.array([1.0, 0.0])]
+    for a, b in zip(pts, pts[1:]):
+        da, db = float(a @ n) - offset, float(b @ n) - offset
+        if da == db or da * db > 0:
+            continue
+        return a + (b - a) * (da / (da - db))
+    return None
+
+
+def build_run(src, out, laws, params, tol, rng, profile_rows):
     dirname = os.path.basename(src)
     summary = json.load(open(os.path.join(src, "summary.json")))
     system = dirname.split("_")[0]
@@ -350,7 +475,6 @@ def build_run(src, out, laws, tol, rng, profile_rows):
         shutil.copyfile(os.path.join(src, f), os.path.join(target, f))
     i_zone = summary["I_zone"]
     r_qs = laws[mu2](0.0) / laws[mu1](0.0)
-    r_i = laws[mu2](i_zone) / laws[mu1](i_zone)
     expected = [laws[mu](summary["zone_inertial%d" % k])
                 for k, mu in ((1, mu1), (2, mu2))]
 
@@ -363,7 +487,11 @@ def build_run(src, out, laws, tol, rng, profile_rows):
         summary["centre_line_phi2_deg"])
     spheres = np.loadtxt(os.path.join(src, "spheres.csv"), delimiter=",",
                          skiprows=1, ndmin=2)
-    fit_alpha, fit_offset = fitted_interface(spheres, alpha, offset)
+    fit_alpha, fit_offset, misclassified, misclassified_nominal = \
+        fitted_interface(spheres, alpha, offset)
+    r_i, r_i_err = ratio_with_error(params, mu1, mu2, i_zone)
+    at_i_fit = exact_path(fit_alpha, fit_offset, laws[mu1](i_zone),
+                          laws[mu2](i_zone))
 
     # R in metres; V / R times t_i: the factor from R/V to t_i units
     radius = summary["R_over_Rmin"] * R_MIN
@@ -488,6 +616,39 @@ def build_run(src, out, laws, tol, rng, profile_rows):
                                  summary["phi2_deg"], e2, alpha)
     rc_dem, rc_dem_err = sin_ratio(summary["centre_line_phi1_deg"], c1,
                                    summary["centre_line_phi2_deg"], c2, alpha)
+    for m in models.values():
+        m["centre_sin_ratio"] = ratio(m["centre_phi1_deg"],
+                                      m["centre_phi2_deg"])
+        m["largest_sin_ratio"] = ratio(m["phi1_deg"], m["phi2_deg"])
+
+    def vs_expected(r, e):
+        """(sigmas, percent) of r - the calibrated ratio at I_zone."""
+        if r is None:
+            return None, None
+        return ((r - r_i) / math.hypot(e, r_i_err),
+                100.0 * (r - r_i) / abs(r_i))
+
+    # the centre line against the fitted interface (as `shearzone
+    # validate`: only for oblique runs whose centre line crosses it)
+    measured = None
+    q = centre_crossing(centre, fit_alpha, fit_offset) if alpha else None
+    if q is not None:
+        m1, m2 = angles_at(q, frame(fit_alpha, fit_offset)[0])
+        rm, rm_err = sin_ratio(m1, c1, m2, c2, alpha)
+        measured = {
+            "alpha_deg": fit_alpha, "offset_over_R": fit_offset,
+            "centre_point_over_R": [float(q[0]), float(q[1])],
+            "centre_phi1_deg": m1, "centre_phi1_err": c1,
+            "centre_phi2_deg": m2, "centre_phi2_err": c2,
+            "centre_sin_ratio": rm, "centre_sin_ratio_err": rm_err,
+            "centre_errors_from": "the centre line's angles on the nominal "
+                                  "interface",
+            "centre_sin_ratio_vs_expected_sigmas": vs_expected(rm,
+                                                               rm_err)[0],
+            "exact_phi1_deg": at_i_fit["phi1_deg"],
+            "exact_phi2_deg": at_i_fit["phi2_deg"]}
+    sig, pct = vs_expected(rc_dem, rc_dem_err)
+
     verdicts = []
     for model, m in models.items():
         verdicts.append(verdict("centre-line sin-ratio", rc_dem, rc_dem_err,
@@ -508,20 +669,35 @@ def build_run(src, out, laws, tol, rng, profile_rows):
             summary["zone_friction%d_err" % k], "calibrated law",
             expected[k - 1], tol, value_err=0.0015))
 
+    variants = dict(VARIANT_DEFAULTS)
+    if name.startswith(ODD_NAME_RUN):
+        variants.update(ODD_VARIANTS)
+    i_target = float(re.search(r"_I([0-9.]+)", dirname).group(1))
     return {
         "name": name, "system": system, "mu1": mu1, "mu2": mu2,
         "alpha_deg": alpha, "offset_over_R": offset,
         "R_over_Rmin": summary["R_over_Rmin"],
         "length_over_Rmin": summary["length_over_Rmin"],
         "particles": summary["spheres"], "engine": "native",
-        "I_target": 0.03, "I_zone": i_zone,
+        "I_target": i_target, "I_zone": i_zone,
         "phi1_deg": summary["phi1_deg"], "phi1_err": e1,
         "phi2_deg": summary["phi2_deg"], "phi2_err": e2,
         "centre_phi1_deg": summary["centre_line_phi1_deg"],
         "centre_phi1_err": c1,
         "centre_phi2_deg": summary["centre_line_phi2_deg"],
         "centre_phi2_err": c2,
-        "ratio_expected_at_I": r_i, "ratio_expected_quasi_static": r_qs,
+        "ratio_expected_at_I": r_i, "ratio_expected_at_I_err": r_i_err,
+        "ratio_expected_quasi_static": r_qs,
+        "largest_sin_ratio": r_dem, "largest_sin_ratio_err": r_dem_err,
+        "centre_sin_ratio": rc_dem, "centre_sin_ratio_err": rc_dem_err,
+        "centre_sin_ratio_vs_expected_sigmas": sig,
+        "centre_sin_ratio_vs_expected_percent": pct,
+        "friction_mixing": variants["friction_mixing"],
+        "wall_roughness": variants["wall_roughness"],
+        "preparation": variants["preparation"],
+        # the campaign's group (`Runs 1` is the reference set-up)
+        "group": 1 if variants == VARIANT_DEFAULTS and
+        re.search(r"_R40_L20_I0\.03$", dirname) else 2,
         "zone_width_over_d": widths["DEM"],
         "directory": "../runs/" + safe(name),
         "revision": summary["revision"],
@@ -532,7 +708,16 @@ def build_run(src, out, laws, tol, rng, profile_rows):
         "refraction_point_over_R": refraction, "centre_point_over_R": centre,
         "interface_alpha_deg": fit_alpha,
         "interface_offset_over_R": fit_offset,
-        "exact_path": {"quasi-static": qs, "at_I_zone": at_i},
+        "interface_misclassified": misclassified,
+        "interface_misclassified_nominal": misclassified_nominal,
+        "interface_measured": measured,
+        "interface_before_shear": {
+            "alpha_deg": alpha, "offset_over_R": offset, "misclassified": 0,
+            "misclassified_nominal": 0,
+            "source": "the nominal interface: the materials were set by its "
+                      "side when the shear started"},
+        "exact_path": {"quasi-static": qs, "at_I_zone": at_i,
+                       "at_I_zone_measured_interface": at_i_fit},
         "zone_friction1": summary["zone_friction1"],
         "zone_friction1_err": summary["zone_friction1_err"],
         "friction1_expected_at_zone_I": expected[0],
@@ -542,6 +727,78 @@ def build_run(src, out, laws, tol, rng, profile_rows):
         "models": models, "verdicts": verdicts}
 
 
+def nominal(run):
+    """The campaign's R, L (in r_min) and I of a run, from its name (the
+    report's R_over_Rmin is the radius measured after the compression)."""
+    m = re.search(r"_R(\d+)_L(\d+)_I([0-9.]+)", run["name"])
+    if not m:
+        return {"R_over_Rmin": None, "length_over_Rmin": None,
+                "I_target": None}
+    return {"R_over_Rmin": float(m.group(1)),
+            "length_over_Rmin": float(m.group(2)),
+            "I_target": float(m.group(3))}
+
+
+def set_up(run):
+    """What a comparison tells apart: (label, value, unit) per key."""
+    n = nominal(run)
+    return [("inertial number", n["I_target"], ""),
+            ("length", n["length_over_Rmin"], " r_min"),
+            ("radius", n["R_over_Rmin"], " r_min"),
+            ("friction mixing", run.get("friction_mixing"), ""),
+            ("wall roughness", run.get("wall_roughness"), ""),
+            ("preparation", run.get("preparation"), "")]
+
+
+def is_reference(run):
+    n = nominal(run)
+    return all(n[k] == v for k, v in REFERENCE.items()) and all(
+        run.get(k) == v for k, v in VARIANT_DEFAULTS.items())
+
+
+def comparisons(runs):
+    """Each run not at the reference set-up against the reference run of
+    the same frictions and angle (the centre-line ratios)."""
+    def text(v):
+        if v is None:
+            return "?"
+        return "%g" % v if isinstance(v, (int, float)) else str(v)
+
+    out = []
+    refs = [r for r in runs if is_reference(r)]
+    for run in runs:
+        if is_reference(run):
+            continue
+        ref = next((r for r in refs if (r["mu1"], r["mu2"], r["alpha_deg"],
+                                        r["offset_over_R"]) ==
+                    (run["mu1"], run["mu2"], run["alpha_deg"],
+                     run["offset_over_R"])), None)
+        if ref is None:
+            continue
+        differs = ["%s %s against %s%s" % (label, text(a), text(b), unit)
+                   for (label, a, unit), (_, b, _) in zip(set_up(run),
+                                                          set_up(ref))
+                   if a != b]
+        c = {"run": run["name"], "reference": ref["name"],
+             "differs_in": differs,
+             "ratio": run.get("centre_sin_ratio"),
+             "ratio_err": run.get("centre_sin_ratio_err"),
+             "reference_ratio": ref.get("centre_sin_ratio"),
+             "reference_ratio_err": ref.get("centre_sin_ratio_err"),
+             "difference": None, "difference_err": None,
+             "difference_sigmas": None, "difference_percent": None}
+        if c["ratio"] is not None and c["reference_ratio"] is not None:
+            d = c["ratio"] - c["reference_ratio"]
+            de = math.hypot(c["ratio_err"] or 0.0,
+                            c["reference_ratio_err"] or 0.0)
+            c.update(difference=d, difference_err=de or None,
+                     difference_sigmas=d / de if de else None,
+                     difference_percent=100.0 * d / abs(
+                         c["reference_ratio"]))
+        out.append(c)
+    return out
+
+
 def find_runs(prefixes):
     """The DEM run directories whose names start with one of the prefixes
     (all of them for None), from the first place that has any."""
@@ -549,12 +806,14 @@ def find_runs(prefixes):
         if not os.path.isdir(place):
             continue
         dirs = sorted(os.path.join(place, d) for d in os.listdir(place)
-                      if re.fullmatch(r"[AC]_alpha\d+_R40(_L20)?_I0\.03", d)
+                      if re.fullmatch(RUN_PATTERN, d)
                       and os.path.exists(os.path.join(place, d,
                                                       "summary.json")))
         if prefixes is not None:
             dirs = [d for d in dirs if any(
-                os.path.basename(d).startswith(p + "_") for p in prefixes)]
+                os.path.basename(d) == p
+                or os.path.basename(d).startswith(p + "_")
+                for p in prefixes)]
         if dirs:
             return dirs
     return []
@@ -588,6 +847,36 @@ def sparsify(report):
         second["steady"] = None
     for v in report["verdicts"][::3]:
         v["dem_err"] = v["difference_sigmas"] = v["pass"] = None
+    # the newer keys: absent for the first run, null for the second (above:
+    # its numbers; here: its objects' numbers), the DEM's and a model's
+    # ratios absent for the third (the page computes them from the angles)
+    for key in ("interface_measured", "interface_before_shear",
+                "friction_mixing", "wall_roughness", "preparation",
+                "centre_sin_ratio_vs_expected_percent"):
+        first.pop(key, None)
+    if len(runs) > 1:
+        second["interface_measured"] = {
+            k: None for k in second.get("interface_measured") or {}}
+        second["interface_before_shear"] = {
+            k: None for k in second.get("interface_before_shear") or {}}
+        second["friction_mixing"] = None
+    if len(runs) > 2:
+        third = runs[2]
+        for key in ("centre_sin_ratio", "centre_sin_ratio_err",
+                    "largest_sin_ratio", "largest_sin_ratio_err",
+                    "centre_sin_ratio_vs_expected_sigmas",
+                    "centre_sin_ratio_vs_expected_percent"):
+            third.pop(key, None)
+        third["interface_measured"] = None
+        for m in list(third["models"].values())[:1]:
+            m.pop("centre_sin_ratio", None)
+            m.pop("largest_sin_ratio", None)
+    report["comparisons"] = comparisons(runs) + [
+        {"run": "no-such-run", "reference": None, "differs_in": None,
+         "ratio": None, "ratio_err": None, "reference_ratio": None,
+         "reference_ratio_err": None, "difference": None,
+         "difference_err": None, "difference_sigmas": None,
+         "difference_percent": None}]
 
 
 def os_name():
@@ -608,7 +897,8 @@ def main():
                     help="runs by name prefix, e.g. A_alpha30 (default: "
                     + ", ".join(DEFAULT_RUNS) + ")")
     ap.add_argument("--all", action="store_true",
-                    help="all ten runs (A and C, alpha 0 to 60)")
+                    help="every run that fits (R = 40 r_min, no sampling or "
+                    "mixing suffix)")
     ap.add_argument("--sparse", action="store_true",
                     help="leave optional pieces out (see above)")
     a = ap.parse_args()
@@ -621,10 +911,11 @@ def main():
     os.makedirs(report_dir, exist_ok=True)
 
     laws = calibrated_laws()
+    params = law_parameters()
     tol = {"sigmas": 3.0, "percent": 10.0}
     rng = np.random.default_rng(1)
     profile_rows = []
-    runs = [build_run(d, a.outdir, laws, tol, rng, profile_rows)
+    runs = [build_run(d, a.outdir, laws, params, tol, rng, profile_rows)
             for d in dirs]
     systems = []
     for r in runs:
@@ -643,8 +934,10 @@ def main():
         "  set Interface angles = " + ", ".join(
             "%g" % x for x in sorted({r["alpha_deg"] for r in runs})),
         "  set Radius = 40",
-        "  set Length = 20",
-        "  set Inertial number = 0.03",
+        "  set Length = " + ", ".join(
+            "%g" % x for x in sorted({r["length_over_Rmin"] for r in runs})),
+        "  set Inertial numbers = " + ", ".join(
+            "%g" % x for x in sorted({r["I_target"] for r in runs})),
         "  set Models = quasi-static, mu(I)",
         "  set Calibration table = results/calibration/mu_eff.csv",
         "end",
@@ -660,10 +953,12 @@ def main():
         "machine": {"hostname": socket.gethostname(),
                     "cpus": os.cpu_count(), "os": os_name(),
                     "shearzone": "fixture000000"},
-        "calibration": calibration_section(laws, materials),
+        "calibration": dict(calibration_section(laws, materials),
+                            ratio_curves=ratio_curves(params, systems)),
         "tolerances": tol,
         "systems": systems,
         "runs": runs,
+        "comparisons": comparisons(runs),
         "verdicts": [dict(v, run=r["name"]) for r in runs
                      for v in r["verdicts"]],
     }
