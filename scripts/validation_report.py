@@ -1699,6 +1699,12 @@ def runs_overview(d, runs, figures):
                "; the set-up variant: how the run differs from the default "
                "set-up (friction mixing %s, wall roughness %s, preparation "
                "%s)" % tuple(v[2] for v in VARIANTS) if any_variant else ""))
+    if any(isinstance(r.get("centre_sin_ratio_drift"), dict) for r in runs):
+        text += (" The drift is the change of the centre-line ratio across "
+                 "the averaging window: the least-squares line through the "
+                 "blocks' ratios, from the first block to the last, with the "
+                 "error of its slope (n - 2 degrees of freedom: with 4 blocks "
+                 "a rough error).")
     d.para(html.escape(text), text)
     header = ["run", "system", "alpha (deg)", "I zone", "centre ratio",
               "calibrated at I zone", "difference (std. errors)",
@@ -1706,6 +1712,10 @@ def runs_overview(d, runs, figures):
     if any_measured:
         header += ["centre ratio, fitted interface",
                    "its difference (std. errors)"]
+    any_drift = any(isinstance(r.get("centre_sin_ratio_drift"), dict)
+                    for r in runs)
+    if any_drift:
+        header += ["drift across the window", "drift (std. errors)"]
     if any_variant:
         header.append("set-up variant")
     rows = []
@@ -1720,11 +1730,16 @@ def runs_overview(d, runs, figures):
         if any_measured:
             mr, me, msig, _ = measured_centre_ratio(r)
             row += [pm(mr, me), fixed(msig, 1)]
+        if any_drift:
+            dr = r.get("centre_sin_ratio_drift")
+            dr = dr if isinstance(dr, dict) else {}
+            row += [pm(num(dr.get("change")), num(dr.get("change_err"))),
+                    fixed(num(dr.get("change_sigmas")), 1)]
         if any_variant:
             row.append(", ".join(variants(r)))
         rows.append(row)
     d.table(header, rows, attrs=' id="runs-overview"',
-            numeric={2, 3, 4, 5, 6, 7, 8, 9})
+            numeric=set(range(2, len(header) - (1 if any_variant else 0))))
 
 
 def interface_facts(run):

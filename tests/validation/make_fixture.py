@@ -458,6 +458,37 @@ def centre_crossing(centre, alpha_deg, offset):
     return None
 
 
+def drift_of(src):
+    """The centre-line ratio's drift across the window from the blocks of
+    angles.csv (rows after the window and its halves), by the rule of
+    `shearzone validate`; None without 3 finite blocks."""
+    path = os.path.join(src, "angles.csv")
+    if not os.path.isfile(path):
+        return None
+    with open(path) as f:
+        rows = [r for r in csv.DictReader(f)
+                if r["window"].startswith("block")]
+    q = []
+    for r in rows:
+        try:
+            q.append(math.sin(math.radians(float(r["centre_phi1_deg"]))) /
+                     math.sin(math.radians(float(r["centre_phi2_deg"]))))
+        except (ValueError, ZeroDivisionError):
+            return None
+    n = len(q)
+    if n < 3 or not all(math.isfinite(v) for v in q):
+        return None
+    mx, my = 0.5 * (n - 1), sum(q) / n
+    sxx = sum((k - mx) ** 2 for k in range(n))
+    slope = sum((k - mx) * (v - my) for k, v in enumerate(q)) / sxx
+    rss = sum((v - my - slope * (k - mx)) ** 2 for k, v in enumerate(q))
+    err = math.sqrt(rss / (n - 2) / sxx) * (n - 1)
+    change = slope * (n - 1)
+    return {"blocks": n, "block_ratios": q, "change": change,
+            "change_err": err,
+            "change_sigmas": change / err if err > 0 else None}
+
+
 def build_run(src, out, laws, params, tol, rng, profile_rows):
     dirname = os.path.basename(src)
     summary = json.load(open(os.path.join(src, "summary.json")))
@@ -692,6 +723,7 @@ def build_run(src, out, laws, params, tol, rng, profile_rows):
         "centre_sin_ratio": rc_dem, "centre_sin_ratio_err": rc_dem_err,
         "centre_sin_ratio_vs_expected_sigmas": sig,
         "centre_sin_ratio_vs_expected_percent": pct,
+        "centre_sin_ratio_drift": drift_of(src),
         "friction_mixing": variants["friction_mixing"],
         "wall_roughness": variants["wall_roughness"],
         "preparation": variants["preparation"],
@@ -851,6 +883,7 @@ def sparsify(report):
     # its numbers; here: its objects' numbers), the DEM's and a model's
     # ratios absent for the third (the page computes them from the angles)
     for key in ("interface_measured", "interface_before_shear",
+                "centre_sin_ratio_drift",
                 "friction_mixing", "wall_roughness", "preparation",
                 "centre_sin_ratio_vs_expected_percent"):
         first.pop(key, None)

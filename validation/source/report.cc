@@ -924,6 +924,51 @@ namespace shearzone::validation
           r["centre_sin_ratio_vs_expected_percent"] =
             num(oblique ? 100. * (q_centre.first - ratio_I) / ratio_I : nan);
         }
+        // the drift of the centre-line ratio across the window: the
+        // least-squares line through the blocks' ratios (angles.csv, rows
+        // after the window and its halves), its change from the first
+        // block to the last, with the slope's standard error from the
+        // residuals
+        r["centre_sin_ratio_drift"] = nullptr;
+        if (oblique && fs::is_regular_file(dir + "/angles.csv"))
+          {
+            const Table a = read_table(dir + "/angles.csv");
+            const auto &p1 = a.at("centre_phi1_deg", dir + "/angles.csv"),
+                       &p2 = a.at("centre_phi2_deg", dir + "/angles.csv");
+            std::vector<double> q;
+            for (std::size_t k = 3; k < a.rows; ++k)
+              q.push_back(std::sin(rad(p1[k])) / std::sin(rad(p2[k])));
+            const std::size_t n = q.size();
+            bool finite = n >= 3;
+            for (const double v : q)
+              finite = finite && std::isfinite(v);
+            if (finite)
+              {
+                double mx = 0.5 * (n - 1.), my = 0., sxx = 0., sxy = 0.;
+                for (const double v : q)
+                  my += v / n;
+                for (std::size_t k = 0; k < n; ++k)
+                  {
+                    sxx += (k - mx) * (k - mx);
+                    sxy += (k - mx) * (q[k] - my);
+                  }
+                const double slope = sxy / sxx;
+                double rss = 0.;
+                for (std::size_t k = 0; k < n; ++k)
+                  {
+                    const double e = q[k] - my - slope * (k - mx);
+                    rss += e * e;
+                  }
+                const double slope_err = std::sqrt(rss / (n - 2.) / sxx);
+                const double change = slope * (n - 1.), err = slope_err * (n - 1.);
+                r["centre_sin_ratio_drift"] = {
+                  {"blocks", n},
+                  {"block_ratios", q},
+                  {"change", change},
+                  {"change_err", num(err)},
+                  {"change_sigmas", num(err > 0. ? change / err : nan)}};
+              }
+          }
         if (oblique)
           {
             add(verdict(tol, "sin-ratio, centre line", q_centre.first,
