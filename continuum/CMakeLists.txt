@@ -3,6 +3,7 @@ add_library(shearzone_continuum STATIC
   source/parameters.cc
   source/mesh.cc
   source/solver.cc
+  source/nonlocal.cc
   source/driver.cc
   source/zone.cc
   source/output.cc
