@@ -679,7 +679,7 @@ namespace shearzone::continuum
     try
       {
         const auto found = GridTools::find_active_cell_around_point(map, dofs, p);
-        if (found.first->is_locally_owned())
+        if (found.first.state() == IteratorState::valid && found.first->is_locally_owned())
           {
             const Quadrature<2> q(GeometryInfo<2>::project_to_unit_cell(found.second));
             FEValues<2> fv(map, fe, q, update_values);

@@ -318,3 +318,51 @@ TEST(Nonlocal, VanishingAmplitudeApproachesTheLocalLaw)
 }
 
 
+
+// Several processes give the fields of one: the A d / R = 0.04 scene of
+// the A -> 0 test solved on all processes and by each alone, compared at
+// points across the disk (w, psi, g) to the round-off of the parallel
+// linear algebra and Newton's tolerance.
+TEST(Mpi, NonlocalTwoProcessesGiveTheFieldsOfOne)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) < 2)
+    GTEST_SKIP() << "run with mpirun -np 2";
+  dealii::ParameterHandler prm;
+  RunParameters p;
+  read_parameters(limit_scene, prm, p, true);
+  const double l = 0.04;
+  const auto solve = [&](const MPI_Comm comm) {
+    auto s = std::make_unique<NonlocalSolver>(
+      geometry::SplitCylinder(1., M_PI / 6., 0.),
+      std::array<NonlocalMaterial, 2>{limit_material(p, 0, l), limit_material(p, 1, l)},
+      NonlocalRegularisation(), 2, comm);
+    s->make_mesh(p.refinement.coarse_cell_size, 1);
+    s->setup_system(false, 1.);
+    s->set_amplitude_factor(1.25);
+    s->initialise();
+    s->solve_continuation(1.25, 0.5, 1e-10);
+    s->compute_velocity();
+    return s;
+  };
+  const auto parallel = solve(MPI_COMM_WORLD);
+  const auto serial = solve(MPI_COMM_SELF);
+  double largest = 0.;
+  unsigned int compared = 0;
+  for (double x = -0.9; x <= 0.9; x += 0.15)
+    for (double y = -0.9; y <= 0.9; y += 0.15)
+      {
+        if (std::hypot(x, y) > 0.95)
+          continue;
+        const auto a = parallel->point_value(dealii::Point<2>(x, y));
+        const auto b = serial->point_value(dealii::Point<2>(x, y));
+        for (unsigned int k = 0; k < 3; ++k)
+          {
+            ASSERT_TRUE(std::isfinite(a[k]) && std::isfinite(b[k])) << x << " " << y;
+            largest = std::max(largest, std::abs(a[k] - b[k]) / std::max(1., std::abs(b[k])));
+          }
+        ++compared;
+      }
+  std::cout << compared << " points, largest difference " << largest << "\n";
+  EXPECT_GT(compared, 100u);
+  EXPECT_LT(largest, 1e-7);
+}
