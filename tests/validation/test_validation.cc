@@ -43,6 +43,27 @@ namespace
     return read_campaign(in);
   }
 
+  /**
+   * u = tanh((y - shift) / delta) / 2 on the nodes of [-1, 1]^2 with
+   * spacing 2 / (n - 1), valid everywhere or (@p disk) inside r < 0.98.
+   */
+  geometry::GridField tanh_field(const int n, const double shift,
+                                 const double delta, const bool disk = false)
+  {
+    std::vector<double> x, y, v;
+    std::vector<unsigned char> ok;
+    const double h = 2. / (n - 1);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        {
+          x.push_back(-1. + h * i);
+          y.push_back(-1. + h * j);
+          v.push_back(0.5 * std::tanh((y.back() - shift) / delta));
+          ok.push_back(!disk || std::hypot(x.back(), y.back()) < 0.98);
+        }
+    return geometry::GridField::from_nodes(x, y, v, ok);
+  }
+
   /// The InputError's message of reading @p file (empty if it reads).
   std::string error_of(const std::string &file,
                        std::vector<std::string> sets = {})
@@ -198,17 +219,7 @@ TEST(InterfaceFit, RecoversATiltedShiftedBoundary)
 TEST(StationProfiles, ErrorsFromTheBlocks)
 {
   const auto field = [](const double shift, const double delta) {
-    std::vector<double> x, y, v;
-    std::vector<unsigned char> ok;
-    for (int j = 0; j < 101; ++j)
-      for (int i = 0; i < 101; ++i)
-        {
-          x.push_back(-1. + 0.02 * i);
-          y.push_back(-1. + 0.02 * j);
-          v.push_back(0.5 * std::tanh((y.back() - shift) / delta));
-          ok.push_back(1);
-        }
-    return geometry::GridField::from_nodes(x, y, v, ok);
+    return tanh_field(101, shift, delta);
   };
   const auto mean = field(0., 0.1);
   std::vector<geometry::GridField> blocks{field(0., 0.09), field(0., 0.11),
@@ -269,17 +280,7 @@ TEST(Campaign, WallAndPreparationNameTheirRunsAndCompression)
 // if c = 0, and the angles of angles_from_point() in general.
 TEST(CentreCrossing, OfAStraightZoneOnATiltedShiftedInterface)
 {
-  std::vector<double> x, y, v;
-  std::vector<unsigned char> ok;
-  for (int j = 0; j < 201; ++j)
-    for (int i = 0; i < 201; ++i)
-      {
-        x.push_back(-1. + 0.01 * i);
-        y.push_back(-1. + 0.01 * j);
-        v.push_back(0.5 * std::tanh(y.back() / 0.05));
-        ok.push_back(std::hypot(x.back(), y.back()) < 0.98);
-      }
-  const auto u = geometry::GridField::from_nodes(x, y, v, ok);
+  const auto u = tanh_field(201, 0., 0.05, true);
   for (const auto &[a, c] : std::vector<std::pair<double, double>>{
          {30., 0.}, {28.6, -0.018}, {58.3, 0.012}})
     {
@@ -294,9 +295,9 @@ TEST(CentreCrossing, OfAStraightZoneOnATiltedShiftedInterface)
       if (c == 0.)
         EXPECT_NEAR(x0->phi1_deg, a, 0.05);
     }
-  // a field without a sign change has no crossing
-  std::vector<double> w(v.size(), 0.3);
-  EXPECT_FALSE(centre_crossing(geometry::GridField::from_nodes(x, y, w, ok),
+  // a field without a sign change (its zone moved out of the disk) has no
+  // crossing
+  EXPECT_FALSE(centre_crossing(tanh_field(201, 5., 0.05, true),
                                geometry::SplitCylinder(1., 0.5, 0.), 0.005)
                  .has_value());
 }
