@@ -933,6 +933,14 @@ def ratio_fig(report, colours, path):
                                 else None, fmt="_", color="0.45", ms=14,
                                 mew=1.6, elinewidth=0.8, capsize=0,
                                 zorder=2)
+        # the vertical range: the curves, the models and the DEM points
+        # whose error is below 0.5 (a point with a larger error bar would
+        # set the scale for everything else; it is drawn, clipped)
+        ys = [p[1] for c in here for p in c["points"]
+              if left <= p[0] <= right and math.isfinite(p[1])]
+        ys += [num(c.get("quasi_static")) for c in here
+               if math.isfinite(num(c.get("quasi_static")))]
+        clipped = 0
         pos = dodge([math.log10(num(r["I_zone"])) for r in rs],
                     RATIO_SPACING)
         for r, x in zip(rs, pos):
@@ -943,6 +951,11 @@ def ratio_fig(report, colours, path):
                 v, e = dem_ratio(r, which)
                 if not math.isfinite(v):
                     continue
+                if not math.isfinite(e) or e <= 0.5:
+                    ys += [v - (e if math.isfinite(e) else 0.),
+                           v + (e if math.isfinite(e) else 0.)]
+                else:
+                    clipped += 1
                 ax.errorbar([10 ** (x + dx)], [v],
                             yerr=[e] if math.isfinite(e) and e > 0 else None,
                             fmt=marker, color=colour,
@@ -955,8 +968,13 @@ def ratio_fig(report, colours, path):
                 v = model_ratio(q, "centre", zero) if isinstance(q, dict) \
                     else float("nan")
                 if math.isfinite(v):
+                    ys.append(v)
                     ax.plot([10 ** x], [v], model_marker[m], color=colour,
                             ms=6, mew=1.3, zorder=6, path_effects=halo)
+        if ys:
+            lo, hi = min(ys), max(ys)
+            pad = 0.08 * max(hi - lo, 0.1)
+            ax.set_ylim(lo - pad, hi + pad)
         ax.set_xscale("log")
         ax.set_xlim(left, right)
         # plain numbers at 1, 3 of each decade (1e-4 reads as 0.0001),
@@ -983,6 +1001,9 @@ def ratio_fig(report, colours, path):
         if names:
             title += ": system%s %s" % ("s" if len(names) > 1 else "",
                                         ", ".join(str(s) for s in names))
+        if clipped:
+            title += " (%d point%s with an error above 0.5 not in the " \
+                "scale)" % (clipped, "s" if clipped > 1 else "")
         ax.set_title(title, fontsize=10)
         if not rs and not here:
             ax.text(0.5, 0.5, "no oblique runs with a ratio", ha="center",
