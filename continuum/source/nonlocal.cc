@@ -468,27 +468,27 @@ namespace shearzone::continuum
         if (!std::isfinite(delta.l2_norm()))
           throw NumericalFailure("Nonlocal Newton: the update is not finite at "
                                  "iteration " + std::to_string(it) + ".");
-        // converged when the full step is below the tolerance (then the
-        // residual is at round-off and a line search cannot reduce it)
-        {
-          const double dw_full = component_max(delta, psi_dofs, comm) /
+        // the full step's largest entries, relative to psi's range and to
+        // the largest g
+        const double g_max = component_max(state, g_dofs, comm);
+        const double dpsi_full = component_max(delta, psi_dofs, comm) /
                                  std::max(component_max(state, psi_dofs, comm), 1e-3);
-          const double dg_full = component_max(delta, g_dofs, comm) /
-                                 std::max(component_max(state, g_dofs, comm), 1e-300);
-          // (or when the residual is at 1e-3 of the tolerance: the point
-          // source has norm 1; where g is at its floor, psi is nearly free
-          // and its update says little)
-          if ((dw_full < tolerance || r0 < 1e-3 * tolerance) && dg_full < tolerance)
-            {
-              state.add(1., delta);
-              state_ghosted = state;
-              rep.iterations = it;
-              rep.update_psi = dw_full;
-              rep.update_g = dg_full;
-              rep.residual = r0;
-              return rep;
-            }
-        }
+        const double dg_full = component_max(delta, g_dofs, comm) / std::max(g_max, 1e-300);
+        // converged when the full step is below the tolerance (then the
+        // residual is at round-off and a line search cannot reduce it), or
+        // when the residual is at 1e-3 of the tolerance (the point source
+        // has norm 1; where g is at its floor, psi is nearly free and its
+        // update says little)
+        if ((dpsi_full < tolerance || r0 < 1e-3 * tolerance) && dg_full < tolerance)
+          {
+            state.add(1., delta);
+            state_ghosted = state;
+            rep.iterations = it;
+            rep.update_psi = dpsi_full;
+            rep.update_g = dg_full;
+            rep.residual = r0;
+            return rep;
+          }
         // the fluidity stays positive: the step at most as long as takes
         // a nodal g to 1 % of its value (fraction to the boundary), then
         // backtracking on the residual's norm
@@ -496,7 +496,7 @@ namespace shearzone::continuum
         // (only where g is above 1e-3 of its largest value: in a rigid
         // region the discrete fluidity may undershoot below zero, which
         // the floor g^ admits)
-        const double g_big = 1e-3 * component_max(state, g_dofs, comm);
+        const double g_big = 1e-3 * g_max;
         for (const auto i : g_dofs)
           if (owned.is_element(i) && delta[i] < 0. && state[i] > g_big)
             t = std::min(t, 0.99 * state[i] / -delta[i]);
@@ -515,10 +515,6 @@ namespace shearzone::continuum
             if (t < t_first / 1024.)
               break;
           }
-        const double dw = t * component_max(delta, psi_dofs, comm) /
-                          std::max(component_max(state, psi_dofs, comm), 1e-3);
-        const double gmax = component_max(state, g_dofs, comm);
-        const double dg = t * component_max(delta, g_dofs, comm) / std::max(gmax, 1e-300);
         if (!std::isfinite(r1) || (t < t_first / 1024. && r1 > r0))
           throw NumericalFailure(
             "Nonlocal Newton: the line search found no decrease of the "
@@ -529,11 +525,12 @@ namespace shearzone::continuum
         state_ghosted = state;
         if (verbosity > 0)
           pcout << "nonlocal: Newton " << it << ": residual " << r0 << " -> " << r1
-                << ", step " << t << " (at most " << t_first << "), update " << dw << " V, " << dg
-                << " of the largest g" << std::endl;
+                << ", step " << t << " (at most " << t_first << "), update "
+                << t * dpsi_full << " of psi, " << t * dg_full << " of the largest g"
+                << std::endl;
         rep.iterations = it;
-        rep.update_psi = dw;
-        rep.update_g = dg;
+        rep.update_psi = t * dpsi_full;
+        rep.update_g = t * dg_full;
         rep.residual = r1;
       }
     throw NumericalFailure("Nonlocal Newton did not converge in " +
