@@ -4,6 +4,8 @@ add_library(shearzone_continuum STATIC
   source/mesh.cc
   source/solver.cc
   source/nonlocal.cc
+  source/field.cc
+  source/nonlocal_run.cc
   source/driver.cc
   source/zone.cc
   source/output.cc

@@ -39,7 +39,7 @@ shearzone_discover(test_rheology rheology)
 add_executable(test_continuum support/mpi_main.cc continuum/test_mesh.cc
   continuum/test_newton.cc continuum/test_scene.cc
   continuum/test_manufactured.cc continuum/test_grid.cc
-  continuum/test_nonlocal.cc)
+  continuum/test_nonlocal.cc continuum/test_nonlocal_run.cc)
 target_link_libraries(test_continuum shearzone_continuum GTest::gtest)
 target_compile_definitions(test_continuum PRIVATE
   SHEARZONE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -105,24 +105,24 @@ namespace shearzone::continuum
     }
   } // namespace
 
-  std::vector<CycleRecord> run_cycles(AntiplaneSolver &solver)
+  std::vector<CycleRecord> run_cycles(const CycleSteps &steps,
+                                      const RefinementParameters &rp)
   {
-    Timer clock(solver.triangulation().get_communicator(), true);
-    const RefinementParameters &rp = solver.parameters().refinement;
+    Timer clock(steps.comm, true);
     const CycleSchedule schedule(rp);
-    solver.setup_initial_mesh();
+    steps.setup_initial_mesh();
     std::vector<CycleRecord> records;
     for (unsigned int cycle = 0; cycle <= schedule.maximum_cycle(); ++cycle)
       {
         const double t0 = clock.wall_time();
         if (cycle > 0)
-          solver.refine_for_cycle(cycle);
-        print_cycle_start(solver.pcout, schedule, cycle,
-                          solver.n_active_cells(), solver.n_dofs());
+          steps.refine_for_cycle(cycle);
+        print_cycle_start(steps.pcout, schedule, cycle, steps.n_active_cells(),
+                          steps.n_dofs());
         CycleRecord rec;
         rec.cycle = cycle;
-        rec.newton_iterations = solver.solve_on_current_mesh(cycle == 0);
-        solver.measure_cycle(rec, records.empty() ? nullptr : &records.back());
+        rec.newton_iterations = steps.solve_on_current_mesh(cycle == 0);
+        steps.measure_cycle(rec, records.empty() ? nullptr : &records.back());
         const bool last = schedule.is_last(rec);
         rec.wall_seconds = clock.wall_time() - t0;
         records.push_back(rec);
@@ -131,13 +131,31 @@ namespace shearzone::continuum
         // cells); the estimate counts the cycles up to Adaptive cycles.
         const unsigned int to_go = schedule.cycles_to_go(cycle, last);
         const double eta = rec.wall_seconds * ((1u << to_go) - 1) * 2;
-        print_cycle_done(solver.pcout, rec, elapsed, eta);
+        print_cycle_done(steps.pcout, rec, elapsed, eta);
         if (last)
           break;
       }
     if (schedule.missed_target(records.back()))
-      print_missed_target(solver.pcout, records.back(),
+      print_missed_target(steps.pcout, records.back(),
                           rp.target_angle_accuracy, records.size());
+    return records;
+  }
+
+  std::vector<CycleRecord> run_cycles(AntiplaneSolver &solver)
+  {
+    const CycleSteps steps{
+      solver.pcout,
+      solver.triangulation().get_communicator(),
+      [&]() { solver.setup_initial_mesh(); },
+      [&](const unsigned int cycle) { solver.refine_for_cycle(cycle); },
+      [&]() { return solver.n_active_cells(); },
+      [&]() { return solver.n_dofs(); },
+      [&](const bool initial) { return solver.solve_on_current_mesh(initial); },
+      [&](CycleRecord &rec, const CycleRecord *previous) {
+        solver.measure_cycle(rec, previous);
+      }};
+    std::vector<CycleRecord> records =
+      run_cycles(steps, solver.parameters().refinement);
     if (solver.parameters().output.verbosity >= 1)
       solver.timer.print_summary();
     return records;

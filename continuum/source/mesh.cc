@@ -203,4 +203,13 @@ namespace shearzone::continuum
       }
     tria.set_manifold(circle_manifold_id, PolarManifold<2>(Point<2>()));
   }
+
+  double min_cell_size(const Triangulation<2> &tria)
+  {
+    double h = std::numeric_limits<double>::max();
+    for (const auto &cell : tria.active_cell_iterators())
+      if (cell->is_locally_owned())
+        h = std::min(h, cell->diameter() / std::sqrt(2.));
+    return Utilities::MPI::min(h, tria.get_communicator());
+  }
 } // namespace shearzone::continuum

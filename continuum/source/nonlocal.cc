@@ -244,7 +244,10 @@ namespace shearzone::continuum
         if (top > 0.)
           indicator.add(1. / top, e);
       }
-    parallel::distributed::GridRefinement::refine_and_coarsen_fixed_fraction(
+    // a fixed number of cells: the point sources' cells at A and B have
+    // the largest indicators at every level, and a fixed fraction of the
+    // estimated error would go to them alone once they reach max_level
+    parallel::distributed::GridRefinement::refine_and_coarsen_fixed_number(
       tria, indicator, refine_fraction, coarsen_fraction);
     for (const auto &cell : tria.active_cell_iterators())
       if (cell->is_locally_owned() && cell->level() >= static_cast<int>(max_level))
@@ -310,7 +313,10 @@ namespace shearzone::continuum
               const auto [gh, dgh] = reg.floored(val_g[q]);
               const double mu = std::sqrt(grad_psi[q].norm_square() +
                                           reg.stress * reg.stress);
-              const auto [gl, dgl] = mat.local_fluidity(mu, reg.friction);
+              // kappa scaled by the rate continuation's factor
+              auto [gl, dgl] = mat.local_fluidity(mu, reg.friction);
+              gl /= rate_factor;
+              dgl /= rate_factor;
               const auto [m, dm] = reg.smooth_abs(mu - mat.mu_s());
               const double F = m * (val_g[q] - gl);
               const double F_mu = dm * (val_g[q] - gl) - m * dgl;
@@ -450,7 +456,8 @@ namespace shearzone::continuum
           throw NumericalFailure("Nonlocal Newton: the residual is not finite at "
                                  "iteration " + std::to_string(it) +
                                  " (amplitude factor " +
-                                 std::to_string(amplitude_factor) + ").");
+                                 std::to_string(amplitude_factor) + ", rate factor " +
+                                 std::to_string(rate_factor) + ").");
         minus_residual = residual;
         minus_residual *= -1.;
         SolverControl control(1, 0.);
@@ -520,7 +527,8 @@ namespace shearzone::continuum
             "Nonlocal Newton: the line search found no decrease of the "
             "residual at iteration " + std::to_string(it) + " (residual " +
             std::to_string(r0) + ", amplitude factor " +
-            std::to_string(amplitude_factor) + ").");
+            std::to_string(amplitude_factor) + ", rate factor " +
+                                 std::to_string(rate_factor) + ").");
         state = trial;
         state_ghosted = state;
         if (verbosity > 0)
@@ -538,12 +546,31 @@ namespace shearzone::continuum
                            " iterations (last update " + std::to_string(rep.update_psi) +
                            " of psi, " + std::to_string(rep.update_g) +
                            " of the largest g; amplitude factor " +
-                           std::to_string(amplitude_factor) + ").");
+                           std::to_string(amplitude_factor) + ", rate factor " +
+                                 std::to_string(rate_factor) + ").");
   }
 
   unsigned int NonlocalSolver::solve_continuation(const double first_factor,
                                                   const double reduction,
                                                   const double tolerance)
+  {
+    return continuation(amplitude_factor, "A factor", first_factor, reduction,
+                        tolerance);
+  }
+
+  unsigned int NonlocalSolver::solve_rate_continuation(const double first_factor,
+                                                       const double reduction,
+                                                       const double tolerance)
+  {
+    return continuation(rate_factor, "rate factor", first_factor, reduction,
+                        tolerance);
+  }
+
+  unsigned int NonlocalSolver::continuation(double &factor,
+                                            const std::string &name,
+                                            const double first_factor,
+                                            const double reduction,
+                                            const double tolerance)
   {
     // each step from the last converged state; a step whose Newton fails
     // is retried from there at the geometric middle of the step, until
@@ -554,20 +581,20 @@ namespace shearzone::continuum
     NLA::MPI::Vector converged(state);
     for (;;)
       {
-        amplitude_factor = f;
+        factor = f;
         try
           {
             const auto rep =
               solve_newton(f > 1. ? std::max(tolerance, 1e-6) : tolerance);
             total += rep.iterations;
-            pcout << "nonlocal: A factor " << f << ": " << rep.iterations
+            pcout << "nonlocal: " << name << " " << f << ": " << rep.iterations
                   << " Newton iterations" << std::endl;
           }
         catch (const NumericalFailure &e)
           {
             if (done == 0. || f / done > 0.98)
               throw;
-            pcout << "nonlocal: A factor " << f << " failed (" << e.what()
+            pcout << "nonlocal: " << name << " " << f << " failed (" << e.what()
                   << "); a shorter step" << std::endl;
             state = converged;
             state_ghosted = state;
@@ -667,6 +694,30 @@ namespace shearzone::continuum
     c.distribute(w);
     velocity.reinit(owned_w, relevant_w, comm);
     velocity = w;
+  }
+
+  double NonlocalSolver::dissipation() const
+  {
+    const QGauss<2> quad(fe.degree + 1);
+    FEValues<2> fv(map, fe, quad, update_values | update_gradients | update_JxW_values);
+    std::vector<Tensor<1, 2>> grad_psi(quad.size());
+    std::vector<double> val_g(quad.size());
+    double local = 0.;
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fv.reinit(cell);
+          fv[stress].get_function_gradients(state_ghosted, grad_psi);
+          fv[fluidity].get_function_values(state_ghosted, val_g);
+          for (unsigned int q = 0; q < quad.size(); ++q)
+            local += reg.floored(val_g[q]).first * grad_psi[q].norm_square() * fv.JxW(q);
+        }
+    return Utilities::MPI::sum(local, comm);
+  }
+
+  double NonlocalSolver::min_cell_size() const
+  {
+    return continuum::min_cell_size(tria);
   }
 
   std::array<double, 3> NonlocalSolver::point_value(const Point<2> &p) const

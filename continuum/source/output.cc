@@ -1,10 +1,7 @@
 #include <deal.II/base/mpi.h>
-#include <deal.II/base/mpi_remote_point_evaluation.h>
 
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_q.h>
-
-#include <deal.II/matrix_free/fe_point_evaluation.h>
 
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/data_postprocessor.h>
@@ -86,28 +83,29 @@ namespace shearzone::continuum
                                    tria.get_communicator(), 2, 0);
   }
 
-  void write_cell_table(const AntiplaneSolver &solver, const std::string &dir)
+  void write_cell_table(const ScalarField &u, const std::string &dir,
+                        const double length_scale, const double rate_scale)
   {
-    const auto &dofs = solver.dof_handler();
+    const auto &dofs = u.dofs;
     const QMidpoint<2> centre;
-    FEValues<2> fev(solver.mapping(), dofs.get_fe(), centre, update_gradients);
+    FEValues<2> fev(u.mapping, dofs.get_fe(), centre, update_gradients);
     std::vector<Tensor<1, 2>> g(1);
     std::vector<double> local;
     for (const auto &cell : dofs.active_cell_iterators())
       if (cell->is_locally_owned())
         {
           fev.reinit(cell);
-          fev.get_function_gradients(solver.solution(), g);
+          fev.get_function_gradients(u.values, g);
           // vertices in counter-clockwise order for a polygon
           for (const unsigned int v : {0u, 1u, 3u, 2u})
             {
-              local.push_back(cell->vertex(v)[0]);
-              local.push_back(cell->vertex(v)[1]);
+              local.push_back(length_scale * cell->vertex(v)[0]);
+              local.push_back(length_scale * cell->vertex(v)[1]);
             }
-          local.push_back(g[0].norm());
+          local.push_back(rate_scale * g[0].norm());
           local.push_back(cell->material_id());
         }
-    MPI_Comm comm = solver.triangulation().get_communicator();
+    MPI_Comm comm = dofs.get_communicator();
     const auto parts = Utilities::MPI::gather(comm, local, 0);
     if (Utilities::MPI::this_mpi_process(comm) != 0)
       return;
@@ -123,19 +121,18 @@ namespace shearzone::continuum
     csv.write(dir + "/cells.csv");
   }
 
-  std::vector<GridSample> sample_on_grid(const AntiplaneSolver &solver,
+  std::vector<GridSample> sample_on_grid(const ScalarField &u,
                                          const unsigned int n)
   {
     if (n < 2)
       throw std::invalid_argument("sample_on_grid: fewer than 2 points per "
                                   "axis");
-    const auto &tria = solver.triangulation();
-    const auto &dofs = solver.dof_handler();
-    MPI_Comm comm = tria.get_communicator();
+    const auto &tria = u.dofs.get_triangulation();
+    MPI_Comm comm = u.dofs.get_communicator();
     const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
-    const double R = solver.geometry().radius();
+    const double R = u.geometry.radius();
 
-    // Under a mapping of degree 1 (the solver's) the discrete domain is
+    // Under a mapping of degree 1 (the local solver's) the discrete domain is
     // the polygon of the boundary faces inscribed in the circle, so
     // convex: a point is in it if it lies on the inner side of every
     // boundary face. Process 0 gathers the faces (each owned by one
@@ -145,7 +142,7 @@ namespace shearzone::continuum
     // between the circle and the faces would not be found anyway. Under a
     // curved mapping every point of the disk is searched for.
     const auto *mapping_q =
-      dynamic_cast<const MappingQ<2> *>(&solver.mapping());
+      dynamic_cast<const MappingQ<2> *>(&u.mapping);
     const bool straight_faces = mapping_q && mapping_q->get_degree() == 1;
     std::vector<double> faces;
     for (const auto &cell : tria.active_cell_iterators())
@@ -223,86 +220,31 @@ namespace shearzone::continuum
             }
       }
 
-    // Each point in every owned cell that holds it, to 1e-6 in the cell's
-    // reference coordinates, whichever process owns it; the values come
-    // back to the process that asked.
-    Utilities::MPI::RemotePointEvaluation<2> cache(1e-6);
-    cache.reinit(points, tria, solver.mapping());
-
-    // per point and cell holding it: u, du/dx, du/dy, material id
-    using Value = Tensor<1, 4>;
-    const LA::MPI::Vector &u = solver.solution();
-    const auto evaluate =
-      [&](const ArrayView<Value> &values,
-          const Utilities::MPI::RemotePointEvaluation<2>::CellData &data) {
-        FEPointEvaluation<1, 2> point_evaluation(solver.mapping(),
-                                                 dofs.get_fe(),
-                                                 update_values |
-                                                   update_gradients);
-        std::vector<double> local(dofs.get_fe().n_dofs_per_cell());
-        for (unsigned int c = 0; c < data.cells.size(); ++c)
-          {
-            const DoFHandler<2>::active_cell_iterator cell(
-              &tria, data.cells[c].first, data.cells[c].second, &dofs);
-            const unsigned int first = data.reference_point_ptrs[c],
-                               end = data.reference_point_ptrs[c + 1];
-            const ArrayView<const Point<2>> unit_points(
-              data.reference_point_values.data() + first, end - first);
-            cell->get_dof_values(u, local.begin(), local.end());
-            point_evaluation.reinit(cell, unit_points);
-            point_evaluation.evaluate(local,
-                                      dealii::EvaluationFlags::values |
-                                        dealii::EvaluationFlags::gradients);
-            for (unsigned int q = 0; q < unit_points.size(); ++q)
-              {
-                const Tensor<1, 2> g = point_evaluation.get_gradient(q);
-                Value &v = values[first + q];
-                v[0] = point_evaluation.get_value(q);
-                v[1] = g[0];
-                v[2] = g[1];
-                v[3] = cell->material_id();
-              }
-          }
-      };
-    std::vector<Value> results, buffer;
-    cache.evaluate_and_process<Value>(results, buffer, evaluate);
+    const std::vector<std::optional<PointSample>> values =
+      sample_at_points(u, points);
     if (!root)
       return {};
-
-    // the results of point k are results[ptr[k]] to results[ptr[k + 1]]:
-    // none outside the mesh, several on a face or a vertex
-    const std::vector<unsigned int> &ptr = cache.get_point_ptrs();
     for (std::size_t k = 0; k < points.size(); ++k)
-      {
-        const unsigned int m = ptr[k + 1] - ptr[k];
-        if (m == 0)
-          continue;
-        GridSample &s = samples[sample_of_point[k]];
-        Value sum;
-        unsigned int material = numbers::invalid_unsigned_int;
-        for (unsigned int r = ptr[k]; r < ptr[k + 1]; ++r)
-          {
-            sum += results[r];
-            material =
-              std::min(material, static_cast<unsigned int>(results[r][3]));
-          }
-        s.valid = true;
-        s.u = sum[0] / m;
-        s.shear_rate = Tensor<1, 2>({sum[1] / m, sum[2] / m}).norm();
-        s.material = material;
-      }
+      if (values[k])
+        {
+          GridSample &s = samples[sample_of_point[k]];
+          s.valid = true;
+          s.u = values[k]->value;
+          s.shear_rate = std::hypot(values[k]->gradient[0], values[k]->gradient[1]);
+          s.material = values[k]->material;
+        }
     return samples;
   }
 
-  std::size_t write_grid_table(const AntiplaneSolver &solver,
+  std::size_t write_grid_table(const ScalarField &u,
+                               const double wall_speed,
                                const unsigned int n,
                                const std::string &dir)
   {
-    const std::vector<GridSample> samples = sample_on_grid(solver, n);
+    const std::vector<GridSample> samples = sample_on_grid(u, n);
     if (samples.empty())
       return 0;
-    const double R = solver.geometry().radius(),
-                 V = solver.parameters().loading.wall_speed;
+    const double R = u.geometry.radius(), V = wall_speed;
     CsvWriter csv({"x_over_R", "y_over_R", "u_over_V", "shear_rate_R_over_V",
                    "material", "valid"});
     std::size_t valid = 0;

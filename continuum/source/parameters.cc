@@ -90,6 +90,13 @@ namespace shearzone::continuum
                       "Friction increment and Reference inertial number "
                       "must be left unset. Empty: the frictions below.");
     prm.declare_entry("Grain diameter", "1e-3", Double(), "d (m), > 0.");
+    prm.declare_entry("Nonlocal amplitude",
+                      "0.48",
+                      Double(),
+                      "A of the nonlocal granular fluidity model "
+                      "(dimensionless), in (0, 100]; the cooperativity "
+                      "length is A d. Used only when Rheology/Model = "
+                      "nonlocal (0.48: Henann and Kamrin's glass beads).");
     prm.declare_entry("Grain density",
                       "2500",
                       Double(),
@@ -106,6 +113,7 @@ namespace shearzone::continuum
     law = mu_i;
     grain_diameter = prm.get_double("Grain diameter");
     grain_density = prm.get_double("Grain density");
+    nonlocal_amplitude = prm.get_double("Nonlocal amplitude");
     calibrated = prm.get("Calibrated material");
     if (!calibrated.empty())
       for (const auto &[entry, default_value] :
@@ -187,6 +195,9 @@ namespace shearzone::continuum
             "be > 0 (m)");
     require_parameter(grain_density > 0., s, "Grain density", grain_density,
             "be > 0 (kg/m^3)");
+    require_parameter(nonlocal_amplitude > 0. && nonlocal_amplitude <= 100., s,
+                      "Nonlocal amplitude", nonlocal_amplitude,
+                      "lie in (0, 100]");
   }
 
   void LoadingParameters::declare(ParameterHandler &prm)
@@ -194,11 +205,15 @@ namespace shearzone::continuum
     prm.enter_subsection("Rheology");
     prm.declare_entry("Model",
                       "quasi-static",
-                      Selection("quasi-static|mu(I)"),
+                      Selection("quasi-static|mu(I)|nonlocal"),
                       "quasi-static: mu = mu_s, independent of the shear "
                       "rate; mu(I): mu_s + (mu_2 - mu_s)/(I_0/I + 1) with "
                       "I = gamma_dot d / sqrt(p / rho_s) (a calibrated "
-                      "material: its adopted law of I).");
+                      "material: its adopted law of I); nonlocal: the "
+                      "nonlocal granular fluidity model with that local "
+                      "law and each material's Nonlocal amplitude "
+                      "(continuum/README.md, 'The nonlocal model'; its "
+                      "solver: subsection Nonlocal model).");
     prm.leave_subsection();
     prm.enter_subsection("Loading");
     prm.declare_entry("Pressure", "1000", Double(), "Pressure p (Pa), > 0.");
@@ -214,6 +229,7 @@ namespace shearzone::continuum
   {
     prm.enter_subsection("Rheology");
     quasi_static = prm.get("Model") == "quasi-static";
+    nonlocal = prm.get("Model") == "nonlocal";
     prm.leave_subsection();
     prm.enter_subsection("Loading");
     pressure = prm.get_double("Pressure");
@@ -324,6 +340,100 @@ namespace shearzone::continuum
             "lie in (0, 0.5)");
     require_parameter(min_step > 0. && min_step < 1., s, "Minimum step length",
             min_step, "lie in (0, 1)");
+  }
+
+  void NonlocalParameters::declare(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Nonlocal model");
+    prm.declare_entry("Initial length",
+                      "0.05",
+                      Double(),
+                      "The continuation in the amplitude starts with every "
+                      "material's A d scaled so that the largest A d is this "
+                      "(units of R; none where A d / R is larger), and "
+                      "divides it by 1 / Amplitude reduction per step; in "
+                      "(0, 10].");
+    prm.declare_entry("Initial rate scale",
+                      "0.01",
+                      Double(),
+                      "After the continuation in the amplitude, one in the "
+                      "rate scale kappa = d sqrt(rho_s / p) V / R (the "
+                      "walls' inertial number over R / d) starts with every "
+                      "material's kappa scaled so that the largest is this "
+                      "(none where it is larger) and reduces it by the "
+                      "same factor per step: slow flow, where mu is close "
+                      "to mu_s in the zone, is reached from faster flow; "
+                      "in (0, 10].");
+    prm.declare_entry("Amplitude reduction", "0.5", Double(),
+                      "Factor between consecutive amplitudes (and rate "
+                      "scales) of the continuations, in (0, 1); a failed "
+                      "step is retried at half its length on the "
+                      "logarithmic scale.");
+    prm.declare_entry("Tolerance", "1e-8", Double(),
+                      "Newton stops when the largest update of g (relative "
+                      "to its largest value) and of psi (relative to its "
+                      "range) fall below this, or the residual's norm "
+                      "below 1e-3 of it; in (0, 1e-2].");
+    prm.declare_entry("Fluidity floor", "1e-6", Double(),
+                      "delta of the floored fluidity g^ = delta + (g + "
+                      "sqrt(g^2 + delta^2)) / 2 in the stress equation "
+                      "(units of V/R), in (0, 1e-2].");
+    prm.declare_entry("Stress regularisation", "1e-6", Double(),
+                      "eps of mu = sqrt(|tau|^2 + eps^2), in (0, 1e-2].");
+    prm.declare_entry("Friction smoothing", "1e-4", Double(),
+                      "eta of |mu - mu_s| and (mu - mu_s)_+ smoothed over "
+                      "eta, in (0, 1e-2].");
+    prm.declare_entry("Refine fraction", "0.3", Double(),
+                      "Fraction of the cells refined per adaptive cycle, "
+                      "those where Kelly's estimators of psi and g (each "
+                      "over its largest) are largest; in (0, 1). Mesh "
+                      "refinement/Strategy = uniform refines every cell.");
+    prm.declare_entry("Coarsen fraction", "0.03", Double(),
+                      "Fraction of the cells coarsened per adaptive cycle, "
+                      "in [0, 1 - Refine fraction).");
+    prm.leave_subsection();
+  }
+
+  void NonlocalParameters::parse(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Nonlocal model");
+    initial_length = prm.get_double("Initial length");
+    initial_rate_scale = prm.get_double("Initial rate scale");
+    amplitude_reduction = prm.get_double("Amplitude reduction");
+    tolerance = prm.get_double("Tolerance");
+    fluidity_floor = prm.get_double("Fluidity floor");
+    stress_regularisation = prm.get_double("Stress regularisation");
+    friction_smoothing = prm.get_double("Friction smoothing");
+    refine_fraction = prm.get_double("Refine fraction");
+    coarsen_fraction = prm.get_double("Coarsen fraction");
+    prm.leave_subsection();
+  }
+
+  void NonlocalParameters::check() const
+  {
+    const std::string s = "Nonlocal model";
+    require_parameter(initial_length > 0. && initial_length <= 10., s,
+                      "Initial length", initial_length,
+                      "lie in (0, 10] (units of R)");
+    require_parameter(initial_rate_scale > 0. && initial_rate_scale <= 10., s,
+                      "Initial rate scale", initial_rate_scale, "lie in (0, 10]");
+    require_parameter(amplitude_reduction > 0. && amplitude_reduction < 1., s,
+                      "Amplitude reduction", amplitude_reduction,
+                      "lie in (0, 1)");
+    require_parameter(tolerance > 0. && tolerance <= 1e-2, s, "Tolerance",
+                      tolerance, "lie in (0, 1e-2]");
+    for (const auto &[entry, value] :
+         {std::pair<const char *, double>{"Fluidity floor", fluidity_floor},
+          {"Stress regularisation", stress_regularisation},
+          {"Friction smoothing", friction_smoothing}})
+      require_parameter(value > 0. && value <= 1e-2, s, entry, value,
+                        "lie in (0, 1e-2]");
+    require_parameter(refine_fraction > 0. && refine_fraction < 1., s,
+                      "Refine fraction", refine_fraction, "lie in (0, 1)");
+    require_parameter(coarsen_fraction >= 0. &&
+                        coarsen_fraction < 1. - refine_fraction,
+                      s, "Coarsen fraction", coarsen_fraction,
+                      "lie in [0, 1 - Refine fraction)");
   }
 
   void RefinementParameters::declare(ParameterHandler &prm)
@@ -461,6 +571,11 @@ namespace shearzone::continuum
                       "[-R, R]^2 on which the solution is sampled into "
                       "grid.csv (0: no grid.csv), 0 or 2 to 10001 (see "
                       "continuum/README.md, 'Outputs').");
+    prm.declare_entry("Zone width stations", "0.25, 0.5, 0.75", Anything(),
+                      "Stations of summary.json's zone_width_over_d: "
+                      "fractions, each in (0, 1), of each segment of the "
+                      "centre line A -> P -> B from the refraction point P "
+                      "(as the validation report's Stations).");
     prm.declare_entry("Verbosity", "1", Integer(0, 2),
                       "0: continuation steps only; 1: Newton iterations; "
                       "2: line-search details.");
@@ -475,6 +590,8 @@ namespace shearzone::continuum
     write_image = prm.get_bool("Write image");
     sample_grid_points = prm.get_integer("Sample grid points");
     verbosity = prm.get_integer("Verbosity");
+    stations = parse_number_list(prm.get("Zone width stations"), "Output",
+                                 "Zone width stations");
     prm.leave_subsection();
   }
 
@@ -487,6 +604,12 @@ namespace shearzone::continuum
                         (sample_grid_points >= 2 && sample_grid_points <= 10001),
                       "Output", "Sample grid points", sample_grid_points,
                       "be 0 (no grid.csv) or between 2 and 10001");
+    if (stations.empty())
+      throw InputError("Parameter 'Zone width stations' in subsection "
+                       "'Output' is empty. Fix: e.g. '0.25, 0.5, 0.75'.");
+    for (const double f : stations)
+      require_parameter(f > 0. && f < 1., "Output", "Zone width stations", f,
+                        "list fractions in (0, 1)");
   }
 
   void RunParameters::declare(ParameterHandler &prm)
@@ -509,6 +632,7 @@ namespace shearzone::continuum
     prm.leave_subsection();
     LoadingParameters::declare(prm);
     SolverParameters::declare(prm);
+    NonlocalParameters::declare(prm);
     RefinementParameters::declare(prm);
     OutputParameters::declare(prm);
   }
@@ -527,6 +651,7 @@ namespace shearzone::continuum
         material[m].apply_calibration(calibration_table, loading.quasi_static,
                                       m == 0 ? "Material 1" : "Material 2");
     solver.parse(prm);
+    nonlocal.parse(prm);
     refinement.parse(prm);
     output.parse(prm);
   }
@@ -538,7 +663,24 @@ namespace shearzone::continuum
     material[1].check("Material 2");
     loading.check();
     solver.check();
+    nonlocal.check();
     refinement.check();
+    if (loading.nonlocal)
+      for (unsigned int m = 0; m < 2; ++m)
+        {
+          const rheology::FrictionLaw &law = material[m].law;
+          const bool rate_dependent =
+            law.form == rheology::LawForm::power_law ?
+              law.power.a > 0. :
+              law.mu_i.mu_2 > law.mu_i.mu_s;
+          require_parameter(rate_dependent, m == 0 ? "Material 1" : "Material 2",
+                            "Friction increment",
+                            law.form == rheology::LawForm::power_law ?
+                              law.power.a :
+                              law.mu_i.mu_2 - law.mu_i.mu_s,
+                            "be > 0 with Rheology/Model = nonlocal (the local "
+                            "fluidity inverts the rate-dependent law)");
+        }
     output.check();
   }
 

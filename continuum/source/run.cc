@@ -8,7 +8,6 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
-#include <optional>
 #include <sstream>
 
 namespace shearzone::continuum
@@ -114,11 +113,21 @@ namespace shearzone::continuum
                     const std::vector<CycleRecord> &cycles,
                     const double wall_seconds)
   {
-    const RunParameters &p = solver.parameters();
-    const auto &g = solver.geometry();
+    return make_summary(solver.parameters(), solver.geometry(),
+                        solver.exact_reference(), cycles, wall_seconds,
+                        Utilities::MPI::n_mpi_processes(
+                          solver.triangulation().get_communicator()));
+  }
+
+  json make_summary(const RunParameters &p,
+                    const geometry::SplitCylinder &g,
+                    const geometry::ExactPath &exact,
+                    const std::vector<CycleRecord> &cycles,
+                    const double wall_seconds,
+                    const unsigned int processes)
+  {
     const double mu1 = p.material[0].law.static_friction(),
                  mu2 = p.material[1].law.static_friction();
-    const geometry::ExactPath &exact = solver.exact_reference();
     const CycleRecord &last = cycles.back();
     const double R = g.radius();
 
@@ -134,10 +143,9 @@ namespace shearzone::continuum
     for (const auto &c : cycles)
       j["newton_iterations"] = j["newton_iterations"].get<unsigned int>() +
                                c.newton_iterations;
-    j["processes"] = Utilities::MPI::n_mpi_processes(
-      solver.triangulation().get_communicator());
+    j["processes"] = processes;
     j["revision"] = revision();
-    j["rheology"] = p.loading.quasi_static ? "quasi-static" : "mu(I)";
+    j["rheology"] = p.loading.model_name();
     j["scene"] = {{"radius", R},
                   {"interface_angle_deg", p.geometry.interface_angle_deg},
                   {"interface_offset", p.geometry.interface_offset},
@@ -191,6 +199,138 @@ namespace shearzone::continuum
     return j;
   }
 
+  std::unique_ptr<StagedDirectory>
+  write_run_directory(const OutputParameters &out,
+                           const ParameterHandler &prm,
+                           MPI_Comm comm,
+                           const json &summary,
+                           const std::function<void(const std::string &)> &fields,
+                           const ExtraOutput &extra,
+                           const ConditionalOStream &pcout)
+  {
+    auto staged = std::make_unique<StagedDirectory>(out.directory, comm);
+    StagedDirectory &dir = *staged;
+    {
+      // collective writes: agree on success before going on
+      std::string local_error;
+      try
+        {
+          fields(dir.path());
+        }
+      catch (const std::exception &e)
+        {
+          local_error = e.what();
+        }
+      if (Utilities::MPI::max(local_error.empty() ? 0 : 1, comm) > 0)
+        throw OutputError("writing the fields, the cell table or the grid "
+                          "failed" +
+                          (local_error.empty() ? std::string() :
+                                                 ": " + local_error));
+    }
+    // The first process writes the small files; an error there is
+    // broadcast so that every process stops with it (no process may be
+    // left waiting in commit()).
+    std::string error;
+    if (Utilities::MPI::this_mpi_process(comm) == 0)
+      {
+        try
+          {
+            std::ostringstream prm_text;
+            prm_text << "# Complete parameters of this run; shearzone "
+                     << revision() << "\n";
+            prm.print_parameters(prm_text, ParameterHandler::PRM);
+            write_file_atomically(dir.path() + "/parameters.prm",
+                                  prm_text.str());
+            write_file_atomically(dir.path() + "/revision.txt",
+                                  revision() + "\n");
+            write_file_atomically(dir.path() + "/summary.json",
+                                  summary.dump(2) + "\n");
+            if (out.write_image)
+              draw_shear_rate_image(dir.path());
+            if (extra)
+              extra(dir.path(), summary);
+          }
+        catch (const std::exception &e)
+          {
+            error = e.what();
+          }
+      }
+    error = Utilities::MPI::broadcast(comm, error, 0);
+    if (!error.empty())
+      throw OutputError(error);
+    dir.commit();
+    pcout << "wrote " << out.directory << "/" << std::endl;
+    return staged;
+  }
+
+  void write_grid_reporting(const ScalarField &u,
+                            const double wall_speed,
+                            const OutputParameters &out,
+                            const std::string &dir,
+                            const ConditionalOStream &pcout)
+  {
+    if (out.sample_grid_points == 0)
+      return;
+    Timer grid_timer;
+    const std::size_t valid =
+      write_grid_table(u, wall_speed, out.sample_grid_points, dir);
+    grid_timer.stop();
+    if (out.verbosity >= 1)
+      {
+        std::ostringstream line;
+        line << "grid.csv: " << out.sample_grid_points << " x "
+             << out.sample_grid_points << " points, " << valid
+             << " in the domain, sampled and written in "
+             << std::setprecision(2) << grid_timer.wall_time() << " s";
+        pcout << line.str() << std::endl;
+      }
+  }
+
+  void print_result(const json &summary,
+                    const bool rate_dependent,
+                    const ConditionalOStream &pcout)
+  {
+    if (summary["zone_crosses_interface"].get<bool>())
+      pcout << std::fixed << std::setprecision(3)
+            << "phi1 = " << summary["phi1_deg"].get<double>()
+            << " deg, phi2 = " << summary["phi2_deg"].get<double>()
+            << " deg, sin(phi1)/sin(phi2) = "
+            << summary["sin_ratio"].get<double>() << " ("
+            << summary["refraction_point_estimate"].get<std::string>()
+            << "; largest shear rate on the last mesh: "
+            << summary["largest_shear_rate_phi1_deg"].get<double>() << " / "
+            << summary["largest_shear_rate_phi2_deg"].get<double>() << " deg)"
+            << std::endl;
+    else
+      pcout << "the zone does not cross the interface" << std::endl;
+    if (summary["exact"]["phi1_deg"].is_number())
+      pcout << std::fixed << std::setprecision(3)
+            << "exact: phi1 = " << summary["exact"]["phi1_deg"].get<double>()
+            << " deg, phi2 = " << summary["exact"]["phi2_deg"].get<double>()
+            << " deg (path: " << summary["exact"]["path"].get<std::string>()
+            << ")" << std::endl;
+    else
+      pcout << "exact: the straight cut (path: straight)" << std::endl;
+    if (summary["exact"]["path"] == "along_interface")
+      pcout << "  (the exact zone runs along the interface: its phi1 is "
+               "taken at the entry point, its phi2 at the exit point, and "
+               "the measured angles from one point are not comparable with "
+               "them; compare the dissipation)"
+            << std::endl;
+    if (rate_dependent)
+      pcout << "  (exact: the quasi-static limit, mu = mu_s; the "
+               "rate-dependent solution differs from it by physics)"
+            << std::endl;
+    pcout << std::scientific << std::setprecision(6)
+          << "dissipation = " << summary["dissipation"].get<double>()
+          << " W/m, exact " << summary["exact"]["dissipation"].get<double>()
+          << std::endl
+          << std::fixed;
+    pcout << "wall time " << std::setprecision(2)
+          << summary["wall_seconds"].get<double>() << " s" << std::defaultfloat
+          << std::endl;
+  }
+
   json run_scene(const std::string &file_or_text,
                  MPI_Comm comm,
                  const bool is_text,
@@ -202,6 +342,8 @@ namespace shearzone::continuum
     ParameterHandler prm;
     RunParameters params;
     read_parameters(file_or_text, prm, params, is_text, overrides);
+    if (params.loading.nonlocal)
+      return run_nonlocal_scene(params, prm, comm, write_output, extra);
 
     // The solver is destroyed inside the handler of a failure, not while
     // the exception unwinds: its TimerOutput would otherwise warn about an
@@ -227,127 +369,35 @@ namespace shearzone::continuum
       }
     const double seconds = timer.wall_time();
     json summary = make_summary(solver, cycles, seconds);
+    const CycleRecord &last = cycles.back();
+    summary["zone_width_over_d"] =
+      last.zone.zero_crossing ?
+        zone_widths_over_d(solver.velocity_field(), *last.zone.zero_crossing,
+                           params.output.stations,
+                           {params.material[0].grain_diameter,
+                            params.material[1].grain_diameter},
+                           params.loading.wall_speed) :
+        json(nullptr);
 
     // kept to the end, so that its log.txt has the closing lines as well
-    std::optional<StagedDirectory> staged;
+    std::unique_ptr<StagedDirectory> staged;
     if (write_output)
       {
         const OutputParameters &out = params.output;
-        staged.emplace(out.directory, comm);
-        StagedDirectory &dir = *staged;
-        {
-          // collective writes: agree on success before going on
-          std::string local_error;
-          try
-            {
-              if (out.write_fields)
-                write_fields(solver, dir.path());
-              if (out.write_image)
-                write_cell_table(solver, dir.path());
-              if (out.sample_grid_points > 0)
-                {
-                  Timer grid_timer;
-                  const std::size_t valid = write_grid_table(
-                    solver, out.sample_grid_points, dir.path());
-                  grid_timer.stop();
-                  if (out.verbosity >= 1)
-                    {
-                      std::ostringstream line;
-                      line << "grid.csv: " << out.sample_grid_points << " x "
-                           << out.sample_grid_points << " points, " << valid
-                           << " in the domain, sampled and written in "
-                           << std::setprecision(2) << grid_timer.wall_time()
-                           << " s";
-                      solver.pcout << line.str() << std::endl;
-                    }
-                }
-            }
-          catch (const std::exception &e)
-            {
-              local_error = e.what();
-            }
-          if (Utilities::MPI::max(local_error.empty() ? 0 : 1, comm) > 0)
-            throw OutputError("writing the fields, the cell table or the grid "
-                              "failed" +
-                              (local_error.empty() ? std::string() :
-                                                     ": " + local_error));
-        }
-        // The first process writes the small files; an error there is
-        // broadcast so that every process stops with it (no process may
-        // be left waiting in commit()).
-        std::string error;
-        if (Utilities::MPI::this_mpi_process(comm) == 0)
-          {
-            try
-              {
-                std::ostringstream prm_text;
-                prm_text << "# Complete parameters of this run; shearzone "
-                         << revision() << "\n";
-                prm.print_parameters(prm_text, ParameterHandler::PRM);
-                write_file_atomically(dir.path() + "/parameters.prm",
-                                      prm_text.str());
-                write_file_atomically(dir.path() + "/revision.txt",
-                                      revision() + "\n");
-                write_file_atomically(dir.path() + "/summary.json",
-                                      summary.dump(2) + "\n");
-                if (out.write_image)
-                  draw_shear_rate_image(dir.path());
-                if (extra)
-                  extra(dir.path(), summary);
-              }
-            catch (const std::exception &e)
-              {
-                error = e.what();
-              }
-          }
-        error = Utilities::MPI::broadcast(comm, error, 0);
-        if (!error.empty())
-          throw OutputError(error);
-        dir.commit();
-        solver.pcout << "wrote " << out.directory << "/" << std::endl;
+        staged = write_run_directory(
+          out, prm, comm, summary,
+          [&](const std::string &dir) {
+            if (out.write_fields)
+              write_fields(solver, dir);
+            if (out.write_image)
+              write_cell_table(solver.velocity_field(), dir);
+            write_grid_reporting(solver.velocity_field(),
+                                 params.loading.wall_speed, out, dir,
+                                 solver.pcout);
+          },
+          extra, solver.pcout);
       }
-
-    if (summary["zone_crosses_interface"].get<bool>())
-      solver.pcout << std::fixed << std::setprecision(3)
-                   << "phi1 = " << summary["phi1_deg"].get<double>()
-                   << " deg, phi2 = " << summary["phi2_deg"].get<double>()
-                   << " deg, sin(phi1)/sin(phi2) = "
-                   << summary["sin_ratio"].get<double>()
-                   << " (" << summary["refraction_point_estimate"].get<std::string>()
-                   << "; largest shear rate on the last mesh: "
-                   << summary["largest_shear_rate_phi1_deg"].get<double>()
-                   << " / "
-                   << summary["largest_shear_rate_phi2_deg"].get<double>()
-                   << " deg)" << std::endl;
-    else
-      solver.pcout << "the zone does not cross the interface" << std::endl;
-    if (summary["exact"]["phi1_deg"].is_number())
-      solver.pcout << std::fixed << std::setprecision(3) << "exact: phi1 = "
-                   << summary["exact"]["phi1_deg"].get<double>()
-                   << " deg, phi2 = "
-                   << summary["exact"]["phi2_deg"].get<double>()
-                   << " deg (path: "
-                   << summary["exact"]["path"].get<std::string>() << ")"
-                   << std::endl;
-    else
-      solver.pcout << "exact: the straight cut (path: straight)" << std::endl;
-    if (summary["exact"]["path"] == "along_interface")
-      solver.pcout << "  (the exact zone runs along the interface: its phi1 is "
-                      "taken at the entry point, its phi2 at the exit point, "
-                      "and the measured angles from one point are not "
-                      "comparable with them; compare the dissipation)"
-                   << std::endl;
-    if (!params.loading.quasi_static)
-      solver.pcout << "  (exact: the quasi-static limit, mu = mu_s; the "
-                      "rate-dependent solution differs from it by physics)"
-                   << std::endl;
-    solver.pcout << std::scientific << std::setprecision(6)
-                 << "dissipation = " << summary["dissipation"].get<double>()
-                 << " W/m, exact "
-                 << summary["exact"]["dissipation"].get<double>() << std::endl
-                 << std::fixed;
-    solver.pcout << "wall time " << std::setprecision(2) << seconds << " s"
-                 << std::defaultfloat << std::endl;
+    print_result(summary, !params.loading.quasi_static, solver.pcout);
     return summary;
   }
 

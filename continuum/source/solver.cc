@@ -730,58 +730,7 @@ namespace shearzone::continuum
 
   double AntiplaneSolver::l1_error() const
   {
-    // Gauss points of a high order: the integrand jumps across the exact
-    // path inside the cells it crosses.
-    const QGauss<2> quad(6);
-    FEValues<2> fev(map, fe, quad,
-                    update_values | update_quadrature_points |
-                      update_JxW_values);
-    std::vector<double> vals(quad.size());
-    const double V = params.loading.wall_speed;
-    // The exact path is a polyline over x: its least and largest height
-    // over [x0, x1] are at the ends or at vertices inside.
-    const auto height_range = [&](const double x0, const double x1) {
-      const double h0 = exact.height(x0), h1 = exact.height(x1);
-      double lo = std::min(h0, h1), hi = std::max(h0, h1);
-      for (const auto &v : exact.vertices)
-        if (v[0] > x0 && v[0] < x1)
-          {
-            lo = std::min(lo, v[1]);
-            hi = std::max(hi, v[1]);
-          }
-      return std::make_pair(lo, hi);
-    };
-    double local = 0.;
-    for (const auto &cell : dofs.active_cell_iterators())
-      if (cell->is_locally_owned())
-        {
-          fev.reinit(cell);
-          fev.get_function_values(u_ghosted, vals);
-          // a cell wholly above or below the path (its box from the
-          // vertices, widened by a tenth of its diameter for the curved
-          // boundary cells) has one exact value at all its points
-          Point<2> p0 = cell->vertex(0), p1 = p0;
-          for (const auto v : cell->vertex_indices())
-            for (unsigned int d = 0; d < 2; ++d)
-              {
-                p0[d] = std::min(p0[d], cell->vertex(v)[d]);
-                p1[d] = std::max(p1[d], cell->vertex(v)[d]);
-              }
-          const double margin = 0.1 * cell->diameter();
-          const auto [lo, hi] = height_range(p0[0] - margin, p1[0] + margin);
-          const int side = p0[1] - margin > hi ? 1 :
-                           p1[1] + margin < lo ? -1 :
-                                                 0;
-          for (unsigned int q = 0; q < quad.size(); ++q)
-            {
-              const Point<2> &x = fev.quadrature_point(q);
-              const double u_exact =
-                (side != 0 ? side > 0 : x[1] > exact.height(x[0])) ? V / 2 :
-                                                                    -V / 2;
-              local += std::abs(vals[q] - u_exact) * fev.JxW(q);
-            }
-        }
-    return Utilities::MPI::sum(local, comm) / (V * params.geometry.radius);
+    return continuum::l1_error(velocity_field(), exact, params.loading.wall_speed);
   }
 
   double AntiplaneSolver::dissipation() const
@@ -1103,11 +1052,7 @@ namespace shearzone::continuum
 
   double AntiplaneSolver::min_cell_size() const
   {
-    double h = std::numeric_limits<double>::max();
-    for (const auto &cell : tria.active_cell_iterators())
-      if (cell->is_locally_owned())
-        h = std::min(h, cell->diameter() / std::sqrt(2.));
-    return Utilities::MPI::min(h, comm);
+    return continuum::min_cell_size(tria);
   }
 
   void AntiplaneSolver::setup_initial_mesh()

@@ -178,104 +178,7 @@ namespace shearzone::continuum
 
   ZoneMeasurement AntiplaneSolver::measure_zone() const
   {
-    // Samples on the interface faces, taken from the finer side (or from
-    // material 1 where both sides are equally fine): at the Gauss points
-    // (p + 1 per face for Q_p), the arc parameter s, the shear rate
-    // averaged over the two sides, and u.
-    const QGauss<1> face_quad(fe.degree + 1);
-    FEFaceValues<2> fv(map, fe, face_quad,
-                       update_values | update_gradients |
-                         update_quadrature_points);
-    std::vector<Tensor<1, 2>> grads(face_quad.size());
-    std::vector<double> face_u(face_quad.size());
-    // (s, value) pairs; the cell size of each sample's cell
-    std::vector<double> rate_samples, u_samples, h_samples;
-
-    const auto gradient_at = [&](const auto &cell, const Point<2> &x) {
-      const Point<2> xi = map.transform_real_to_unit_cell(cell, x);
-      Vector<double> v(fe.n_dofs_per_cell());
-      cell->get_dof_values(u_ghosted, v);
-      Tensor<1, 2> g_ref;
-      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
-        g_ref += v[i] * fe.shape_grad(i, xi);
-      // Jacobian of the (bilinear) map at xi, by the derivatives of the
-      // vertex positions.
-      Tensor<2, 2> J;
-      for (const auto vtx : cell->vertex_indices())
-        {
-          const Tensor<1, 2> dshape =
-            GeometryInfo<2>::d_linear_shape_function_gradient(xi, vtx);
-          for (unsigned int a = 0; a < 2; ++a)
-            for (unsigned int b = 0; b < 2; ++b)
-              J[a][b] += cell->vertex(vtx)[a] * dshape[b];
-        }
-      return transpose(invert(J)) * g_ref;
-    };
-
-    for (const auto &cell : dofs.active_cell_iterators())
-      if (cell->is_locally_owned())
-        for (const auto f : cell->face_indices())
-          {
-            if (cell->at_boundary(f) || cell->neighbor(f)->has_children())
-              continue;
-            const auto nb = cell->neighbor(f);
-            if (nb->material_id() == cell->material_id())
-              continue;
-            if (!cell->neighbor_is_coarser(f) && cell->material_id() != 1)
-              continue;
-            fv.reinit(cell, f);
-            const double h = cell->diameter() / std::sqrt(2.);
-            fv.get_function_gradients(u_ghosted, grads);
-            fv.get_function_values(u_ghosted, face_u);
-            for (unsigned int q = 0; q < face_quad.size(); ++q)
-              {
-                const Point<2> &x = fv.quadrature_point(q);
-                const Tensor<1, 2> g_nb = gradient_at(nb, x);
-                const double s = geom.interface_coordinate(to_point2(x));
-                rate_samples.push_back(s);
-                rate_samples.push_back(0.5 * (grads[q].norm() + g_nb.norm()));
-                u_samples.push_back(s);
-                u_samples.push_back(face_u[q]);
-                h_samples.push_back(s);
-                h_samples.push_back(h);
-              }
-          }
-
-    const auto gather_sorted = [&](const std::vector<double> &local) {
-      std::vector<std::pair<double, double>> all;
-      for (const auto &part : Utilities::MPI::all_gather(comm, local))
-        for (std::size_t i = 0; i + 1 < part.size(); i += 2)
-          all.emplace_back(part[i], part[i + 1]);
-      std::sort(all.begin(), all.end());
-      return all;
-    };
-    const auto rates = gather_sorted(rate_samples);
-    const auto values = gather_sorted(u_samples);
-
-    if (rates.empty())
-      throw NumericalFailure("measure_zone: no interface faces found");
-    const geometry::ZoneOnInterface z = geometry::measure_zone_on_interface(
-      geom, rates, values, params.loading.wall_speed);
-    ZoneMeasurement m;
-    m.refraction_point = z.refraction_point;
-    m.phi1 = z.phi1;
-    m.phi2 = z.phi2;
-    m.max_shear_rate = z.max_shear_rate;
-    m.zero_crossing = z.zero_crossing;
-    m.centre_phi1 = z.centre_phi1;
-    m.centre_phi2 = z.centre_phi2;
-    if (z.zero_crossing)
-      {
-        // the cell of the sample nearest to the crossing
-        const auto sizes = gather_sorted(h_samples);
-        const double s0 = geom.interface_coordinate(*z.zero_crossing);
-        const auto nearest = std::min_element(
-          sizes.begin(), sizes.end(), [s0](const auto &a, const auto &b) {
-            return std::abs(a.first - s0) < std::abs(b.first - s0);
-          });
-        m.crossing_cell_size = nearest->second;
-      }
-    return m;
+    return continuum::measure_zone(velocity_field(), params.loading.wall_speed);
   }
 
   void AntiplaneSolver::measure_cycle(CycleRecord &rec,
@@ -290,7 +193,8 @@ namespace shearzone::continuum
       TimerOutput::Scope scope(timer, "measurement");
       rec.zone = measure_zone();
     }
-    estimate_refraction(rec, previous);
+    estimate_refraction(rec, previous, geom,
+                        params.refinement.refraction_point_estimate);
   }
 
   double extrapolate_to_zero_cell_size(const double x_coarse,
@@ -329,8 +233,10 @@ namespace shearzone::continuum
     return u;
   }
 
-  void AntiplaneSolver::estimate_refraction(CycleRecord &rec,
-                                            const CycleRecord *previous) const
+  void estimate_refraction(CycleRecord &rec,
+                           const CycleRecord *previous,
+                           const geometry::SplitCylinder &geom,
+                           const std::string &kind)
   {
     const ZoneMeasurement &z = rec.zone;
     const auto estimate_at = [&](const geometry::Point2 &p) {
@@ -377,7 +283,6 @@ namespace shearzone::continuum
     if (!z.zero_crossing)
       return;
     const RefractionEstimate centre = *z.centre_line();
-    const std::string &kind = params.refinement.refraction_point_estimate;
     if (kind == "largest shear rate")
       {
         rec.reported = z.largest_shear_rate();

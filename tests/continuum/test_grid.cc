@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <regex>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -140,7 +141,7 @@ end
 TEST_F(Grid, PointsAreRowMajorWithXFastestOverTheSquare)
 {
   const unsigned int n = 11;
-  const auto s = sample_on_grid(*solver, n);
+  const auto s = sample_on_grid(solver->velocity_field(), n);
   ASSERT_EQ(s.size(), n * n);
   for (unsigned int j = 0; j < n; ++j)
     for (unsigned int i = 0; i < n; ++i)
@@ -159,7 +160,7 @@ TEST_F(Grid, PointsAreRowMajorWithXFastestOverTheSquare)
 TEST_F(Grid, InvalidOutsideTheDiskValidInside)
 {
   const unsigned int n = 101;
-  const auto s = sample_on_grid(*solver, n);
+  const auto s = sample_on_grid(solver->velocity_field(), n);
   const geometry::SplitCylinder g(R, 30. * M_PI / 180., 0.);
   // (rim: the invalid points in the disk)
   unsigned int outside = 0, inside = 0, rim = 0;
@@ -217,7 +218,7 @@ TEST_F(Grid, ValuesAreThoseOfDealIIsPointEvaluation)
   // their own (in one cell); the grid's points lie on a face only on the
   // interface line through the axis, left out for the gradient
   const unsigned int n = 61;
-  const auto s = sample_on_grid(*solver, n);
+  const auto s = sample_on_grid(solver->velocity_field(), n);
   const geometry::SplitCylinder g(R, 30. * M_PI / 180., 0.);
   unsigned int compared = 0;
   // The points on the circle are left out: A and B are the corners of
@@ -250,7 +251,7 @@ TEST_F(Grid, ValuesAreThoseOfDealIIsPointEvaluation)
 TEST_F(Grid, RigidBlocksMoveWithTheWallsAndUFollowsTheExactPath)
 {
   const unsigned int n = 101;
-  const auto s = sample_on_grid(*solver, n);
+  const auto s = sample_on_grid(solver->velocity_field(), n);
   const geometry::ExactPath exact = exact_path_of_scene();
   ASSERT_EQ(exact.kind, geometry::ExactPath::Kind::crossing);
   double largest_block_error = 0., largest_block_rate = 0.;
@@ -291,8 +292,8 @@ TEST_F(Grid, TableHasTheColumnsAndTheScaledValues)
   const unsigned int n = 31;
   const std::string dir = scratch("grid-table");
   fs::create_directories(dir);
-  const std::size_t valid = write_grid_table(*solver, n, dir);
-  const auto s = sample_on_grid(*solver, n);
+  const std::size_t valid = write_grid_table(solver->velocity_field(), solver->parameters().loading.wall_speed, n, dir);
+  const auto s = sample_on_grid(solver->velocity_field(), n);
   const Table t = read_table(dir + "/grid.csv");
   EXPECT_EQ(t.header,
             "x_over_R,y_over_R,u_over_V,shear_rate_R_over_V,material,valid");
@@ -342,8 +343,9 @@ TEST(GridOutput, RunWritesGridCsvOnlyWhenAsked)
   // the middle column's top point inside the upper block: u = +V/2
   EXPECT_NEAR(t.rows[19 * 21 + 10][2], 0.5, 1e-3);
   // the parameter is recorded; without it no grid.csv
-  EXPECT_NE(read_file(dir + "/parameters.prm").find("Sample grid points = 21"),
-            std::string::npos);
+  // (the entries of a subsection are aligned: spaces before the "=")
+  EXPECT_TRUE(std::regex_search(read_file(dir + "/parameters.prm"),
+                                std::regex("Sample grid points +=  *21\\b")));
   run_scene(text, MPI_COMM_WORLD, true);
   EXPECT_TRUE(fs::exists(dir + "/summary.json"));
   EXPECT_FALSE(fs::exists(dir + "/grid.csv"));

@@ -5,6 +5,7 @@
 #include <shearzone/common/errors.h>
 #include <shearzone/validation/campaign.h>
 #include <shearzone/validation/report.h>
+#include <shearzone/validation/validate.h>
 
 #include <cmath>
 #include <filesystem>
@@ -134,6 +135,43 @@ TEST(Campaign, DemParameterFileHoldsTheRunsPhysics)
     EXPECT_NE(text.find(line), std::string::npos) << line << " in\n" << text;
   EXPECT_EQ(text.find("Restart file"), std::string::npos);
   EXPECT_NE(c.dem_parameter_file(c.runs[0], true).find("set Restart file = "),
+            std::string::npos);
+}
+
+// The nonlocal model's solve: the run's scales as for mu(I), the model
+// named, and the campaign's amplitude for both materials; the mu(I) file
+// has no amplitude.
+TEST(Campaign, NonlocalModelFileNamesTheModelAndItsAmplitude)
+{
+  const auto c = read(campaign_file(
+    "nonlocal-model", "subsection Runs 1\n  set Systems = C\n  set Interface "
+                      "angles = 30\nend\nsubsection Continuum\n  set Models = "
+                      "mu(I), nonlocal\n  set Nonlocal amplitude = 0.6\nend\n"));
+  ASSERT_EQ(c.models.size(), 2u);
+  EXPECT_EQ(c.models[1], "nonlocal");
+  const std::string summary =
+    R"({"R_over_Rmin": 40, "wall_speed": 0.06, "mean_diameter": 0.00115, "I_zone": 0.025})";
+  const std::string nl = model_parameter_file(c, c.runs[0], summary, "nonlocal"),
+                    mu = model_parameter_file(c, c.runs[0], summary, "mu(I)");
+  EXPECT_NE(nl.find("set Model = nonlocal"), std::string::npos) << nl;
+  std::size_t n = 0;
+  for (std::size_t at = nl.find("set Nonlocal amplitude = 0.6"); at != std::string::npos;
+       at = nl.find("set Nonlocal amplitude = 0.6", at + 1))
+    ++n;
+  EXPECT_EQ(n, 2u) << nl;
+  // the same scales as the mu(I) solve
+  for (const std::string line : {"set Wall speed = 0.06", "set Grain diameter = 0.00115",
+                                 "set Calibrated material = mu = 0.1"})
+    {
+      EXPECT_NE(nl.find(line), std::string::npos) << line;
+      EXPECT_NE(mu.find(line), std::string::npos) << line;
+    }
+  EXPECT_NE(mu.find("set Model = mu(I)"), std::string::npos) << mu;
+  EXPECT_EQ(mu.find("Nonlocal amplitude"), std::string::npos) << mu;
+  EXPECT_NE(error_of(campaign_file("nonlocal-bad", "subsection Runs 1\n  set "
+                                                   "Systems = C\nend\n"),
+                     {"Continuum/Nonlocal amplitude=0"})
+              .find("Nonlocal amplitude"),
             std::string::npos);
 }
 

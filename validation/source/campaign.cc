@@ -224,12 +224,18 @@ namespace shearzone::validation
 
       prm.enter_subsection("Continuum");
       prm.declare_entry("Models", "quasi-static, mu(I)",
-                        MultipleSelection("quasi-static|mu(I)"),
+                        MultipleSelection("quasi-static|mu(I)|nonlocal"),
                         "Continuum models compared with each DEM run: "
                         "quasi-static (the calibrated mu_eff of each "
                         "material at the zone's inertial number), mu(I) "
                         "(the calibrated laws at the run's wall speed, "
-                        "pressure, grain size and density).");
+                        "pressure, grain size and density), nonlocal (the "
+                        "nonlocal granular fluidity model with those laws "
+                        "and Nonlocal amplitude).");
+      prm.declare_entry("Nonlocal amplitude", "0.48", Double(0.),
+                        "The amplitude A of both materials in the nonlocal "
+                        "model's solves, in (0, 100] (0.48: Henann and "
+                        "Kamrin's glass beads).");
       prm.declare_entry("Sample grid points", "81", Integer(11, 1001),
                         "Points per axis of the grid on which each solve's "
                         "solution is sampled (grid.csv).");
@@ -540,11 +546,15 @@ namespace shearzone::validation
     for (const std::string &m : split(prm.get("Models"), ','))
       c.models.push_back(m);
     c.grid_points = prm.get_integer("Sample grid points");
+    c.nonlocal_amplitude = prm.get_double("Nonlocal amplitude");
     c.stations = numbers(prm.get("Stations"), "Continuum", "Stations");
     prm.leave_subsection();
     for (const double f : c.stations)
       require_parameter(f > 0. && f < 1., "Continuum", "Stations", f,
                         "lie in (0, 1)");
+    require_parameter(c.nonlocal_amplitude > 0. && c.nonlocal_amplitude <= 100.,
+                      "Continuum", "Nonlocal amplitude", c.nonlocal_amplitude,
+                      "lie in (0, 100]");
     if (c.stations.size() < 3)
       throw InputError("Parameter 'Stations' in subsection 'Continuum' needs "
                        "3 stations or more. Fix: e.g. '0.25, 0.5, 0.75'.");

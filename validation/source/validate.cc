@@ -415,7 +415,7 @@ namespace shearzone::validation
             << "\nend\n";
         o << "subsection Rheology\n  set Model = quasi-static\nend\n";
       }
-    else if (model == "mu(I)")
+    else if (model == "mu(I)" || model == "nonlocal")
       {
         // the run's own scales: R, V, p, d and rho
         const double R = s.at("R_over_Rmin").get<double>() * c.dem.min_radius;
@@ -427,11 +427,16 @@ namespace shearzone::validation
           << "\n  set Wall speed = " << s.at("wall_speed").get<double>()
           << "\nend\n";
         for (const unsigned int k : {1u, 2u})
-          o << "subsection Material " << k << "\n  set Calibrated material = mu = "
-            << (k == 1 ? r.system.mu1 : r.system.mu2)
-            << "\n  set Grain diameter = " << s.at("mean_diameter").get<double>()
-            << "\n  set Grain density = " << c.dem.density << "\nend\n";
-        o << "subsection Rheology\n  set Model = mu(I)\nend\n";
+          {
+            o << "subsection Material " << k << "\n  set Calibrated material = mu = "
+              << (k == 1 ? r.system.mu1 : r.system.mu2)
+              << "\n  set Grain diameter = " << s.at("mean_diameter").get<double>()
+              << "\n  set Grain density = " << c.dem.density;
+            if (model == "nonlocal")
+              o << "\n  set Nonlocal amplitude = " << c.nonlocal_amplitude;
+            o << "\nend\n";
+          }
+        o << "subsection Rheology\n  set Model = " << model << "\nend\n";
       }
     else
       throw InputError("Unknown continuum model '" + model + "'.");

@@ -13,6 +13,7 @@
 #include <shearzone/continuum/solver.h>
 #include <shearzone/continuum/zone.h>
 
+#include <functional>
 #include <vector>
 
 namespace shearzone::continuum
@@ -54,6 +55,33 @@ namespace shearzone::continuum
     unsigned int adaptive, maximum;
     double target_rad;
   };
+
+  /// The steps of a model's run that the cycle loop calls.
+  struct CycleSteps
+  {
+    const dealii::ConditionalOStream &pcout;
+    MPI_Comm comm;
+    /// the initial mesh and the system on it
+    std::function<void()> setup_initial_mesh;
+    /// adapt the mesh for cycle k = 1, 2, ..., the solution carried over
+    std::function<void(unsigned int)> refine_for_cycle;
+    std::function<unsigned int()> n_active_cells;
+    std::function<dealii::types::global_dof_index()> n_dofs;
+    /// solve on the current mesh (the continuation where initial); the
+    /// Newton iterations
+    std::function<unsigned int(bool initial)> solve_on_current_mesh;
+    /// fill the cycle's record (previous: the cycle before, or nullptr)
+    std::function<void(CycleRecord &, const CycleRecord *previous)> measure_cycle;
+  };
+
+  /**
+   * The cycle loop of either model: cycle 0 on the initial mesh, then
+   * Adaptive cycles refinements, then more up to Maximum cycles while the
+   * reported angles' uncertainty is above Target angle accuracy, each with
+   * a line of progress and the time to go.
+   */
+  std::vector<CycleRecord> run_cycles(const CycleSteps &steps,
+                                      const RefinementParameters &rp);
 
   /**
    * The full computation on @p solver, freshly constructed: the initial

@@ -42,6 +42,10 @@ namespace shearzone::continuum
                                 double cell_size,
                                 bool subdivided_triangles = false);
 
+  /// The smallest active cell's diameter / sqrt 2 over all processes
+  /// (the side of a square cell).
+  double min_cell_size(const dealii::Triangulation<2> &tria);
+
   /// Convert a deal.II point.
   inline geometry::Point2 to_point2(const dealii::Point<2> &p)
   {

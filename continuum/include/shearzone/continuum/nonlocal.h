@@ -74,11 +74,13 @@
 #include <deal.II/lac/generic_linear_algebra.h>
 
 #include <shearzone/common/errors.h>
+#include <shearzone/continuum/field.h>
 #include <shearzone/geometry/split_cylinder.h>
 #include <shearzone/rheology/mu_i.h>
 
 #include <array>
 #include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -168,9 +170,10 @@ namespace shearzone::continuum
     /// DOFs, constraints, the matrix; psi = 0 and g = @p g0 where the
     /// state is not kept.
     void setup_system(bool keep_solution = false, double g0 = 1.);
-    /// Refine the cells where psi or g vary most (Kelly's estimator on
-    /// both fields, each scaled by its largest indicator), coarsen the
-    /// others, carry the solution over.
+    /// Refine the fraction @p refine_fraction of the cells where psi or g
+    /// vary most (Kelly's estimator on both fields, each scaled by its
+    /// largest indicator; none beyond @p max_level), coarsen the fraction
+    /// @p coarsen_fraction where they vary least, carry the solution over.
     void adapt_mesh(double refine_fraction, double coarsen_fraction,
                     unsigned int max_level);
 
@@ -200,6 +203,20 @@ namespace shearzone::continuum
                                     double reduction,
                                     double tolerance);
 
+    /**
+     * The continuation in the rate scale: Newton with every material's
+     * kappa times f for f from @p first_factor down to 1, as
+     * solve_continuation (at the amplitude factor set): a larger kappa is
+     * a faster flow, where mu stays further above mu_s in the zone.
+     */
+    unsigned int solve_rate_continuation(double first_factor,
+                                         double reduction,
+                                         double tolerance);
+    /// Scale every material's kappa by @p factor (the rate continuation's
+    /// state).
+    void set_rate_factor(double factor) { rate_factor = factor; }
+    double get_rate_factor() const { return rate_factor; }
+
     /// Scale every material's l by @p factor (the continuation's state).
     void set_amplitude_factor(double factor) { amplitude_factor = factor; }
     double get_amplitude_factor() const { return amplitude_factor; }
@@ -225,6 +242,19 @@ namespace shearzone::continuum
     double w_difference(const dealii::DoFHandler<2> &other_dofs,
                         const NLA::MPI::Vector &other,
                         const dealii::Mapping<2> &other_mapping) const;
+
+    /// The velocity w as last computed (compute_velocity()), as the
+    /// measurements of field.h take it (lengths in R, w in V).
+    ScalarField velocity_field() const { return {dofs_w, velocity, map, geom}; }
+    const dealii::DoFHandler<2> &velocity_dof_handler() const { return dofs_w; }
+
+    /// The dissipation integral of tau . grad w = integral g^ |grad psi|^2
+    /// (units of p V R).
+    double dissipation() const;
+    /// The smallest cell's diameter / sqrt 2 (units of R).
+    double min_cell_size() const;
+    /// The disk (R = 1).
+    const geometry::SplitCylinder &geometry() const { return geom; }
 
     /// w, psi and g at a point (on every process; NaN outside the disk;
     /// w as last computed).
@@ -263,6 +293,7 @@ namespace shearzone::continuum
     std::array<NonlocalMaterial, 2> mats;
     NonlocalRegularisation reg;
     double amplitude_factor = 1.;
+    double rate_factor = 1.;
 
     dealii::parallel::distributed::Triangulation<2> tria;
     dealii::FESystem<2> fe;
@@ -298,5 +329,10 @@ namespace shearzone::continuum
                   bool matrix_too, Fields fields);
     NonlocalNewtonReport solve_newton(double tolerance,
                                       unsigned int max_iterations, Fields fields);
+    /// The continuation of solve_continuation in @p factor (a member),
+    /// named @p name in the progress lines.
+    unsigned int continuation(double &factor, const std::string &name,
+                              double first_factor, double reduction,
+                              double tolerance);
   };
 } // namespace shearzone::continuum

@@ -7,6 +7,7 @@
  */
 
 #include <shearzone/common/files.h>
+#include <shearzone/continuum/field.h>
 #include <shearzone/continuum/solver.h>
 
 #include <string>
@@ -21,10 +22,13 @@ namespace shearzone::continuum
   void write_fields(const AntiplaneSolver &solver, const std::string &dir);
 
   /**
-   * cells.csv: the four vertices, the shear rate at the centre and the
-   * material of every active cell (gathered on process 0), for the PNG.
+   * cells.csv: the four vertices, the shear rate |grad u| at the centre
+   * and the material of every active cell (gathered on process 0), for
+   * the PNG; lengths times @p length_scale and rates times @p rate_scale
+   * (a field in units of R and V: R and V / R, for the file's m and 1/s).
    */
-  void write_cell_table(const AntiplaneSolver &solver, const std::string &dir);
+  void write_cell_table(const ScalarField &u, const std::string &dir,
+                        double length_scale = 1., double rate_scale = 1.);
 
   /// The solution at one point of the sampled grid.
   struct GridSample
@@ -54,16 +58,17 @@ namespace shearzone::continuum
    * interface). Collective over the triangulation's processes; the
    * samples are returned on process 0, the others get an empty vector.
    */
-  std::vector<GridSample> sample_on_grid(const AntiplaneSolver &solver,
+  std::vector<GridSample> sample_on_grid(const ScalarField &u,
                                          unsigned int n);
 
   /**
-   * grid.csv: sample_on_grid(solver, n) scaled by the radius R and the
-   * wall speed V, one row per point: x_over_R, y_over_R, u_over_V,
+   * grid.csv: sample_on_grid(u, n) scaled by the radius R and the
+   * wall speed V (@p wall_speed, in the field's units), one row per point: x_over_R, y_over_R, u_over_V,
    * shear_rate_R_over_V, material, valid. Collective; written by process
    * 0. Returns the number of valid points (on process 0; 0 elsewhere).
    */
-  std::size_t write_grid_table(const AntiplaneSolver &solver,
+  std::size_t write_grid_table(const ScalarField &u,
+                               double wall_speed,
                                unsigned int n,
                                const std::string &dir);
 

@@ -44,6 +44,9 @@ namespace shearzone::continuum
     /// the calibrated material ("mu = 0.5": the microscopic friction of the
     /// DEM calibration), empty if the frictions are given directly
     std::string calibrated;
+    /// the nonlocal amplitude A (Rheology/Model = nonlocal): the
+    /// cooperativity length is A d
+    double nonlocal_amplitude = 0.48;
 
     static void declare(dealii::ParameterHandler &prm);
     void parse(dealii::ParameterHandler &prm, const std::string &section);
@@ -65,7 +68,15 @@ namespace shearzone::continuum
   struct LoadingParameters
   {
     /// true: mu = mu_s (rate independent); false: the full mu(I) law
+    /// (locally, or in the nonlocal model's local fluidity)
     bool quasi_static = true;
+    /// true: the nonlocal granular fluidity model (nonlocal.h)
+    bool nonlocal = false;
+    /// Rheology/Model as written: quasi-static, mu(I) or nonlocal
+    std::string model_name() const
+    {
+      return nonlocal ? "nonlocal" : quasi_static ? "quasi-static" : "mu(I)";
+    }
     /// confining pressure p (Pa)
     double pressure = 1e3;
     /// relative wall speed V (m/s): u = +V/2 on y > 0, -V/2 on y < 0
@@ -101,6 +112,32 @@ namespace shearzone::continuum
     std::string newton_variant = "primal-dual";
     /// "direct" (MUMPS) or "cg-amg" (CG with BoomerAMG)
     std::string linear_solver = "direct";
+
+    static void declare(dealii::ParameterHandler &prm);
+    void parse(dealii::ParameterHandler &prm);
+    void check() const;
+  };
+
+  /// subsection Nonlocal model: the nonlocal model's solver
+  struct NonlocalParameters
+  {
+    /// the continuation's first cooperativity length (units of R): every
+    /// material's A d / R scaled so that the largest is this (or not at
+    /// all where it is larger already)
+    double initial_length = 0.05;
+    /// the rate continuation's first kappa = d sqrt(rho_s / p) V / R (every
+    /// material's scaled so that the largest is this, or not at all where
+    /// it is larger already)
+    double initial_rate_scale = 0.01;
+    /// the factor between consecutive amplitudes of the continuation
+    double amplitude_reduction = 0.5;
+    /// Newton's relative tolerance (nonlocal.h, solve_newton)
+    double tolerance = 1e-8;
+    /// the regularisations (units of V/R for the floor; dimensionless)
+    double fluidity_floor = 1e-6, stress_regularisation = 1e-6,
+           friction_smoothing = 1e-4;
+    /// the fractions of cells refined and coarsened per adaptive cycle
+    double refine_fraction = 0.3, coarsen_fraction = 0.03;
 
     static void declare(dealii::ParameterHandler &prm);
     void parse(dealii::ParameterHandler &prm);
@@ -159,6 +196,9 @@ namespace shearzone::continuum
     /// points per axis of the regular grid over [-R, R]^2 sampled into
     /// grid.csv; 0: no grid.csv
     unsigned int sample_grid_points = 0;
+    /// the stations of summary.json's zone widths (fractions of each
+    /// segment of the centre line from the refraction point)
+    std::vector<double> stations{0.25, 0.5, 0.75};
     /// print Newton iterations (1) or only continuation steps (0)
     unsigned int verbosity = 1;
 
@@ -176,6 +216,7 @@ namespace shearzone::continuum
     std::string calibration_table = "results/calibration/mu_eff.csv";
     LoadingParameters loading;
     SolverParameters solver;
+    NonlocalParameters nonlocal;
     RefinementParameters refinement;
     OutputParameters output;
 

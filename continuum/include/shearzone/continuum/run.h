@@ -9,10 +9,13 @@
 
 #include <shearzone/common/command.h>
 #include <shearzone/common/revision.h>
+#include <shearzone/common/files.h>
+#include <shearzone/continuum/field.h>
 #include <shearzone/continuum/solver.h>
 
 #include <nlohmann/json.hpp>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -33,8 +36,61 @@ namespace shearzone::continuum
 
   /// Writes further files into the staged output directory (first
   /// process only), given the directory and the summary.
+  /**
+   * The summary of a run from its parameters, disk, exact zero-width
+   * reference and cycles (both models; the local solver's overload above
+   * takes them from the solver).
+   */
+  nlohmann::json make_summary(const RunParameters &p,
+                              const geometry::SplitCylinder &geometry,
+                              const geometry::ExactPath &exact,
+                              const std::vector<CycleRecord> &cycles,
+                              double wall_seconds,
+                              unsigned int processes);
+
   using ExtraOutput =
     std::function<void(const std::string &, const nlohmann::json &)>;
+
+  /**
+   * A run's output directory, staged and committed: @p fields (collective:
+   * the fields, tables and grid a model writes into the staging
+   * directory), then on the first process parameters.prm, revision.txt,
+   * summary.json, the image and @p extra. Returns the directory, whose
+   * log.txt takes what the terminal shows until it is destroyed.
+   */
+  std::unique_ptr<StagedDirectory>
+  write_run_directory(const OutputParameters &out,
+                      const dealii::ParameterHandler &prm,
+                      MPI_Comm comm,
+                      const nlohmann::json &summary,
+                      const std::function<void(const std::string &)> &fields,
+                      const ExtraOutput &extra,
+                      const dealii::ConditionalOStream &pcout);
+
+  /// grid.csv of @p u when Output/Sample grid points asks for it, with a
+  /// line on the time it took (Verbosity >= 1).
+  void write_grid_reporting(const ScalarField &u,
+                            double wall_speed,
+                            const OutputParameters &out,
+                            const std::string &dir,
+                            const dealii::ConditionalOStream &pcout);
+
+  /// The closing lines of a run: the angles, the exact reference, the
+  /// dissipation and the wall time.
+  void print_result(const nlohmann::json &summary,
+                    bool rate_dependent,
+                    const dealii::ConditionalOStream &pcout);
+
+  /**
+   * A run of Rheology/Model = nonlocal (nonlocal_run.cc): the continuation
+   * in the nonlocal amplitude on the initial mesh, the adaptive cycles,
+   * the summary with the zone widths, and the output directory.
+   */
+  nlohmann::json run_nonlocal_scene(const RunParameters &params,
+                                    const dealii::ParameterHandler &prm,
+                                    MPI_Comm comm,
+                                    bool write_output,
+                                    const ExtraOutput &extra);
 
   /**
    * Run the scene of a parameter file (or parameter text, if @p is_text) on

@@ -43,6 +43,7 @@
 
 #include <shearzone/common/errors.h>
 #include <shearzone/continuum/parameters.h>
+#include <shearzone/continuum/field.h>
 #include <shearzone/continuum/zone.h>
 #include <shearzone/geometry/split_cylinder.h>
 
@@ -170,13 +171,8 @@ namespace shearzone::continuum
     /// Measure refraction point and angles on the interface.
     ZoneMeasurement measure_zone() const;
 
-    /**
-     * Fill @p rec's extrapolated and reported refraction points and the
-     * angle uncertainty from its measured zone (and min_cell_size) and
-     * @p previous, the cycle before (nullptr on the first).
-     */
-    void estimate_refraction(CycleRecord &rec,
-                             const CycleRecord *previous) const;
+    /// The velocity u as the measurements of field.h take it.
+    ScalarField velocity_field() const { return {dofs, u_ghosted, map, geom}; }
 
     /// The exact zero-width reference of the scene (static frictions).
     const geometry::ExactPath &exact_reference() const { return exact; }

@@ -6,8 +6,8 @@
  * line extrapolated to zero cell size), what one cycle of the run records,
  * and the pure functions on them (the extrapolation, the uncertainty of
  * the reported angles). No deal.II objects beyond its index type: the
- * solver fills these (AntiplaneSolver::measure_zone, estimate_refraction),
- * the driver and the output read them.
+ * solvers fill these (measure_zone of field.h, estimate_refraction), the
+ * drivers and the output read them.
  */
 
 #include <deal.II/base/types.h>
@@ -16,6 +16,7 @@
 
 #include <limits>
 #include <optional>
+#include <string>
 
 namespace shearzone::continuum
 {
@@ -132,4 +133,15 @@ namespace shearzone::continuum
     double angle_uncertainty = std::numeric_limits<double>::quiet_NaN();
   };
 
+  /**
+   * Fill @p rec's extrapolated and reported refraction points and the
+   * angle uncertainty from its measured zone and @p previous, the cycle
+   * before (nullptr on the first), on the disk @p geometry, reporting
+   * @p kind (Mesh refinement/Refraction point estimate: "extrapolated
+   * centre line", "centre line" or "largest shear rate").
+   */
+  void estimate_refraction(CycleRecord &rec,
+                           const CycleRecord *previous,
+                           const geometry::SplitCylinder &geometry,
+                           const std::string &kind);
 } // namespace shearzone::continuum

@@ -121,8 +121,10 @@ namespace shearzone::validation
     /// calibrated table (mu_eff.csv) and the calibration campaign that can
     /// add points to it (empty: none)
     std::string table, calibration_campaign;
-    /// continuum models compared: "quasi-static", "mu(I)"
+    /// continuum models compared: "quasi-static", "mu(I)", "nonlocal"
     std::vector<std::string> models;
+    /// the nonlocal model's amplitude A (both materials)
+    double nonlocal_amplitude = 0.48;
     /// points per axis of the continuum's sampled grid
     unsigned int grid_points = 81;
     /// the stations: fractions of each centre-line segment from the

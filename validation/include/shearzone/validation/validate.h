@@ -28,10 +28,12 @@ namespace shearzone::validation
   };
 
   /**
-   * The continuum parameter file of @p model ("quasi-static" or "mu(I)")
+   * The continuum parameter file of @p model ("quasi-static", "mu(I)" or
+   * "nonlocal")
    * for the DEM run @p r with its summary.json @p summary: the calibrated
    * laws at the zone's inertial number (quasi-static), or at the run's
-   * wall speed, pressure, grain size and density (mu(I)).
+   * wall speed, pressure, grain size and density (mu(I); nonlocal with
+   * the campaign's Nonlocal amplitude).
    */
   std::string model_parameter_file(const Campaign &c, const RunSpec &r,
                                    const std::string &summary_json,
