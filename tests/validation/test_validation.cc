@@ -175,6 +175,36 @@ TEST(Campaign, NonlocalModelFileNamesTheModelAndItsAmplitude)
             std::string::npos);
 }
 
+// Amplitudes per material: the named one, the default for the others;
+// a material of the runs without one is named before anything runs.
+TEST(Campaign, NonlocalAmplitudesPerMaterial)
+{
+  const std::string runs = "subsection Runs 1\n  set Systems = C\n  set Interface "
+                           "angles = 30\nend\nsubsection Continuum\n  set Models = "
+                           "nonlocal\n  set Nonlocal amplitude = ";
+  const auto c = read(campaign_file("nonlocal-per-material",
+                                    runs + "mu = 0.1: 0.49, 0.45\nend\n"));
+  EXPECT_EQ(c.nonlocal_amplitude(0.1), 0.49);
+  EXPECT_EQ(c.nonlocal_amplitude(0.5), 0.45);
+  const std::string summary = R"({"R_over_Rmin": 40, "wall_speed": 0.06, )"
+                              R"("mean_diameter": 0.00115, "I_zone": 0.025})";
+  const std::string nl = model_parameter_file(c, c.runs[0], summary, "nonlocal");
+  const auto m1 = nl.find("subsection Material 1"), m2 = nl.find("subsection Material 2");
+  ASSERT_NE(m1, std::string::npos);
+  ASSERT_NE(m2, std::string::npos);
+  EXPECT_NE(nl.find("set Nonlocal amplitude = 0.49", m1), std::string::npos);
+  EXPECT_LT(nl.find("set Nonlocal amplitude = 0.49", m1), m2);
+  EXPECT_NE(nl.find("set Nonlocal amplitude = 0.45", m2), std::string::npos);
+
+  const std::string missing =
+    error_of(campaign_file("nonlocal-missing", runs + "mu = 0.1: 0.49\nend\n"));
+  EXPECT_NE(missing.find("mu = 0.5"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("Nonlocal amplitude"), std::string::npos) << missing;
+  const std::string twice =
+    error_of(campaign_file("nonlocal-twice", runs + "0.4, 0.5\nend\n"));
+  EXPECT_NE(twice.find("twice"), std::string::npos) << twice;
+}
+
 TEST(Campaign, BadEntriesAreNamedBeforeAnythingRuns)
 {
   const std::string runs = "subsection Runs 1\n  set Systems = C\nend\n";

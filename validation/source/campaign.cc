@@ -74,6 +74,50 @@ namespace shearzone::validation
       return parse_number_list(text, section, entry);
     }
 
+    /**
+     * Continuum/Nonlocal amplitude into @p c: "A" (every material) or items
+     * "mu = X: A" and at most one "A" (the others'), each A in (0, 100].
+     */
+    void parse_amplitudes(const std::string &text, Campaign &c)
+    {
+      const std::string s = "Continuum", e = "Nonlocal amplitude";
+      c.nonlocal_amplitudes.clear();
+      c.nonlocal_default_amplitude.reset();
+      for (const std::string &item : split(text, ','))
+        {
+          const auto colon = item.find(':');
+          const auto value = numbers(
+            colon == std::string::npos ? item : item.substr(colon + 1), s, e);
+          if (value.size() != 1)
+            throw InputError("Parameter '" + e + "' in subsection '" + s +
+                             "': '" + item + "' is not 'mu = X: A' or 'A'. "
+                             "Fix: e.g. 'mu = 0: 0.45, mu = 0.5: 0.45'.");
+          require_parameter(value[0] > 0. && value[0] <= 100., s, e, value[0],
+                            "lie in (0, 100]");
+          bool twice = false;
+          if (colon == std::string::npos)
+            {
+              twice = c.nonlocal_default_amplitude.has_value();
+              c.nonlocal_default_amplitude = value[0];
+            }
+          else
+            {
+              const double mu = rheology::parse_calibrated_name(
+                trim(item.substr(0, colon)), s + "/" + e);
+              for (const auto &kv : c.nonlocal_amplitudes)
+                twice = twice || kv.first == mu;
+              c.nonlocal_amplitudes.emplace_back(mu, value[0]);
+            }
+          if (twice)
+            throw InputError("Parameter '" + e + "' in subsection '" + s +
+                             "' gives '" + trim(item) + "' twice. Fix: one "
+                             "amplitude per material.");
+        }
+      if (c.nonlocal_amplitudes.empty() && !c.nonlocal_default_amplitude)
+        throw InputError("Parameter '" + e + "' in subsection '" + s +
+                         "' is empty. Fix: e.g. 0.48.");
+    }
+
     /// "", "_mixmean", "_mixgeometric" or "_mixmax"
     std::string mixing_suffix(const std::string &mixing)
     {
@@ -232,10 +276,13 @@ namespace shearzone::validation
                         "pressure, grain size and density), nonlocal (the "
                         "nonlocal granular fluidity model with those laws "
                         "and Nonlocal amplitude).");
-      prm.declare_entry("Nonlocal amplitude", "0.48", Double(0.),
-                        "The amplitude A of both materials in the nonlocal "
-                        "model's solves, in (0, 100] (0.48: Henann and "
-                        "Kamrin's glass beads).");
+      prm.declare_entry("Nonlocal amplitude", "0.48", Anything(),
+                        "The amplitude A of the nonlocal model's solves, "
+                        "each in (0, 100]: one number for every material "
+                        "(0.48: Henann and Kamrin's glass beads), or per "
+                        "microscopic friction, 'mu = 0: 0.454, mu = 0.5: "
+                        "0.45' (every material of the runs named; a number "
+                        "alone among them is the default of the others).");
       prm.declare_entry("Sample grid points", "81", Integer(11, 1001),
                         "Points per axis of the grid on which each solve's "
                         "solution is sampled (grid.csv).");
@@ -546,15 +593,16 @@ namespace shearzone::validation
     for (const std::string &m : split(prm.get("Models"), ','))
       c.models.push_back(m);
     c.grid_points = prm.get_integer("Sample grid points");
-    c.nonlocal_amplitude = prm.get_double("Nonlocal amplitude");
+    parse_amplitudes(prm.get("Nonlocal amplitude"), c);
     c.stations = numbers(prm.get("Stations"), "Continuum", "Stations");
     prm.leave_subsection();
     for (const double f : c.stations)
       require_parameter(f > 0. && f < 1., "Continuum", "Stations", f,
                         "lie in (0, 1)");
-    require_parameter(c.nonlocal_amplitude > 0. && c.nonlocal_amplitude <= 100.,
-                      "Continuum", "Nonlocal amplitude", c.nonlocal_amplitude,
-                      "lie in (0, 100]");
+    if (std::find(c.models.begin(), c.models.end(), "nonlocal") != c.models.end())
+      for (const auto &r : c.runs)
+        for (const double mu : {r.system.mu1, r.system.mu2})
+          c.nonlocal_amplitude(mu);
     if (c.stations.size() < 3)
       throw InputError("Parameter 'Stations' in subsection 'Continuum' needs "
                        "3 stations or more. Fix: e.g. '0.25, 0.5, 0.75'.");
@@ -638,5 +686,19 @@ namespace shearzone::validation
   std::string parameter_documentation()
   {
     return parameter_listing(declare);
+  }
+
+  double Campaign::nonlocal_amplitude(const double mu) const
+  {
+    for (const auto &[m, A] : nonlocal_amplitudes)
+      if (std::abs(m - mu) < 1e-12)
+        return A;
+    if (nonlocal_default_amplitude)
+      return *nonlocal_default_amplitude;
+    std::ostringstream m;
+    m << "Parameter 'Nonlocal amplitude' in subsection 'Continuum' gives no "
+         "amplitude for the material mu = "
+      << mu << ". Fix: add 'mu = " << mu << ": A' or a default A.";
+    throw InputError(m.str());
   }
 } // namespace shearzone::validation

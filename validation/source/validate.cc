@@ -433,7 +433,8 @@ namespace shearzone::validation
               << "\n  set Grain diameter = " << s.at("mean_diameter").get<double>()
               << "\n  set Grain density = " << c.dem.density;
             if (model == "nonlocal")
-              o << "\n  set Nonlocal amplitude = " << c.nonlocal_amplitude;
+              o << "\n  set Nonlocal amplitude = "
+                << c.nonlocal_amplitude(k == 1 ? r.system.mu1 : r.system.mu2);
             o << "\nend\n";
           }
         o << "subsection Rheology\n  set Model = " << model << "\nend\n";

@@ -10,6 +10,8 @@
 
 #include <shearzone/common/command.h>
 
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -123,8 +125,13 @@ namespace shearzone::validation
     std::string table, calibration_campaign;
     /// continuum models compared: "quasi-static", "mu(I)", "nonlocal"
     std::vector<std::string> models;
-    /// the nonlocal model's amplitude A (both materials)
-    double nonlocal_amplitude = 0.48;
+    /// the nonlocal model's amplitudes A per microscopic friction (mu,
+    /// A), and the amplitude of every other material (none if empty)
+    std::vector<std::pair<double, double>> nonlocal_amplitudes;
+    std::optional<double> nonlocal_default_amplitude = 0.48;
+    /// The amplitude of the material of microscopic friction @p mu;
+    /// throws InputError naming the parameter where there is none.
+    double nonlocal_amplitude(double mu) const;
     /// points per axis of the continuum's sampled grid
     unsigned int grid_points = 81;
     /// the stations: fractions of each centre-line segment from the
