@@ -574,7 +574,9 @@ namespace shearzone::continuum
   {
     // each step from the last converged state; a step whose Newton fails
     // is retried from there at the geometric middle of the step, until
-    // the step would be below 2 % (then the failure is reported)
+    // the step would be below 2 % (then the failure is reported); a first
+    // step that fails is retried at twice its factor, up to 64 times the
+    // first factor
     unsigned int total = 0;
     double done = 0.;
     double f = std::max(first_factor, 1.);
@@ -592,7 +594,22 @@ namespace shearzone::continuum
           }
         catch (const NumericalFailure &e)
           {
-            if (done == 0. || f / done > 0.98)
+            if (done == 0.)
+              {
+                // the first step from the staggered start: a larger
+                // factor is closer to the uniform fluidity it started
+                // from
+                if (f >= 64. * std::max(first_factor, 1.))
+                  throw;
+                pcout << "nonlocal: " << name << " " << f << " failed ("
+                      << e.what() << "); starting from " << 2. * f
+                      << std::endl;
+                state = converged;
+                state_ghosted = state;
+                f *= 2.;
+                continue;
+              }
+            if (f / done > 0.98)
               throw;
             pcout << "nonlocal: " << name << " " << f << " failed (" << e.what()
                   << "); a shorter step" << std::endl;

@@ -197,7 +197,9 @@ namespace shearzone::continuum
      * before (or the last successful step's ratio, if that was shorter),
      * from the state before; a step whose Newton fails is retried from
      * the last converged state at the geometric middle of the step, until
-     * the step would be below 2 %. Returns the Newton iterations.
+     * the step would be below 2 %; a first step that fails is retried from
+     * the start at twice its factor (up to 64 times @p first_factor).
+     * Returns the Newton iterations.
      */
     unsigned int solve_continuation(double first_factor,
                                     double reduction,
