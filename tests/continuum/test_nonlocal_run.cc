@@ -4,6 +4,8 @@
 // fluidity's decay into a rigid region at the cooperative length.
 #include <gtest/gtest.h>
 
+#include <deal.II/base/mpi.h>
+
 #include <shearzone/common/errors.h>
 #include <shearzone/continuum/nonlocal.h>
 #include <shearzone/continuum/run.h>
@@ -219,4 +221,28 @@ TEST(NonlocalRun, FluidityDecaysIntoARigidRegionAtTheCooperativeLength)
       EXPECT_GT(g(t), 0.);
       EXPECT_NEAR(rate / expected, 1., 0.01) << "n = " << t;
     }
+}
+
+// A nonlocal run on several processes gives the summary of one: the
+// scene above on all processes and by each alone, the angles of both
+// points, the dissipation and the widths to round-off and Newton's
+// tolerance (measured on system_a_nonlocal.prm: within 1e-13 deg).
+TEST(Mpi, NonlocalRunOfSeveralProcessesIsThatOfOne)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) < 2)
+    GTEST_SKIP() << "run with mpirun -np 2";
+  const nlohmann::json all = run_scene(scene, MPI_COMM_WORLD, true, false),
+                       one = run_scene(scene, MPI_COMM_SELF, true, false);
+  EXPECT_EQ(all.at("processes"), dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD));
+  EXPECT_EQ(one.at("processes"), 1);
+  EXPECT_EQ(all.at("cells"), one.at("cells"));
+  for (const char *key : {"phi1_deg", "phi2_deg", "largest_shear_rate_phi1_deg",
+                          "largest_shear_rate_phi2_deg"})
+    EXPECT_NEAR(all.at(key).get<double>(), one.at(key).get<double>(), 1e-8) << key;
+  EXPECT_NEAR(all.at("dissipation").get<double>() / one.at("dissipation").get<double>(),
+              1., 1e-10);
+  const auto wa = widths(all), wo = widths(one);
+  ASSERT_EQ(wa.size(), wo.size());
+  for (std::size_t k = 0; k < wa.size(); ++k)
+    EXPECT_NEAR(wa[k], wo[k], 1e-8) << "station " << k;
 }
