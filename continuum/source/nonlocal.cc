@@ -526,7 +526,12 @@ namespace shearzone::continuum
           throw NumericalFailure(
             "Nonlocal Newton: the line search found no decrease of the "
             "residual at iteration " + std::to_string(it) + " (residual " +
-            std::to_string(r0) + ", amplitude factor " +
+            [&] {
+              std::ostringstream o;
+              o << std::scientific << std::setprecision(3) << r0;
+              return o.str();
+            }() +
+            ", amplitude factor " +
             std::to_string(amplitude_factor) + ", rate factor " +
                                  std::to_string(rate_factor) + ").");
         state = trial;

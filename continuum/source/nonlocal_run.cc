@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <sstream>
 
 namespace shearzone::continuum
 {
@@ -197,7 +198,26 @@ namespace shearzone::continuum
     std::vector<CycleRecord> cycles;
     try
       {
-        cycles = run_cycles(steps, p.refinement);
+        try
+          {
+            cycles = run_cycles(steps, p.refinement);
+          }
+        catch (const NumericalFailure &e)
+          {
+            // the usual cause: a cooperative length the mesh does not
+            // resolve (the continuation runs on the initial mesh)
+            std::ostringstream m;
+            m << e.what() << " The cooperative lengths A d / R = "
+              << mats[0].length << " / " << mats[1].length
+              << " against the initial mesh's cells of about "
+              << p.refinement.coarse_cell_size /
+                   std::pow(2., p.refinement.initial_refinements)
+              << " R. Fix: refine the initial mesh (Mesh refinement/Initial "
+                 "refinements or Coarse cell size) to cells of at most about "
+                 "3 A d / R, or a larger Nonlocal model/Initial length, or "
+                 "a smaller Amplitude reduction.";
+            throw NumericalFailure(m.str());
+          }
       }
     catch (...)
       {
