@@ -184,6 +184,15 @@ int main(int argc, char **argv)
     "Output/Directory (timeseries.csv, summary.json, snapshots, "
     "parameters.prm, log.txt).",
     dem_input, &particles::parameter_documentation);
+  // or the analysis of a LAMMPS deck that ran (here or elsewhere)
+  std::string dem_import;
+  dem->get_option("FILE")->required(false);
+  dem->add_option("--import-lammps", dem_import,
+                  "Analyse the split-cylinder deck DIR that LAMMPS ran "
+                  "(OUTPUT/lammps of a run with Run/Engine = lammps) into "
+                  "the outputs of a native run, in Output/Directory of the "
+                  "deck's shearzone.prm with --set (not DIR's own).")
+    ->excludes(dem->get_option("FILE"));
 
   // shearzone calibrate
   calibration::CalibrateOptions calibrate_options;
@@ -323,7 +332,13 @@ int main(int argc, char **argv)
       return particles::bench_command(bench_dem_options);
     });
   if (*dem)
-    return particles::dem_command(dem_input);
+    {
+      if (!dem_import.empty())
+        return particles::dem_import_command(dem_import, dem_input.overrides);
+      if (dem_input.file.empty())
+        return usage_error("FILE (or --import-lammps DIR) is required", *dem);
+      return particles::dem_command(dem_input);
+    }
   if (*validate)
     return report_errors("validate", MPI_COMM_WORLD, [&]() {
       return validation::validate_command(validate_options);

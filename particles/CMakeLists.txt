@@ -47,6 +47,7 @@ add_library(shearzone_particles STATIC
   source/run_loop.cc
   source/registry.cc
   source/cylinder.cc
+  source/lammps.cc
   source/bench.cc)
 # (HDF5 public: the tests read the snapshots back with its C API)
 target_include_directories(shearzone_particles PUBLIC include

@@ -4,6 +4,7 @@
 #include <shearzone/common/revision.h>
 #include <shearzone/particles/affinity.h>
 #include <shearzone/particles/io.h>
+#include <shearzone/particles/lammps.h>
 #include <shearzone/particles/run.h>
 #include <shearzone/particles/scene.h>
 
@@ -136,15 +137,8 @@ namespace shearzone::particles
         argv = {mpiexec, "-np", std::to_string(procs)};
       argv.insert(argv.end(),
                   {lmp, "-in", "in.lammps", "-log", log_name, "-screen", "none"});
-      ProcessOptions options;
-      // this process is an MPI singleton: a launcher started with its
-      // Open MPI and PMIx variables takes itself for a child of this job
-      options.unset_prefixes = {"OMPI_", "PMIX_", "ORTE_", "OPAL_", "PRTE_"};
-      // Open MPI refuses root without these; other users ignore them
-      options.set = {"OMPI_ALLOW_RUN_AS_ROOT=1",
-                     "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1", "OMP_NUM_THREADS=1"};
-      options.working_directory = dir;
-      if (!run_process(argv, dir + "/screen.txt", options).ok())
+      if (!run_process(argv, dir + "/screen.txt", lammps_process_options(dir))
+             .ok())
         return -1.;
       std::ifstream log(dir + "/" + log_name);
       std::string line;

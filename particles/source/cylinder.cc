@@ -4,6 +4,7 @@
 #include <shearzone/common/command.h>
 #include <shearzone/particles/cylinder.h>
 #include <shearzone/particles/io.h>
+#include <shearzone/particles/lammps.h>
 #include <shearzone/particles/run.h>
 #include <shearzone/particles/run_loop.h>
 
@@ -13,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -162,10 +164,34 @@ namespace shearzone::particles
       /// The phase table.
       void run()
       {
-        compression();
-        start_shear();
-        shear_until(t_avg); // the transient
-        shear_until(t_end); // the averaging window
+        if (prm.run.engine == "lammps")
+          {
+            // the steps in LAMMPS, then the same analysis and outputs
+            if (!run_lammps())
+              return;
+          }
+        else
+          {
+            compression();
+            start_shear();
+            shear_until(t_avg); // the transient
+            shear_until(t_end); // the averaging window
+          }
+        analysis();
+        final_outputs();
+      }
+
+      /// The analysis and outputs of the deck in @p deck_dir that ran
+      /// elsewhere (`shearzone dem --import-lammps`).
+      void run_imported(const std::string &deck_dir)
+      {
+        import_lammps(deck_dir);
+        // the deck's input and log beside the analysis, for the record
+        std::filesystem::create_directories(dir + "/lammps");
+        for (const char *f : {"in.lammps", "log.lammps"})
+          std::filesystem::copy_file(
+            deck_dir + "/" + f, dir + "/lammps/" + f,
+            std::filesystem::copy_options::overwrite_existing);
         analysis();
         final_outputs();
       }
@@ -184,6 +210,8 @@ namespace shearzone::particles
       const double alpha;
       const std::uint64_t hash;
       const std::string &compressed;
+      /// the complete parameters (parameters.prm, the deck's shearzone.prm)
+      const std::string complete_text;
       bool had_partial = false, compressed_before = false;
       std::optional<RunOutput> out;
       std::string dir;
@@ -221,11 +249,33 @@ namespace shearzone::particles
       void restore(const std::string &file, std::uint64_t file_hash);
       std::string state() const;
       void sample(const std::string &row);
+      /// one coarse-graining sample at @p time: the spheres of @p q (their
+      /// velocities, masses, radii, groups, ids) at the positions
+      /// @p x_centred relative to the axis, their contact stresses
+      /// @p stresses, the wall radius @p r_wall and sigma_rr @p sigma_rr,
+      /// into the window, its block, the spheres' mean axial velocities and
+      /// the radius and stress sums
+      void add_sample(double time, const std::vector<Vec3> &x_centred,
+                      const Particles &q,
+                      const std::vector<std::array<double, 6>> &stresses,
+                      double r_wall, double sigma_rr);
       /// one step: the engine, then the radial servo
       void advance(std::uint64_t n);
 
       void compression();
       void start_shear();
+      /// the deck into DIR/lammps and LAMMPS on it (false: the deck only,
+      /// with `LAMMPS command = none`; the directory is committed without
+      /// a summary)
+      bool run_lammps();
+      /// the series, the coarse-graining samples and the final state of the
+      /// LAMMPS run in @p deck_dir, as the native phases leave them
+      void import_lammps(const std::string &deck_dir);
+      /// the shear's times from its start t_start (t_avg, t_end), checked
+      /// against End time
+      void shear_times();
+      // the LAMMPS run's steps, loop seconds and processes (0: native)
+      LammpsLoopTimes lammps_times;
       void shear_until(double t);
       void analysis();
       void final_outputs();
@@ -257,7 +307,7 @@ namespace shearzone::particles
         n_free(static_cast<double>(engine.particles().n_free())),
         h(cp.grid_spacing * d), w(cp.kernel_width * d),
         alpha(cp.interface_angle * M_PI / 180.), hash(prm_.physics_hash()),
-        compressed(cp.compressed_state),
+        compressed(cp.compressed_state), complete_text(complete),
         vz_sum(engine.particles().size(), 0.)
     {
       check_servo_gain();
@@ -442,6 +492,23 @@ namespace shearzone::particles
         }
     }
 
+    void SplitCylinderRun::add_sample(
+      const double time, const std::vector<Vec3> &x_centred,
+      const Particles &q, const std::vector<std::array<double, 6>> &stresses,
+      const double r_wall, const double sigma_rr)
+    {
+      const unsigned int b = std::min<unsigned int>(
+        cp.blocks - 1,
+        static_cast<unsigned int>(cp.blocks * (time - t_avg) / (t_end - t_avg)));
+      grainers[0].add(x_centred, q.v, q.mass, q.radius, q.group, &stresses);
+      grainers[1 + b].add(x_centred, q.v, q.mass, q.radius, q.group, &stresses);
+      for (std::size_t i = 0; i < q.size(); ++i)
+        vz_sum[q.id[i]] += q.v[i].z;
+      radius_sum += r_wall;
+      sigma_sum += sigma_rr;
+      ++n_samples;
+    }
+
     // 1. compression at rest to p on the radial servo, until sigma_rr is
     // within 2 % of p and the kinetic energy per sphere below 1e-6 p d^3
     // (checked every 100 steps), after at least one servo time
@@ -526,6 +593,15 @@ namespace shearzone::particles
           extent = radius + 2. * w;
           grainers.assign(cp.blocks + 1, grainer());
         }
+      shear_times();
+      // the rate of this session's shearing (not of the compression, nor
+      // of a run before a restart), for the time to go
+      wall_at_shear = elapsed();
+      frac_at_shear = (engine.time() - t_start) / (t_end - t_start);
+    }
+
+    void SplitCylinderRun::shear_times()
+    {
       t_avg = t_start + cp.transient_displacement * d / V;
       t_end = t_avg + cp.averaging_displacement * d / V;
       if (t_end > prm.run.end_time)
@@ -538,10 +614,6 @@ namespace shearzone::particles
                          " d at V = " + std::to_string(V) + " m/s), beyond "
                          "'End time' = " + std::to_string(prm.run.end_time) +
                          " s. Fix: a larger 'End time' in subsection 'Run'.");
-      // the rate of this session's shearing (not of the compression, nor
-      // of a run before a restart), for the time to go
-      wall_at_shear = elapsed();
-      frac_at_shear = (engine.time() - t_start) / (t_end - t_start);
     }
 
     // the shear to the simulated time @p t: the series every 'Sample
@@ -566,19 +638,8 @@ namespace shearzone::particles
             centred.resize(q.size());
             for (std::size_t i = 0; i < q.size(); ++i)
               centred[i] = {q.x[i].x - frame.cx, q.x[i].y - frame.cy, q.x[i].z};
-            const unsigned int b = std::min<unsigned int>(
-              cp.blocks - 1, static_cast<unsigned int>(
-                               cp.blocks * (engine.time() - t_avg) / (t_end - t_avg)));
-            const std::vector<std::array<double, 6>> stresses =
-              engine.sphere_stresses();
-            grainers[0].add(centred, q.v, q.mass, q.radius, q.group, &stresses);
-            grainers[1 + b].add(centred, q.v, q.mass, q.radius, q.group,
-                                &stresses);
-            for (std::size_t i = 0; i < q.size(); ++i)
-              vz_sum[q.id[i]] += q.v[i].z;
-            radius_sum += radius;
-            sigma_sum += sigma;
-            ++n_samples;
+            add_sample(engine.time(), centred, q, engine.sphere_stresses(),
+                       radius, sigma);
           }
         return StepOutcome::go_on;
       };
@@ -594,6 +655,240 @@ namespace shearzone::particles
         return o.str();
       };
       loop->run(phase);
+    }
+
+    bool SplitCylinderRun::run_lammps()
+    {
+      const std::string deck_dir = dir + "/lammps";
+      const CylinderDeck deck =
+        write_cylinder_deck(engine, prm, frame, deck_dir, complete_text);
+      const std::string final_deck =
+        output_directory_name(prm.output.directory) + "/lammps";
+      if (prm.run.lammps_command == "none")
+        {
+          out->commit();
+          std::cout << "dem: LAMMPS deck of " << deck.n_total
+                    << " spheres written to '" << final_deck
+                    << "' (LAMMPS command = none). Run it there as its "
+                       "in.lammps says, then analyse it with `shearzone dem "
+                       "--import-lammps " << final_deck
+                    << " --set Output/Directory=OUT`." << std::endl;
+          return false;
+        }
+      const std::vector<std::string> argv = lammps_command_line(
+        prm.run.lammps_command, prm.run.processes, "in.lammps", "log.lammps");
+      std::string line;
+      for (const auto &a : argv)
+        line += (line.empty() ? "" : " ") + a;
+      std::cout << "dem: LAMMPS on " << prm.run.processes
+                << " process(es) in '" << final_deck << "': " << line
+                << std::endl;
+      const ProcessResult r = run_process(argv, deck_dir + "/screen.txt",
+                                          lammps_process_options(deck_dir));
+      if (!r.ok())
+        {
+          // the reason from the log if it has one
+          check_lammps_log(deck_dir + "/log.lammps", "shearzone: finished");
+          throw NumericalFailure("LAMMPS ('" + line + "') exited with status " +
+                                 std::to_string(r.exit_code) + "; see " +
+                                 deck_dir + "/screen.txt.");
+        }
+      std::cout << "dem: LAMMPS done in " << format_seconds(r.wall_seconds)
+                << std::endl;
+      import_lammps(deck_dir);
+      return true;
+    }
+
+    void SplitCylinderRun::import_lammps(const std::string &deck_dir)
+    {
+      const std::string log = deck_dir + "/log.lammps";
+      const CylinderDeck deck = read_cylinder_deck(deck_dir);
+      const Particles &p0 = engine.particles();
+      if (deck.n_total != p0.size() || deck.n_free != p0.n_free())
+        throw InputError("The deck in '" + deck_dir + "' holds " +
+                         std::to_string(deck.n_total) + " spheres, these "
+                         "parameters make " + std::to_string(p0.size()) +
+                         ". Fix: import with the deck's own parameters "
+                         "(its shearzone.prm).");
+      const auto unsettled = lammps_marker(log, "unsettled");
+      if (!unsettled.empty())
+        throw NumericalBlowUp(
+          "The split cylinder did not settle at the pressure before 'End "
+          "time' in LAMMPS (sigma_rr/p = " +
+          std::to_string(unsettled.at("sigma")) + ", kinetic energy " +
+          std::to_string(unsettled.at("kinetic_energy")) + " J). Fix: a "
+          "larger 'End time', or a larger 'Servo rate' in subsection "
+          "'Pressure control'.");
+      const auto compressed_at = lammps_marker(log, "compressed");
+      if (compressed_at.empty())
+        {
+          check_lammps_log(log, "shearzone: compressed");
+          throw NumericalFailure("The LAMMPS log '" + log + "' does not say "
+                                 "where the compression ended.");
+        }
+      t_compressed = t_start = compressed_at.at("time");
+      radius = compressed_at.at("radius");
+      sigma = compressed_at.at("sigma");
+      shearing = true;
+      // the shear's times, End time checked as the native run checks it
+      shear_times();
+      check_lammps_log(log, "shearzone: finished");
+      std::cout << "dem: compressed to p in " << t_compressed / ti
+                << " t_i (LAMMPS): radius " << radius / pp.min_radius
+                << " r_min" << std::endl;
+      extent = radius + 2. * w;
+      grainers.assign(cp.blocks + 1, grainer());
+
+      // the series: compression, then shear rows (fix print)
+      {
+        std::ifstream in(deck_dir + "/series.txt");
+        if (!in)
+          throw NumericalFailure("The LAMMPS series '" + deck_dir +
+                                 "/series.txt' is missing.");
+        std::string row;
+        // fix print also prints at the set-up of each run: the row of step
+        // 0 and a repeat of a run's last row, which the native series has
+        // not
+        double last = 0.;
+        while (std::getline(in, row))
+          {
+            if (row.empty() || row[0] == '#')
+              continue;
+            std::istringstream r(row);
+            double t, disp, s_p, r_min, ke;
+            std::string phase;
+            if (!(r >> t >> phase >> disp >> s_p >> r_min >> ke) ||
+                !std::isfinite(s_p) || !std::isfinite(ke))
+              throw NumericalFailure("A bad row in the LAMMPS series '" +
+                                     deck_dir + "/series.txt': " + row);
+            if (t <= last)
+              continue;
+            last = t;
+            sample(CsvWriter::line({t, phase, disp, s_p, r_min, ke}));
+          }
+      }
+      // the servo's wall radius and sigma_rr at each sample
+      std::map<std::uint64_t, std::pair<double, double>> servo;
+      {
+        std::ifstream in(deck_dir + "/cg_series.txt");
+        std::string row;
+        while (std::getline(in, row))
+          {
+            if (row.empty() || row[0] == '#')
+              continue;
+            std::istringstream r(row);
+            std::uint64_t step;
+            double rw, sg;
+            if (!(r >> step >> rw >> sg) || !std::isfinite(rw) ||
+                !std::isfinite(sg))
+              throw NumericalFailure("A bad row in '" + deck_dir +
+                                     "/cg_series.txt': " + row);
+            servo[step] = {rw, sg};
+          }
+      }
+      // the spheres by id (LAMMPS id - 1): groups, masses and radii of
+      // the native set-up (the wall's own masses, not the heavy ones)
+      Particles q;
+      const std::size_t n = p0.size();
+      q.x.assign(n, Vec3{});
+      q.v.assign(n, Vec3{});
+      q.radius.assign(n, 0.);
+      q.mass.assign(n, 0.);
+      q.group.assign(n, 0);
+      q.id.assign(n, 0);
+      for (std::size_t i = 0; i < n; ++i)
+        {
+          const std::size_t k = p0.id[i];
+          q.radius[k] = p0.radius[i];
+          q.mass[k] = p0.mass[i];
+          q.group[k] = p0.group[i];
+          q.id[k] = k;
+        }
+      const auto index_of = [&](const DumpFrame &f, const double id) {
+        const auto k = static_cast<std::size_t>(id) - 1;
+        if (!(id >= 1.) || k >= n)
+          throw NumericalFailure("The LAMMPS dump at step " +
+                                 std::to_string(f.step) + " has the unknown "
+                                 "atom id " + std::to_string(id) + ".");
+        return k;
+      };
+      std::vector<std::array<double, 6>> stresses(n);
+      DumpReader reader(deck_dir + "/cg.dump");
+      DumpFrame f;
+      while (reader.next(f))
+        {
+          if (f.size() != n)
+            throw NumericalFailure(
+              "The LAMMPS dump at step " + std::to_string(f.step) + " holds " +
+              std::to_string(f.size()) + " atoms of " + std::to_string(n) +
+              " (atoms lost).");
+          if (!(f.time >= t_avg - 1e-9 * dt))
+            continue;
+          const auto &id = f.column("id"), &x = f.column("x"),
+                     &y = f.column("y"), &z = f.column("z"),
+                     &vx = f.column("vx"), &vy = f.column("vy"),
+                     &vz = f.column("vz");
+          std::array<const std::vector<double> *, 6> sa;
+          for (int a = 0; a < 6; ++a)
+            sa[a] = &f.column("c_sa[" + std::to_string(a + 1) + "]");
+          for (std::size_t r = 0; r < n; ++r)
+            {
+              const std::size_t k = index_of(f, id[r]);
+              q.x[k] = {x[r], y[r], z[r]};
+              q.v[k] = {vx[r], vy[r], vz[r]};
+              // LAMMPS's per-atom stress is minus the virial, -(1/2) sum
+              // del (x) f, in the order xx yy zz xy xz yz, with
+              // xy = del_x f_y, xz = del_x f_z, yz = del_y f_z (not
+              // symmetrised); the native one is compression positive in
+              // Voigt order xx yy zz yz xz xy
+              stresses[k] = {{-(*sa[0])[r], -(*sa[1])[r], -(*sa[2])[r],
+                              -(*sa[5])[r], -(*sa[4])[r], -(*sa[3])[r]}};
+            }
+          const auto it = servo.find(f.step);
+          if (it == servo.end())
+            throw NumericalFailure("The LAMMPS servo series '" + deck_dir +
+                                   "/cg_series.txt' has no row at step " +
+                                   std::to_string(f.step) + ".");
+          add_sample(f.time, q.x, q, stresses, it->second.first,
+                     it->second.second);
+        }
+      // the final state into the engine, for spheres.csv and the snapshot
+      {
+        DumpReader last(deck_dir + "/final.dump");
+        if (!last.next(f) || f.size() != n)
+          throw NumericalFailure("The LAMMPS final state '" + deck_dir +
+                                 "/final.dump' is missing or incomplete.");
+        Particles &p = engine.particles();
+        std::vector<std::size_t> at(n);
+        for (std::size_t i = 0; i < n; ++i)
+          at[p.id[i]] = i;
+        const auto &id = f.column("id"), &type = f.column("type");
+        const std::array<std::string, 12> names{
+          {"x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz",
+           "fx", "fy", "fz"}};
+        std::array<const std::vector<double> *, 12> c;
+        for (std::size_t a = 0; a < names.size(); ++a)
+          c[a] = &f.column(names[a]);
+        const auto col = [&](const std::size_t a, const std::size_t r) {
+          return (*c[a])[r];
+        };
+        for (std::size_t r = 0; r < n; ++r)
+          {
+            const std::size_t i = at[index_of(f, id[r])];
+            p.x[i] = {col(0, r) + frame.cx, col(1, r) + frame.cy, col(2, r)};
+            p.v[i] = {col(3, r), col(4, r), col(5, r)};
+            p.w[i] = {col(6, r), col(7, r), col(8, r)};
+            p.f[i] = {col(9, r), col(10, r), col(11, r)};
+            p.material[i] = static_cast<std::uint32_t>(type[r]) - 1;
+          }
+        engine.set_clock(f.time, f.step);
+      }
+      lammps_times = lammps_loop_times(log);
+      std::cout << "dem: LAMMPS run imported from '" << deck_dir << "': "
+                << lammps_times.steps << " steps in "
+                << format_seconds(lammps_times.seconds) << " on "
+                << lammps_times.processes << " process(es), " << n_samples
+                << " samples in the window" << std::endl;
     }
 
     // the angles of the whole window, of its blocks and of its halves;
@@ -813,6 +1108,23 @@ namespace shearzone::particles
           h["steady"] = nullptr;
         j["halves"] = h;
       }
+      // the engine of the steps; a LAMMPS run's steps and speed are
+      // LAMMPS's own (its loop time), not this session's
+      j["engine"] = prm.run.engine;
+      j["processes"] = lammps_times.processes > 0 ? lammps_times.processes : 1u;
+      if (lammps_times.processes > 0)
+        {
+          j["steps"] = lammps_times.steps;
+          j["lammps_loop_seconds"] = lammps_times.seconds;
+          j["particle_steps_per_second"] =
+            lammps_times.seconds > 0. ?
+              static_cast<double>(lammps_times.steps) *
+                static_cast<double>(engine.particles().size()) /
+                lammps_times.seconds :
+              0.;
+        }
+      else
+        j["lammps_loop_seconds"] = nullptr;
       j["interface_angle_deg"] = cp.interface_angle;
       j["interface_offset_over_R"] = cp.interface_offset;
       j["frictions"] = prm.contact.law.friction;
@@ -834,5 +1146,33 @@ namespace shearzone::particles
   void run_split_cylinder(const DemParameters &prm, const std::string &complete)
   {
     SplitCylinderRun(prm, complete).run();
+  }
+
+  void import_lammps_cylinder(const std::string &deck_dir,
+                              const std::vector<std::string> &overrides)
+  {
+    namespace fs = std::filesystem;
+    const std::string deck = fs::absolute(deck_dir).lexically_normal().string();
+    read_cylinder_deck(deck);
+    std::string complete;
+    const DemParameters prm =
+      read_parameters(deck + "/shearzone.prm", false, &complete, overrides);
+    if (prm.box.walls != "split cylinder")
+      throw InputError("The deck's parameters '" + deck + "/shearzone.prm' "
+                       "are not a split cylinder's. Fix: name a deck that "
+                       "`Run/Engine = lammps` wrote.");
+    // the staged output replaces its directory: the deck must lie outside
+    const fs::path out_dir = fs::weakly_canonical(
+      fs::absolute(output_directory_name(prm.output.directory)));
+    const fs::path deck_path = fs::weakly_canonical(deck);
+    for (fs::path a = deck_path; !a.empty() && a != a.root_path();
+         a = a.parent_path())
+      if (a == out_dir)
+        throw InputError("'Output/Directory' (" + out_dir.string() +
+                         ") holds the deck '" + deck + "', which the "
+                         "analysis would move aside. Fix: --set "
+                         "Output/Directory=ANOTHER_DIRECTORY.");
+    SplitCylinderRun run(prm, complete);
+    run.run_imported(deck);
   }
 } // namespace shearzone::particles

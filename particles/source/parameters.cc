@@ -18,6 +18,7 @@ namespace shearzone::particles
   using dealii::Patterns::Integer;
   using dealii::Patterns::List;
   using dealii::Patterns::Selection;
+  using dealii::Patterns::Selection;
 
   namespace
   {
@@ -271,6 +272,20 @@ namespace shearzone::particles
                       "OpenMP threads (dimensionless); 0 keeps the OpenMP "
                       "default (OMP_NUM_THREADS). The trajectory does not "
                       "depend on it.");
+    prm.declare_entry("Engine", "native", Selection("native|lammps"),
+                      "The engine of the steps: native (this code) or lammps "
+                      "(the split cylinder only: a deck, data file and input "
+                      "script, written into DIRECTORY/lammps, run by LAMMPS "
+                      "with pair granular, and its dumps analysed as a native "
+                      "run's; particles/README.md, \"LAMMPS as the engine\").");
+    prm.declare_entry("Processes", "1", Integer(1),
+                      "MPI processes of a LAMMPS run (mpirun -np N; 1 runs "
+                      "LAMMPS without mpirun), >= 1.");
+    prm.declare_entry("LAMMPS command", "lmp", Anything(),
+                      "The LAMMPS executable with any options (words "
+                      "separated by spaces, e.g. 'lmp -sf omp'); none: write "
+                      "the deck only, to be run elsewhere and analysed with "
+                      "`shearzone dem --import-lammps DIR/lammps`.");
     prm.leave_subsection();
   }
 
@@ -282,6 +297,9 @@ namespace shearzone::particles
     skin = prm.get_double("Skin");
     overlap_limit = prm.get_double("Maximum initial overlap");
     threads = prm.get_integer("Threads");
+    engine = prm.get("Engine");
+    processes = prm.get_integer("Processes");
+    lammps_command = prm.get("LAMMPS command");
     prm.leave_subsection();
   }
 
@@ -487,6 +505,20 @@ namespace shearzone::particles
         require(box.shear_rate == 0., "Box", "Shear rate", box.shear_rate,
                 "be 0 for a split cylinder (its walls move with 'Wall "
                 "speed')");
+      }
+    if (run.engine == "lammps")
+      {
+        if (!cyl)
+          throw InputError("'Engine = lammps' in subsection 'Run' covers the "
+                           "split cylinder only (Box/Walls = split cylinder), "
+                           "not '" + box.walls + "'. Fix: 'Engine = native', "
+                           "or 'Output/LAMMPS export = true' for an export of "
+                           "a periodic box.");
+        if (!output.restart_file.empty() || !cylinder.compressed_state.empty())
+          throw InputError("'Output/Restart file' and 'Split cylinder/"
+                           "Compressed state' are native checkpoints; a LAMMPS "
+                           "run starts from the placement. Fix: leave both "
+                           "empty with 'Run/Engine = lammps'.");
       }
     box.check();
     pressure.check();

@@ -232,6 +232,15 @@ namespace shearzone::particles
     return parameter_listing(&DemParameters::declare);
   }
 
+  int dem_import_command(const std::string &deck_dir,
+                         const std::vector<std::string> &overrides)
+  {
+    return report_errors("dem", MPI_COMM_SELF, [&]() {
+      import_lammps_cylinder(deck_dir, overrides);
+      return static_cast<int>(success);
+    });
+  }
+
   int dem_command(const ParameterFileInput &input)
   {
     return report_errors("dem", MPI_COMM_SELF, [&]() {

@@ -71,4 +71,15 @@ namespace shearzone::particles
    * NumericalBlowUp, OutputError.
    */
   void run_split_cylinder(const DemParameters &prm, const std::string &complete);
+
+  /**
+   * `shearzone dem --import-lammps DIR`: the analysis of a split-cylinder
+   * deck that LAMMPS ran (DIR = the deck's directory, OUTPUT/lammps of the
+   * run that wrote it): its shearzone.prm with @p overrides, its series,
+   * dumps and log into the outputs of a native run in Output/Directory,
+   * which must not hold DIR. Throws InputError, NumericalFailure,
+   * OutputError.
+   */
+  void import_lammps_cylinder(const std::string &deck_dir,
+                              const std::vector<std::string> &overrides);
 } // namespace shearzone::particles

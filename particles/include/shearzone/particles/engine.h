@@ -252,6 +252,14 @@ namespace shearzone::particles
     double time() const { return t_now; }
     /// Steps done.
     std::uint64_t steps() const { return n_steps; }
+    /// Set the clock of a state that another engine advanced (the spheres
+    /// of a LAMMPS run read into this engine for its outputs): simulated
+    /// time @p time (s) after @p steps steps.
+    void set_clock(const double time, const std::uint64_t steps)
+    {
+      t_now = time;
+      n_steps = steps;
+    }
     /// Neighbour-list builds done.
     std::uint64_t n_builds() const { return builds; }
     /// Accumulated shear strain: integral of gamma_dot dt (Lees-Edwards)

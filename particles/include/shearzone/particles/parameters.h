@@ -98,6 +98,15 @@ namespace shearzone::particles
     double overlap_limit = 0.05;
     /// OpenMP threads; 0 keeps the OpenMP default
     unsigned int threads = 0;
+    /// the engine of the steps: "native" (this code) or "lammps" (a deck
+    /// written into the output directory and run by LAMMPS, its dumps
+    /// analysed as a native run's; the split cylinder only)
+    std::string engine = "native";
+    /// MPI processes of a LAMMPS run (mpirun -np N; 1: no mpirun)
+    unsigned int processes = 1;
+    /// the LAMMPS executable with its options; "none" writes the deck
+    /// only, for a run elsewhere and `shearzone dem --import-lammps`
+    std::string lammps_command = "lmp";
 
     static void declare(dealii::ParameterHandler &prm);
     void parse(dealii::ParameterHandler &prm);

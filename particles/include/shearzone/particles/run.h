@@ -23,6 +23,14 @@ namespace shearzone::particles
    */
   int dem_command(const ParameterFileInput &input);
 
+  /**
+   * `shearzone dem --import-lammps DIR [--set ...]`: the analysis of a
+   * split-cylinder LAMMPS deck that ran (import_lammps_cylinder()); the
+   * exit codes of dem_command().
+   */
+  int dem_import_command(const std::string &deck_dir,
+                         const std::vector<std::string> &overrides);
+
   /// Every parameter of `dem`, with its documentation and default (the
   /// text `shearzone dem --help` ends with).
   std::string parameter_documentation();

@@ -1,0 +1,162 @@
+#pragma once
+/**
+ * @file lammps.h
+ * LAMMPS as the engine of the split cylinder (`Run/Engine = lammps`): the
+ * contact law as `pair_style granular` coefficients per type pair, the
+ * deck (data file and input script) of a split-cylinder run, the launch
+ * of LAMMPS under mpirun, and the reading of its dumps, prints and log
+ * (particles/README.md, "LAMMPS as the engine").
+ */
+
+#include <shearzone/common/process.h>
+#include <shearzone/particles/contact.h>
+
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace shearzone::particles
+{
+  class Engine;
+  struct DemParameters;
+  struct CylinderFrame;
+
+  /**
+   * LAMMPS's damping coefficient alpha of `damping tsuji` for the
+   * coefficient @p e given in `pair_coeff` (its polynomial fit of Tsuji's
+   * alpha(e), evaluated as pair granular evaluates it).
+   */
+  double lammps_tsuji_alpha(double e);
+
+  /**
+   * The coefficient to give `damping tsuji` so that LAMMPS's alpha equals
+   * @p alpha (to the last bits): bisection on lammps_tsuji_alpha(), which
+   * falls monotonically over [0, 1.1]. With it the normal dashpot c_n =
+   * alpha sqrt(m* k) is the native one: linear alpha = 2 beta(e), Hertz
+   * alpha(e) of Tsuji's exact collision. Throws InputError if @p alpha is
+   * outside the fit's range (restitution below about 0.075 for the linear
+   * law).
+   */
+  double lammps_tsuji_coefficient(double alpha);
+
+  /**
+   * The `pair_coeff I J ...` lines of `pair_style granular` for the contact
+   * model @p model, one per type pair I <= J of @p n_types types (type =
+   * material + 1): the normal law (hooke k_n or hertz k_n), its dashpot
+   * (restitution: tsuji with lammps_tsuji_coefficient(); constant rate:
+   * mass_velocity for linear, viscoelastic for Hertz, both c_n = m*
+   * gamma_n (times sqrt(R* delta) for Hertz)), the tangential spring
+   * (linear_history k_t, or mindlin k_t for Hertz: k_t sqrt(R* delta)),
+   * c_t / c_n, and the pair's mixed friction from the model's table.
+   */
+  std::string granular_pair_coefficients(const ContactModel &model,
+                                         unsigned int n_types);
+
+  /// The environment of a LAMMPS child: this program is an MPI singleton,
+  /// so its Open MPI and PMIx variables are removed (a launcher that
+  /// finds them takes itself for a child of this job); root is allowed;
+  /// one OpenMP thread per process; run in @p dir.
+  ProcessOptions lammps_process_options(const std::string &dir);
+
+  /**
+   * The command line of a LAMMPS run of @p input with log @p log: the
+   * words of @p command (e.g. "lmp", "lmp -sf omp") after `mpirun -np
+   * N` when @p processes > 1 (`mpirun --allow-run-as-root` is allowed
+   * by the environment), without it for one process.
+   */
+  std::vector<std::string> lammps_command_line(const std::string &command,
+                                               unsigned int processes,
+                                               const std::string &input,
+                                               const std::string &log);
+
+  /// One frame of a LAMMPS `dump custom` text file.
+  struct DumpFrame
+  {
+    /// ITEM: TIMESTEP
+    std::uint64_t step = 0;
+    /// ITEM: TIME (s; dump_modify time yes), NaN if absent
+    double time = 0.;
+    /// the columns by their header name, each of the frame's atoms in
+    /// file order
+    std::map<std::string, std::vector<double>> columns;
+    /// the column @p name; throws NumericalFailure naming the file if
+    /// the dump lacks it
+    const std::vector<double> &column(const std::string &name) const;
+    /// atoms in the frame
+    std::size_t size() const;
+  };
+
+  /// Reads the frames of a `dump custom` text file one at a time.
+  class DumpReader
+  {
+  public:
+    /// Open @p file; throws NumericalFailure if it cannot be read.
+    explicit DumpReader(const std::string &file);
+    /// The next frame into @p frame; false at the end of the file. A
+    /// truncated frame or a value that is not a finite number throws
+    /// NumericalFailure naming the file and the step.
+    bool next(DumpFrame &frame);
+
+  private:
+    std::string name;
+    std::ifstream in;
+  };
+
+  /**
+   * Check a LAMMPS log for the failures that leave no usable result: an
+   * ERROR line, lost atoms, a non-finite thermo value, or the absence of
+   * the line @p finished that the deck prints at its end; throws
+   * NumericalFailure quoting the line.
+   */
+  void check_lammps_log(const std::string &log, const std::string &finished);
+
+  /// The deck's lines "shearzone: KEY k1 v1 k2 v2 ..." in @p log, as the
+  /// values of the last line with @p key (empty if there is none).
+  std::map<std::string, double> lammps_marker(const std::string &log,
+                                              const std::string &key);
+
+  /// Steps, loop time and processes of the LAMMPS runs in @p log (the
+  /// "Loop time of T on P procs for N steps" lines, summed).
+  struct LammpsLoopTimes
+  {
+    double seconds = 0.;
+    std::uint64_t steps = 0;
+    unsigned int processes = 0;
+  };
+  LammpsLoopTimes lammps_loop_times(const std::string &log);
+
+  /// What the split cylinder's deck was written with, for its import.
+  struct CylinderDeck
+  {
+    /// free spheres (LAMMPS ids 1..n_free), wall spheres after them
+    std::size_t n_free = 0, n_total = 0;
+    /// steps of the transient and of the averaging window
+    std::uint64_t transient_steps = 0, averaging_steps = 0;
+  };
+
+  /**
+   * Write the deck of a split-cylinder run into @p dir (created):
+   * `system.data` (the spheres of @p engine, set up and at rest: ids =
+   * native id + 1, type = material + 1, diameter, density (wall spheres
+   * 1e20 times denser, so that a grain-wall contact's effective mass is
+   * the grain's, as the native frozen spheres'), positions relative to
+   * the axis) and `in.lammps` (pair granular per type pair, nve/sphere on
+   * the free spheres, the radial servo as fix deform of x and y with
+   * remap, the compression's stopping rule as fix halt, the materials
+   * set by the side of the interface, the wall halves on fix move
+   * linear, the series, the coarse-graining dump, restart files, the
+   * final dump), and `shearzone.prm` = @p complete. Throws InputError for
+   * what the deck cannot express.
+   */
+  CylinderDeck write_cylinder_deck(const Engine &engine,
+                                   const DemParameters &prm,
+                                   const CylinderFrame &frame,
+                                   const std::string &dir,
+                                   const std::string &complete);
+
+  /// The counts and steps of a written deck (from its header), for an
+  /// import; throws InputError if @p dir holds no deck.
+  CylinderDeck read_cylinder_deck(const std::string &dir);
+} // namespace shearzone::particles
