@@ -66,6 +66,16 @@ target_compile_definitions(test_dem_input PRIVATE
 deal_ii_setup_target(test_dem_input)
 shearzone_discover(test_dem_input particles)
 
+# particles: the split cylinder with LAMMPS as its engine, on 2 MPI
+# processes (skipped where lmp or mpirun is not on the PATH).
+add_executable(test_dem_cylinder_lammps support/mpi_main.cc
+  particles/test_cylinder_lammps.cc)
+target_link_libraries(test_dem_cylinder_lammps shearzone_particles GTest::gtest)
+target_compile_definitions(test_dem_cylinder_lammps PRIVATE
+  SHEARZONE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+deal_ii_setup_target(test_dem_cylinder_lammps)
+shearzone_discover(test_dem_cylinder_lammps particles PROCESSORS 2)
+
 # particles: the cross-check against LAMMPS (Debian package lammps). Built
 # always: where `lmp` is missing the test fails and says so.
 find_program(SHEARZONE_LAMMPS lmp)

@@ -297,6 +297,89 @@ namespace shearzone::particles
     return t;
   }
 
+  std::string cylinder_data_file(const Engine &engine,
+                                 const CylinderFrame &frame,
+                                 const double length,
+                                 const unsigned int n_types,
+                                 const double grain_density,
+                                 const bool velocities)
+  {
+    const Particles &p = engine.particles();
+    // the ids by number: free spheres first (LAMMPS ids 1..n_free), then
+    // the wall, as the scene places them
+    std::vector<std::size_t> by_id(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        if (p.id[i] >= p.size())
+          throw InputError("The split cylinder's ids are not 0..N-1.");
+        by_id[p.id[i]] = i;
+      }
+    const std::size_t n_free = p.n_free();
+    for (std::size_t k = 0; k < p.size(); ++k)
+      if ((p.group[by_id[k]] == 0) != (k < n_free))
+        throw InputError("The split cylinder's free spheres do not come "
+                         "before its wall spheres.");
+    std::ostringstream s;
+    s << std::setprecision(17);
+    const double half = frame.cx;
+    s << "shearzone split cylinder: " << n_free << " spheres, "
+      << p.size() - n_free << " wall spheres\n\n"
+      << p.size() << " atoms\n"
+      << n_types << " atom types\n\n"
+      << -half << ' ' << half << " xlo xhi\n"
+      << -half << ' ' << half << " ylo yhi\n"
+      << "0 " << length << " zlo zhi\n\nAtoms # sphere\n\n";
+    for (std::size_t k = 0; k < p.size(); ++k)
+      {
+        const std::size_t i = by_id[k];
+        const double r = p.radius[i];
+        const double rho = p.group[i] != 0 ?
+                             grain_density * wall_density_factor :
+                             p.mass[i] / (4. / 3. * M_PI * r * r * r);
+        s << k + 1 << ' ' << p.material[i] + 1 << ' ' << 2. * r << ' ' << rho
+          << ' ' << p.x[i].x - frame.cx << ' ' << p.x[i].y - frame.cy << ' '
+          << p.x[i].z << '\n';
+      }
+    if (velocities)
+      {
+        s << "\nVelocities\n\n";
+        for (std::size_t k = 0; k < p.size(); ++k)
+          {
+            const std::size_t i = by_id[k];
+            s << k + 1 << ' ' << p.v[i].x << ' ' << p.v[i].y << ' '
+              << p.v[i].z << ' ' << p.w[i].x << ' ' << p.w[i].y << ' '
+              << p.w[i].z << '\n';
+          }
+      }
+    return s.str();
+  }
+
+  std::string cylinder_setup_commands(const Engine &engine,
+                                      const unsigned int n_types)
+  {
+    const std::size_t n_free = engine.particles().n_free();
+    std::ostringstream s;
+    s << std::setprecision(17)
+      << "units si\natom_style sphere\natom_modify map array\n"
+      << "boundary f f p\ncomm_modify vel yes\n"
+      << "read_data system.data\n"
+      << "group free id <= " << n_free << "\n"
+      << "group wall id > " << n_free << "\n"
+      << "region upper block INF INF 0 INF INF INF units box\n"
+      << "group upper region upper\n"
+      << "group wall_up intersect wall upper\n"
+      << "group wall_down subtract wall wall_up\n"
+      << "\n# the contact law per type pair (type = material + 1): "
+         "friction by the native mixing rule\n"
+      << "pair_style granular\n"
+      << granular_pair_coefficients(engine.model(), n_types)
+      << "neighbor " << engine.parameters().skin << " bin\n"
+      << "neigh_modify delay 0 every 1 check yes exclude group wall wall\n"
+      << "timestep " << engine.parameters().time_step << "\n"
+      << "fix integrate free nve/sphere\n";
+    return s.str();
+  }
+
   CylinderDeck write_cylinder_deck(const Engine &engine,
                                    const DemParameters &prm,
                                    const CylinderFrame &frame,
@@ -304,7 +387,6 @@ namespace shearzone::particles
                                    const std::string &complete)
   {
     const Particles &p = engine.particles();
-    const ContactModel &model = engine.model();
     const auto &pp = prm.particles;
     const auto &cp = prm.cylinder;
     const unsigned int n_types =
@@ -317,20 +399,6 @@ namespace shearzone::particles
     CylinderDeck deck;
     deck.n_total = p.size();
     deck.n_free = p.n_free();
-    // the ids by number: free spheres first (LAMMPS ids 1..n_free), then
-    // the wall, as the scene places them
-    std::vector<std::size_t> by_id(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i)
-      {
-        if (p.id[i] >= p.size())
-          throw InputError("The split cylinder's ids are not 0..N-1.");
-        by_id[p.id[i]] = i;
-      }
-    for (std::size_t k = 0; k < p.size(); ++k)
-      if ((p.group[by_id[k]] == 0) != (k < deck.n_free))
-        throw InputError("The split cylinder's free spheres do not come "
-                         "before its wall spheres.");
-
     const double d = pp.min_radius * (1. + pp.radius_ratio);
     const double pressure = prm.pressure.pressure, g = prm.pressure.servo_rate;
     const double V = cp.wall_speed > 0. ?
@@ -359,30 +427,9 @@ namespace shearzone::particles
 
     fs::create_directories(dir);
     // the data file: positions relative to the axis, at rest
-    {
-      std::ostringstream s;
-      s << std::setprecision(17);
-      const double half = frame.cx;
-      s << "shearzone split cylinder: " << deck.n_free << " spheres, "
-        << deck.n_total - deck.n_free << " wall spheres\n\n"
-        << deck.n_total << " atoms\n"
-        << n_types << " atom types\n\n"
-        << -half << ' ' << half << " xlo xhi\n"
-        << -half << ' ' << half << " ylo yhi\n"
-        << "0 " << cp.length << " zlo zhi\n\nAtoms # sphere\n\n";
-      for (std::size_t k = 0; k < p.size(); ++k)
-        {
-          const std::size_t i = by_id[k];
-          const double r = p.radius[i];
-          double rho = p.mass[i] / (4. / 3. * M_PI * r * r * r);
-          if (p.group[i] != 0)
-            rho = pp.density * wall_density_factor;
-          s << k + 1 << ' ' << p.material[i] + 1 << ' ' << 2. * r << ' '
-            << rho << ' ' << p.x[i].x - frame.cx << ' ' << p.x[i].y - frame.cy
-            << ' ' << p.x[i].z << '\n';
-        }
-      write_file_atomically(dir + "/system.data", s.str());
-    }
+    write_file_atomically(dir + "/system.data",
+                          cylinder_data_file(engine, frame, cp.length, n_types,
+                                             pp.density, false));
     write_file_atomically(dir + "/shearzone.prm", complete);
 
     const std::string P = number(pressure);
@@ -407,23 +454,7 @@ namespace shearzone::particles
          "# shearzone-deck n_free " << deck.n_free << " n_total "
       << deck.n_total << " transient_steps " << deck.transient_steps
       << " averaging_steps " << deck.averaging_steps << "\n\n"
-      << "units si\natom_style sphere\natom_modify map array\n"
-      << "boundary f f p\ncomm_modify vel yes\n"
-      << "read_data system.data\n"
-      << "group free id <= " << deck.n_free << "\n"
-      << "group wall id > " << deck.n_free << "\n"
-      << "region upper block INF INF 0 INF INF INF units box\n"
-      << "group upper region upper\n"
-      << "group wall_up intersect wall upper\n"
-      << "group wall_down subtract wall wall_up\n"
-      << "\n# the contact law per type pair (type = material + 1): "
-         "friction by the native mixing rule\n"
-      << "pair_style granular\n"
-      << granular_pair_coefficients(model, n_types)
-      << "neighbor " << engine.parameters().skin << " bin\n"
-      << "neigh_modify delay 0 every 1 check yes exclude group wall wall\n"
-      << "timestep " << dt << "\n"
-      << "fix integrate free nve/sphere\n"
+      << cylinder_setup_commands(engine, n_types)
       << "\n# the radial servo: sigma_rr = sum over the wall of f.e_r / "
          "(2 pi R L), R the wall's\n# inner radius; after every step every "
          "position scaled about the axis by\n# 1 + dt g (sigma_rr - p) / p "

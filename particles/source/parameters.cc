@@ -311,6 +311,11 @@ namespace shearzone::particles
             "lie in (0, 2] (units of r_min)");
     require(overlap_limit > 0. && overlap_limit < 0.5, "Run",
             "Maximum initial overlap", overlap_limit, "lie in (0, 0.5)");
+    if (engine == "lammps" &&
+        lammps_command.find_first_not_of(" \t") == std::string::npos)
+      throw InputError("'LAMMPS command' in subsection 'Run' is empty. Fix: "
+                       "the LAMMPS executable (default lmp), or none for the "
+                       "deck only.");
   }
 
   void OutputParameters::declare(ParameterHandler &prm)

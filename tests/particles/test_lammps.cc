@@ -2,7 +2,12 @@
 // same exported packing is run in both codes and the final positions,
 // velocities, angular velocities and forces are compared sphere by sphere.
 #include <shearzone/common/process.h>
+#include <shearzone/geometry/split_cylinder.h>
+#include <shearzone/particles/contact_models.h>
+#include <shearzone/particles/cylinder.h>
 #include <shearzone/particles/io.h>
+#include <shearzone/particles/lammps.h>
+#include <shearzone/particles/parameters.h>
 #include <shearzone/particles/scene.h>
 
 #include <gtest/gtest.h>
@@ -11,6 +16,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <sstream>
 
@@ -189,4 +195,288 @@ TEST(LammpsLong, DISABLED_Report)
       compare(false, k, spheres, false);
       compare(true, k, spheres, false);
     }
+}
+
+// The split cylinder's deck against the native engine: two materials,
+// wall spheres in two halves moving along the axis (fix move), the law of
+// pair granular per type pair (particles/README.md, "LAMMPS as the
+// engine").
+namespace
+{
+  /// The tiny cylinder's spheres after a short native compression: a
+  /// state with contacts, the materials by the side of the interface,
+  /// random velocities and angular velocities, the wall halves at +-V/2;
+  /// a fresh engine (no contact history: LAMMPS's data file carries none)
+  /// with @p frictions and @p mixing.
+  Engine cylinder_state(const std::vector<double> &frictions,
+                        const std::string &mixing, CylinderFrame &frame)
+  {
+    const std::string text =
+      "subsection Particles\n set Number = 600\n set Seed = 4\nend\n"
+      "subsection Contact\n set Normal stiffness = 115\n"
+      " set Restitution coefficient = 0.5\n set Friction = 0, 0.5\nend\n"
+      "subsection Box\n set Walls = split cylinder\nend\n"
+      "subsection Pressure control\n set Pressure = 100\n"
+      " set Servo rate = 80\nend\n"
+      "subsection Split cylinder\n set Length = 3e-3\nend\n";
+    const DemParameters prm = read_parameters(text, true);
+    frame = cylinder_frame(prm);
+    Engine e = make_set_up_engine(prm);
+    double r = 0.;
+    for (int k = 0; k < 4000; ++k)
+      {
+        e.step();
+        radial_servo(e, frame, prm.cylinder.length, prm.pressure.pressure,
+                     prm.pressure.servo_rate, r);
+      }
+    Particles q = e.particles();
+    const shearzone::geometry::SplitCylinder geom(r, M_PI / 6., 0.);
+    std::mt19937_64 rng(21);
+    const auto u = [&]() { return (rng() >> 11) * 0x1.0p-53 - 0.5; };
+    const double V = 0.05;
+    for (std::size_t i = 0; i < q.size(); ++i)
+      {
+        q.material[i] =
+          geom.material({{q.x[i].x - frame.cx, q.x[i].y - frame.cy}}) == 1 ? 0 : 1;
+        if (q.group[i] == 0)
+          {
+            q.v[i] = {0.02 * u(), 0.02 * u(), 0.05 * u()};
+            q.w[i] = {40. * u(), 40. * u(), 40. * u()};
+          }
+        else
+          q.v[i] = {0., 0., q.group[i] == 1 ? 0.5 * V : -0.5 * V};
+      }
+    ContactParameters law = prm.contact.law;
+    law.friction = frictions;
+    law.mixing = mixing == "arithmetic mean" ? FrictionMixing::arithmetic_mean :
+                                               FrictionMixing::minimum;
+    std::vector<Wall> walls(2);
+    walls[0].velocity = {0., 0., 0.5 * V};
+    walls[1].velocity = {0., 0., -0.5 * V};
+    return Engine(e.box(), q, ContactModel(law), e.parameters(), walls);
+  }
+
+  /// A dump row with torques: id, x, v, omega, f, torque.
+  struct TorqueRow
+  {
+    Vec3 x, v, w, f, t;
+  };
+
+  std::map<std::uint64_t, TorqueRow> read_torque_dump(const std::string &file,
+                                                      const std::uint64_t step)
+  {
+    DumpReader reader(file);
+    DumpFrame f;
+    std::map<std::uint64_t, TorqueRow> rows;
+    while (reader.next(f))
+      if (f.step == step)
+        {
+          const auto c = [&](const char *n, std::size_t r) {
+            return f.column(n)[r];
+          };
+          for (std::size_t r = 0; r < f.size(); ++r)
+            rows[static_cast<std::uint64_t>(c("id", r))] = {
+              {c("x", r), c("y", r), c("z", r)},
+              {c("vx", r), c("vy", r), c("vz", r)},
+              {c("omegax", r), c("omegay", r), c("omegaz", r)},
+              {c("fx", r), c("fy", r), c("fz", r)},
+              {c("tqx", r), c("tqy", r), c("tqz", r)}};
+        }
+    return rows;
+  }
+
+  /// LAMMPS on the cylinder of @p e for @p steps (its state dumped at the
+  /// start and the end), wall halves on fix move at their velocities; on
+  /// @p processes processes.
+  std::map<std::uint64_t, TorqueRow>
+  lammps_cylinder(const Engine &e, const CylinderFrame &frame,
+                  const std::uint64_t steps, const unsigned int processes,
+                  std::map<std::uint64_t, TorqueRow> *first = nullptr)
+  {
+    const std::string lmp = SHEARZONE_LAMMPS;
+    if (lmp.find("NOTFOUND") != std::string::npos)
+      ADD_FAILURE() << "LAMMPS (`lmp`) was not found at configure time: "
+                       "install it (Debian: lammps) and configure again";
+    const std::string dir =
+      (fs::temp_directory_path() /
+       ("shearzone-lammps-cylinder-" + std::to_string(getpid())))
+        .string();
+    fs::create_directories(dir);
+    const double length = e.box().length.z;
+    const unsigned int n_types = 2;
+    std::ofstream(dir + "/system.data")
+      << cylinder_data_file(e, frame, length, n_types, 2500., true);
+    std::ostringstream s;
+    s << std::setprecision(17) << cylinder_setup_commands(e, n_types)
+      << "fix up wall_up move linear NULL NULL " << e.walls()[0].velocity.z
+      << "\nfix down wall_down move linear NULL NULL "
+      << e.walls()[1].velocity.z << "\n"
+      << "dump d all custom " << std::max<std::uint64_t>(steps, 1)
+      << " dump.txt id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy "
+         "tqz\n"
+      << "dump_modify d sort id format float %.17g\n"
+      << "run " << steps << "\n"
+      << "print \"shearzone: finished\"\n";
+    std::ofstream(dir + "/in.lammps") << s.str();
+    const shearzone::ProcessResult r = shearzone::run_process(
+      lammps_command_line(lmp, processes, "in.lammps", "log.lammps"),
+      dir + "/screen.txt", lammps_process_options(dir));
+    EXPECT_TRUE(r.ok()) << lmp << " in " << dir << ": exit " << r.exit_code;
+    check_lammps_log(dir + "/log.lammps", "shearzone: finished");
+    auto rows = read_torque_dump(dir + "/dump.txt", steps);
+    if (first)
+      *first = read_torque_dump(dir + "/dump.txt", 0);
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    return rows;
+  }
+
+  /// The torques of @p e's state with LAMMPS's lever arm R - delta/2 (pair
+  /// granular's dist_to_contact) instead of the native R, from the native
+  /// law's pair forces (no history: the first force evaluation); and, in
+  /// @p native, the same with the arm R, which is the engine's own torque.
+  std::vector<Vec3> torques_with_lammps_arm(const Engine &e,
+                                            std::vector<Vec3> &native)
+  {
+    const Particles &p = e.particles();
+    const NeighbourList &list = e.neighbour_list();
+    const ContactModel &m = e.model();
+    const ContactCoefficients c = m.coefficients();
+    std::vector<Vec3> t(p.size(), Vec3{}), tn(p.size(), Vec3{});
+    with_contact_law(m.parameters().normal_law, m.parameters().damping,
+                     !m.frictionless(), [&](auto law) {
+      using Law = decltype(law);
+      for (std::size_t i = 0; i < p.size(); ++i)
+        for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k)
+          {
+            const std::uint32_t j = list.j[k];
+            if (p.group[i] != 0 && p.group[j] != 0)
+              continue;
+            int ny;
+            PairState s;
+            s.del = e.box().separation(p.x[i], p.x[j], ny);
+            const double rsq = dot(s.del, s.del);
+            s.radi = p.radius[i];
+            s.radj = p.radius[j];
+            if (rsq >= (s.radi + s.radj) * (s.radi + s.radj))
+              continue;
+            s.vr = p.v[i] - p.v[j];
+            s.wi = p.w[i];
+            s.wj = p.w[j];
+            s.meff = p.group[i] != 0 ? p.mass[j] :
+                     p.group[j] != 0 ? p.mass[i] :
+                                       p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+            s.mu = m.friction(p.material[i], p.material[j]);
+            Vec3 shear{0., 0., 0.}, f, tor;
+            Law::force(c, s, rsq, e.parameters().time_step, 0., shear, f, tor);
+            const double overlap = s.radi + s.radj - std::sqrt(rsq);
+            t[i] -= (s.radi - 0.5 * overlap) * tor;
+            t[j] -= (s.radj - 0.5 * overlap) * tor;
+            tn[i] -= s.radi * tor;
+            tn[j] -= s.radj * tor;
+          }
+    });
+    native = tn;
+    return t;
+  }
+
+  double largest(const std::vector<Vec3> &v)
+  {
+    double m = 0.;
+    for (const Vec3 &x : v)
+      m = std::max(m, norm(x));
+    return m;
+  }
+} // namespace
+
+// The first force evaluation of an identical state: two materials (mu =
+// 0.3, 0.5, arithmetic mean: three frictions), the restitution dashpot
+// (pair granular's tsuji with its coefficient inverted), the wall halves
+// moving: every sphere's force (the wall's included, which the servo sums)
+// to round-off; every torque to round-off against the native law's pair
+// forces with pair granular's lever arm R - delta/2, and off the native
+// torque by the relative overlap (reported).
+TEST(Lammps, SplitCylinderFirstForcesTwoMaterialsAndWalls)
+{
+  CylinderFrame frame;
+  Engine e = cylinder_state({0.3, 0.5}, "arithmetic mean", frame);
+  e.setup();
+  std::map<std::uint64_t, TorqueRow> first;
+  lammps_cylinder(e, frame, 0, 1, &first);
+  const Particles &p = e.particles();
+  ASSERT_EQ(first.size(), p.size());
+  std::vector<Vec3> native_arm;
+  const std::vector<Vec3> t_lammps_arm = torques_with_lammps_arm(e, native_arm);
+  const double fscale = largest(p.f), tscale = largest(p.t);
+  double df = 0., dt_arm = 0., dt_native = 0., dt_own = 0.;
+  std::size_t contacts_1 = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    {
+      const TorqueRow &r = first.at(p.id[i] + 1);
+      df = std::max(df, norm(p.f[i] - r.f));
+      dt_arm = std::max(dt_arm, norm(t_lammps_arm[i] - r.t));
+      dt_native = std::max(dt_native, norm(p.t[i] - r.t));
+      dt_own = std::max(dt_own, norm(p.t[i] - native_arm[i]));
+      contacts_1 += p.material[i] == 1 && norm(p.t[i]) > 0.;
+    }
+  std::cout << p.size() << " spheres: |df|/f_max = " << df / fscale
+            << ", torques |dt|/t_max = " << dt_arm / tscale
+            << " with LAMMPS's lever arm, " << dt_native / tscale
+            << " against the native torque\n";
+  EXPECT_GT(contacts_1, 10u); // frictional contacts in both materials
+  EXPECT_GT(fscale, 0.);
+  EXPECT_GT(tscale, 0.);
+  EXPECT_LT(dt_own / tscale, 1e-13); // the reconstruction is the engine's law
+  EXPECT_LT(df / fscale, 1e-12);
+  EXPECT_LT(dt_arm / tscale, 1e-12);
+  // the lever arms differ by delta / 2: visible, and small
+  EXPECT_GT(dt_native / tscale, 1e-8);
+}
+
+// 300 steps of an identical state without friction (no torque, so pair
+// granular's lever arm plays no part): the restitution dashpot, the heavy
+// wall spheres on fix move against the native frozen ones, the
+// integration; on 1 and 2 processes every sphere's position, velocity and
+// force agree to round-off amplified by the dynamics (as the periodic
+// cross-check). With friction the trajectories part by the lever arm
+// (printed: results/dem-lammps-split-cylinder/README.md).
+TEST(Lammps, SplitCylinderStepsFrictionlessWalls)
+{
+  for (const unsigned int procs : {1u, 2u})
+    for (const bool friction : {false, true})
+      {
+        CylinderFrame frame;
+        Engine e = cylinder_state(friction ? std::vector<double>{0., 0.5} :
+                                             std::vector<double>{0., 0.},
+                                  "minimum", frame);
+        e.setup();
+        const std::uint64_t steps = 300;
+        const auto rows = lammps_cylinder(e, frame, steps, procs);
+        e.run(steps);
+        const Particles &p = e.particles();
+        ASSERT_EQ(rows.size(), p.size());
+        const double fscale = largest(p.f), vscale = largest(p.v);
+        double dx = 0., dv = 0., df = 0.;
+        for (std::size_t i = 0; i < p.size(); ++i)
+          {
+            const TorqueRow &r = rows.at(p.id[i] + 1);
+            Vec3 x = r.x;
+            x.x += frame.cx;
+            x.y += frame.cy;
+            int ny;
+            dx = std::max(dx, norm(e.box().separation(p.x[i], x, ny)));
+            dv = std::max(dv, norm(p.v[i] - r.v));
+            df = std::max(df, norm(p.f[i] - r.f));
+          }
+        std::cout << procs << " process(es), "
+                  << (friction ? "mu = 0, 0.5" : "frictionless") << ", "
+                  << steps << " steps: |dx| = " << dx
+                  << " m, |dv|/v_max = " << dv / vscale
+                  << ", |df|/f_max = " << df / fscale << "\n";
+        if (friction)
+          continue;
+        EXPECT_LT(dx, 1e-14);
+        EXPECT_LT(dv / vscale, 5e-11);
+        EXPECT_LT(df / fscale, 5e-11);
+      }
 }

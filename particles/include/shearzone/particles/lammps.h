@@ -127,6 +127,18 @@ namespace shearzone::particles
   };
   LammpsLoopTimes lammps_loop_times(const std::string &log);
 
+  /**
+   * The commands that set up the split cylinder of @p engine in LAMMPS
+   * from `system.data` (cylinder_data_file()): units, atom style, the
+   * boundary (fixed in x and y, periodic along the axis), the groups free,
+   * wall, wall_up (y > 0) and wall_down, pair granular with
+   * granular_pair_coefficients() for @p n_types types, the neighbour skin
+   * (checked every step, wall-wall pairs excluded, as the native list),
+   * the time step and nve/sphere on the free spheres.
+   */
+  std::string cylinder_setup_commands(const Engine &engine,
+                                      unsigned int n_types);
+
   /// What the split cylinder's deck was written with, for its import.
   struct CylinderDeck
   {
@@ -135,6 +147,21 @@ namespace shearzone::particles
     /// steps of the transient and of the averaging window
     std::uint64_t transient_steps = 0, averaging_steps = 0;
   };
+
+  /**
+   * The LAMMPS data file (atom_style sphere) of the split cylinder's
+   * spheres in @p engine: ids = native id + 1 (the free spheres first,
+   * checked), type = material + 1 of @p n_types, diameter, density (the
+   * wall spheres' @p grain_density times 1e20, so that a grain-wall
+   * contact's effective mass rounds to the grain's, as against the native
+   * frozen spheres), positions relative to the axis of @p frame in a box
+   * of the native box's cross-section and axial @p length; with
+   * @p velocities a Velocities section (velocities, angular velocities).
+   */
+  std::string cylinder_data_file(const Engine &engine,
+                                 const CylinderFrame &frame, double length,
+                                 unsigned int n_types, double grain_density,
+                                 bool velocities);
 
   /**
    * Write the deck of a split-cylinder run into @p dir (created):
