@@ -137,6 +137,36 @@ TEST(Campaign, DemParameterFileHoldsTheRunsPhysics)
             std::string::npos);
 }
 
+// A run group on LAMMPS: its runs named by the engine beside the native
+// ones, their parameter files for `shearzone dem` with Run/Engine =
+// lammps on DEM/Threads processes, without the native compressed state
+// and restart (an interrupted LAMMPS run starts again).
+TEST(Campaign, LammpsGroupNamesItsRunsAndEngine)
+{
+  const auto c = read(campaign_file(
+    "engine", "subsection Runs 1\n  set Systems = C\n  set Interface angles = "
+              "30\nend\nsubsection Runs 2\n  set Systems = C\n  set Interface "
+              "angles = 30\n  set Engine = lammps\nend\n"
+              "subsection DEM\n  set Threads = 2\nend\n"));
+  ASSERT_EQ(c.runs.size(), 2u);
+  EXPECT_EQ(c.runs[0].name(), "C_alpha30_R40_L20_I0.03");
+  EXPECT_EQ(c.runs[1].name(), "C_alpha30_R40_L20_I0.03_lammps");
+  const std::string native = c.dem_parameter_file(c.runs[0], true);
+  const std::string lammps = c.dem_parameter_file(c.runs[1], true);
+  EXPECT_EQ(native.find("set Engine"), std::string::npos);
+  EXPECT_NE(native.find("set Compressed state = "), std::string::npos);
+  EXPECT_NE(native.find("set Restart file = "), std::string::npos);
+  EXPECT_NE(lammps.find("set Engine = lammps"), std::string::npos) << lammps;
+  EXPECT_NE(lammps.find("set Processes = 2"), std::string::npos) << lammps;
+  EXPECT_EQ(lammps.find("Compressed state"), std::string::npos) << lammps;
+  EXPECT_EQ(lammps.find("Restart file"), std::string::npos) << lammps;
+  // the same physics otherwise
+  for (const std::string line :
+       {"set Number = 9310", "set Friction = 0.1, 0.5",
+        "set Interface angle = 30", "set Normal stiffness = 1150"})
+    EXPECT_NE(lammps.find(line), std::string::npos) << line;
+}
+
 TEST(Campaign, BadEntriesAreNamedBeforeAnythingRuns)
 {
   const std::string runs = "subsection Runs 1\n  set Systems = C\nend\n";

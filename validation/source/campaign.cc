@@ -195,9 +195,13 @@ namespace shearzone::validation
           prm.declare_entry("Blocks", "4", Integer(2, 64),
                             "Blocks of the averaging window (error bars: "
                             "standard errors of the block means).");
-          prm.declare_entry("Engine", "native", Selection("native"),
+          prm.declare_entry("Engine", "native", Selection("native|lammps"),
                             "DEM engine of the group's runs: native (the "
-                            "project's).");
+                            "project's) or lammps (Run/Engine = lammps of "
+                            "`shearzone dem`: the deck run by LAMMPS on "
+                            "'DEM/Threads' MPI processes and analysed as a "
+                            "native run; no shared compression, and an "
+                            "interrupted run starts again).");
           prm.declare_entry("Friction mixing", "minimum",
                             Selection("minimum|arithmetic mean|geometric "
                                       "mean|maximum"),
@@ -385,9 +389,13 @@ namespace shearzone::validation
       << "  set Sample interval = " << dem.sample_interval << "\n"
       << "  set Kernel width = " << exact(dem.kernel_width) << "\n"
       << "  set Grid spacing = " << exact(dem.grid_spacing) << "\n"
-      << "  set Blocks = " << r.blocks << "\n"
-      << "  set Compressed state = " << directory << "/runs/"
-      << r.compression_name() << ".compressed\n";
+      << "  set Blocks = " << r.blocks << "\n";
+    // the shared compression is a native state; a LAMMPS run compresses
+    // its own packing
+    const bool lammps = r.engine == "lammps";
+    if (!lammps)
+      o << "  set Compressed state = " << directory << "/runs/"
+        << r.compression_name() << ".compressed\n";
     // the variants only where they are not the defaults, so that the
     // parameter files of the runs before them are unchanged
     if (r.wall_roughness != "random")
@@ -398,13 +406,16 @@ namespace shearzone::validation
       << "end\n"
       << "subsection Run\n"
       << "  set End time = " << exact(end) << "\n"
-      << "  set Threads = " << dem.threads << "\n"
-      << "end\n"
+      << "  set Threads = " << dem.threads << "\n";
+    if (lammps)
+      o << "  set Engine = lammps\n"
+        << "  set Processes = " << dem.threads << "\n";
+    o << "end\n"
       << "subsection Output\n"
       << "  set Directory = " << run_directory(r) << "\n"
       << "  set Checkpoint interval = " << dem.checkpoint_interval << "\n"
       << "  set Progress interval = 60\n";
-    if (restart)
+    if (restart && !lammps)
       o << "  set Restart file = " << run_directory(r) << ".checkpoint\n";
     o << "end\n";
     return o.str();

@@ -62,7 +62,8 @@ namespace shearzone::validation
     /// wall displacement (in d) before averaging, averaged over, blocks
     double transient = 10., averaging = 40.;
     unsigned int blocks = 4;
-    /// native (the project's engine)
+    /// native (the project's engine) or lammps (LAMMPS on DEM/Threads
+    /// processes, analysed by `shearzone dem`)
     std::string engine = "native";
     /// the friction of contacts between the materials (the DEM's
     /// `Contact/Friction mixing`): minimum, arithmetic mean, geometric
