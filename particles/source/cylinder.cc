@@ -141,6 +141,21 @@ namespace shearzone::particles
 
   namespace
   {
+    /// The native id (0..n-1) of LAMMPS atom @p id of a dump frame.
+    std::size_t lammps_index(const DumpFrame &f, const double id,
+                             const std::size_t n)
+    {
+      const auto k = static_cast<std::size_t>(id) - 1;
+      if (!(id >= 1.) || k >= n)
+        throw NumericalFailure("The LAMMPS dump at step " +
+                               std::to_string(f.step) + " has the unknown "
+                               "atom id " + std::to_string(id) + ".");
+      return k;
+    }
+  } // namespace
+
+  namespace
+  {
     /// The engine of @p prm with the OpenMP threads it asks for set first.
     Engine make_engine_on_threads(const DemParameters &prm)
     {
@@ -271,6 +286,10 @@ namespace shearzone::particles
       /// the series, the coarse-graining samples and the final state of the
       /// LAMMPS run in @p deck_dir, as the native phases leave them
       void import_lammps(const std::string &deck_dir);
+      /// the positions, velocities, spins, forces and materials of a
+      /// LAMMPS dump (ids = native id + 1) into the engine, its clock at
+      /// the dump's step and time
+      void load_state(const std::string &file);
       /// the shear's times from its start t_start (t_avg, t_end), checked
       /// against End time
       void shear_times();
@@ -699,6 +718,40 @@ namespace shearzone::particles
       return true;
     }
 
+    void SplitCylinderRun::load_state(const std::string &file)
+    {
+      DumpReader reader(file);
+      DumpFrame f;
+      Particles &p = engine.particles();
+      const std::size_t n = p.size();
+      if (!reader.next(f) || f.size() != n)
+        throw NumericalFailure("The LAMMPS state '" + file +
+                               "' is missing or incomplete.");
+      std::vector<std::size_t> at(n);
+      for (std::size_t i = 0; i < n; ++i)
+        at[p.id[i]] = i;
+      const auto &id = f.column("id"), &type = f.column("type");
+      const std::array<std::string, 12> names{
+        {"x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "fx",
+         "fy", "fz"}};
+      std::array<const std::vector<double> *, 12> c;
+      for (std::size_t a = 0; a < names.size(); ++a)
+        c[a] = &f.column(names[a]);
+      const auto col = [&](const std::size_t a, const std::size_t r) {
+        return (*c[a])[r];
+      };
+      for (std::size_t r = 0; r < n; ++r)
+        {
+          const std::size_t i = at[lammps_index(f, id[r], n)];
+          p.x[i] = {col(0, r) + frame.cx, col(1, r) + frame.cy, col(2, r)};
+          p.v[i] = {col(3, r), col(4, r), col(5, r)};
+          p.w[i] = {col(6, r), col(7, r), col(8, r)};
+          p.f[i] = {col(9, r), col(10, r), col(11, r)};
+          p.material[i] = static_cast<std::uint32_t>(type[r]) - 1;
+        }
+      engine.set_clock(f.time, f.step);
+    }
+
     void SplitCylinderRun::import_lammps(const std::string &deck_dir)
     {
       const std::string log = deck_dir + "/log.lammps";
@@ -738,6 +791,9 @@ namespace shearzone::particles
                 << " r_min" << std::endl;
       extent = radius + 2. * w;
       grainers.assign(cp.blocks + 1, grainer());
+      // the spheres when the shear starts, as the native run writes them
+      load_state(deck_dir + "/shear_start.dump");
+      write_spheres(dir + "/spheres_shear_start.csv", radius, false);
 
       // the series: compression, then shear rows (fix print)
       {
@@ -804,14 +860,6 @@ namespace shearzone::particles
           q.group[k] = p0.group[i];
           q.id[k] = k;
         }
-      const auto index_of = [&](const DumpFrame &f, const double id) {
-        const auto k = static_cast<std::size_t>(id) - 1;
-        if (!(id >= 1.) || k >= n)
-          throw NumericalFailure("The LAMMPS dump at step " +
-                                 std::to_string(f.step) + " has the unknown "
-                                 "atom id " + std::to_string(id) + ".");
-        return k;
-      };
       std::vector<std::array<double, 6>> stresses(n);
       DumpReader reader(deck_dir + "/cg.dump");
       DumpFrame f;
@@ -833,7 +881,7 @@ namespace shearzone::particles
             sa[a] = &f.column("c_sa[" + std::to_string(a + 1) + "]");
           for (std::size_t r = 0; r < n; ++r)
             {
-              const std::size_t k = index_of(f, id[r]);
+              const std::size_t k = lammps_index(f, id[r], n);
               q.x[k] = {x[r], y[r], z[r]};
               q.v[k] = {vx[r], vy[r], vz[r]};
               // LAMMPS's per-atom stress is minus the virial, -(1/2) sum
@@ -853,36 +901,7 @@ namespace shearzone::particles
                      it->second.second);
         }
       // the final state into the engine, for spheres.csv and the snapshot
-      {
-        DumpReader last(deck_dir + "/final.dump");
-        if (!last.next(f) || f.size() != n)
-          throw NumericalFailure("The LAMMPS final state '" + deck_dir +
-                                 "/final.dump' is missing or incomplete.");
-        Particles &p = engine.particles();
-        std::vector<std::size_t> at(n);
-        for (std::size_t i = 0; i < n; ++i)
-          at[p.id[i]] = i;
-        const auto &id = f.column("id"), &type = f.column("type");
-        const std::array<std::string, 12> names{
-          {"x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz",
-           "fx", "fy", "fz"}};
-        std::array<const std::vector<double> *, 12> c;
-        for (std::size_t a = 0; a < names.size(); ++a)
-          c[a] = &f.column(names[a]);
-        const auto col = [&](const std::size_t a, const std::size_t r) {
-          return (*c[a])[r];
-        };
-        for (std::size_t r = 0; r < n; ++r)
-          {
-            const std::size_t i = at[index_of(f, id[r])];
-            p.x[i] = {col(0, r) + frame.cx, col(1, r) + frame.cy, col(2, r)};
-            p.v[i] = {col(3, r), col(4, r), col(5, r)};
-            p.w[i] = {col(6, r), col(7, r), col(8, r)};
-            p.f[i] = {col(9, r), col(10, r), col(11, r)};
-            p.material[i] = static_cast<std::uint32_t>(type[r]) - 1;
-          }
-        engine.set_clock(f.time, f.step);
-      }
+      load_state(deck_dir + "/final.dump");
       lammps_times = lammps_loop_times(log);
       std::cout << "dem: LAMMPS run imported from '" << deck_dir << "': "
                 << lammps_times.steps << " steps in "

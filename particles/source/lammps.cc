@@ -448,8 +448,8 @@ namespace shearzone::particles
          "# and analyse it exactly as a native run:\n"
          "#   shearzone dem --import-lammps THIS_DIRECTORY --set "
          "Output/Directory=OUT\n"
-         "# It writes log.lammps, series.txt, cg_series.txt, cg.dump, "
-         "final.dump and restart files.\n"
+         "# It writes log.lammps, series.txt, cg_series.txt, "
+         "shear_start.dump, cg.dump,\n# final.dump and restart files.\n"
          "#\n"
          "# shearzone-deck n_free " << deck.n_free << " n_total "
       << deck.n_total << " transient_steps " << deck.transient_steps
@@ -518,6 +518,9 @@ namespace shearzone::particles
          "below\n"
       << "variable tstart equal $(time:%.17g)\n"
       << "write_restart compressed.restart\n"
+      << "write_dump all custom shear_start.dump id type x y z vx vy vz omegax "
+         "omegay omegaz fx fy fz radius modify sort id format float %.17g "
+         "time yes\n"
       << "fix up wall_up move linear NULL NULL " << 0.5 * V << "\n"
       << "fix down wall_down move linear NULL NULL " << -0.5 * V << "\n"
       << "fix series all print " << prm.output.sample_interval

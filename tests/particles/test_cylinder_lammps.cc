@@ -105,7 +105,8 @@ TEST(SplitCylinderLammps, TwoProcessesGiveTheNativeOutputs)
             l.at("zone_friction2").get<double>());
   // the files of a native run
   for (const char *f : {"angles.csv", "fields.csv", "fields.h5", "fields.xdmf",
-                        "timeseries.csv", "spheres.csv", "snapshot_start.h5",
+                        "timeseries.csv", "spheres.csv",
+                        "spheres_shear_start.csv", "snapshot_start.h5",
                         "snapshot_end.h5", "snapshots.xdmf", "parameters.prm"})
     {
       EXPECT_TRUE(fs::exists(fs::path("dem-cylinder-lammps") / f)) << f;
