@@ -530,10 +530,11 @@ namespace shearzone::particles
       << "variable L0 equal $(lx:%.17g)\n"
       << "run " << deck.transient_steps << "\n"
       << "print \"shearzone: transient step $(step) time $(time:%.17g)\"\n"
-      << "\n# 4. the averaging window: the coarse-graining's samples\n"
+      << "\n# 4. the averaging window: the coarse-graining's samples (what it "
+         "reads: the radii,\n# masses and groups are the data file's)\n"
       << "dump cg all custom " << cp.sample_interval
-      << " cg.dump id type x y z vx vy vz fx fy fz radius mass c_sa[1] "
-         "c_sa[2] c_sa[3] c_sa[4] c_sa[5] c_sa[6]\n"
+      << " cg.dump id x y z vx vy vz c_sa[1] c_sa[2] c_sa[3] c_sa[4] "
+         "c_sa[5] c_sa[6]\n"
       << "dump_modify cg sort id format float %.17g time yes\n"
       << "fix cgseries all print " << cp.sample_interval
       << " \"$(step) $(c_Rw:%.17g) $(v_sigma:%.17g)\" file cg_series.txt "
