@@ -706,7 +706,16 @@ namespace shearzone::particles
                                           lammps_process_options(deck_dir));
       if (!r.ok())
         {
-          // the reason from the log if it has one
+          if (!std::filesystem::exists(deck_dir + "/log.lammps"))
+            throw NumericalFailure(
+              "LAMMPS did not start: '" + line + "' exited with status " +
+              std::to_string(r.exit_code) + " (see " + deck_dir +
+              "/screen.txt). Fix: 'LAMMPS command' in subsection 'Run' "
+              "naming an executable on the PATH" +
+              (prm.run.processes > 1 ? std::string(", and mpirun installed") :
+                                       std::string()) +
+              ".");
+          // the reason from the log
           check_lammps_log(deck_dir + "/log.lammps", "shearzone: finished");
           throw NumericalFailure("LAMMPS ('" + line + "') exited with status " +
                                  std::to_string(r.exit_code) + "; see " +
