@@ -10,7 +10,8 @@ exact zero-width reference where one exists) or stop with a clear
 diagnostic (exit code 3 and a message); a NaN in the output, a crash or an
 answer outside the tolerance is a failure.
 
-usage: results/continuum-stress/run.py [SHEARZONE]
+usage: results/continuum-stress/run.py [SHEARZONE] [--nonlocal]
+(--nonlocal: only the nonlocal model's cases, into cases_nonlocal.csv)
 Writes cases.csv and prints the table; standard library only.
 """
 import csv
@@ -24,7 +25,8 @@ import time
 
 here = os.path.dirname(os.path.abspath(__file__))
 root = os.path.dirname(os.path.dirname(here))
-exe = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "build/bin/shearzone")
+args = [a for a in sys.argv[1:] if not a.startswith("--")]
+exe = args[0] if args else os.path.join(root, "build/bin/shearzone")
 
 # tolerances of "the right answer" at the default resolution
 ANGLE_TOL = 0.5       # deg, crossing zones
@@ -101,6 +103,60 @@ cases.append(("2 processes, ratio 20 eps 1e-6",
 cases.append(("2 processes, mu(I) V 1", scene(extra=mu_i(1)), 2))
 
 
+def nonlocal_model(A=0.48, d=0.05, V=1e-2, mu_increment=0.26):
+    """The nonlocal model with the mu(I) law (R = 1 m, p = 1 kPa, rho_s =
+    2500), amplitude A and grain diameter d (m, so d / R) per material."""
+    mats = "".join(f"subsection Material {m}\n  set Friction increment = "
+                   f"{mu_increment}\n  set Nonlocal amplitude = {A}\n"
+                   f"  set Grain diameter = {d}\nend\n" for m in (1, 2))
+    return (f"subsection Rheology\n  set Model = nonlocal\nend\n"
+            f"subsection Loading\n  set Wall speed = {V}\nend\n" + mats)
+
+
+NONLOCAL = [
+    ("nonlocal A 0.48 d/R 0.05", scene(extra=nonlocal_model()), 1),
+    ("nonlocal A 5 (large)", scene(extra=nonlocal_model(A=5)), 1),
+    ("nonlocal A 0.05 (small)", scene(extra=nonlocal_model(A=0.05)), 1),
+    ("nonlocal d/R 0.01", scene(extra=nonlocal_model(d=0.01)), 1),
+    ("nonlocal d/R 1e-3", scene(extra=nonlocal_model(d=1e-3)), 1),
+    ("nonlocal V 1e-4 m/s (slow)", scene(extra=nonlocal_model(V=1e-4)), 1),
+    ("nonlocal V 10 m/s (fast)", scene(extra=nonlocal_model(V=10)), 1),
+    ("nonlocal mu near mu_s everywhere (0.36 / 0.37)",
+     scene(mu1=0.36, mu2=0.37, extra=nonlocal_model(V=1e-4)), 1),
+    ("nonlocal both cut points in material 1 (alpha 60 offset +0.9)",
+     scene(alpha=60, offset=0.9, extra=nonlocal_model()), 1),
+    ("nonlocal 2 processes", scene(extra=nonlocal_model()), 2),
+]
+cases += NONLOCAL
+if "--nonlocal" in sys.argv:
+    cases = NONLOCAL
+
+
+def judge_nonlocal(s):
+    """'correct' or 'WRONG: why' for a finished nonlocal run: where the
+    exact zero-width zone crosses the interface, the nonlocal centre line
+    lies between the straight cut and that path (phi2_exact - 0.5 <= phi2
+    <= phi1 <= phi1_exact + 0.5 deg, the refraction of a finite-width
+    zone), and its widths are positive numbers."""
+    bad = []
+    e = s["exact"]
+    if e["path"] == "crossing":
+        if not s["zone_crosses_interface"]:
+            bad.append("zone misses the interface")
+        else:
+            p1, p2 = s["phi1_deg"], s["phi2_deg"]
+            if not (e["phi2_deg"] - ANGLE_TOL <= p2 <= p1 <= e["phi1_deg"] + ANGLE_TOL):
+                bad.append("centre line %.3f / %.3f deg outside the straight cut "
+                           "and the exact path (%.3f / %.3f)" % (
+                               p1, p2, e["phi1_deg"], e["phi2_deg"]))
+            w = s.get("zone_width_over_d") or {}
+            widths = [x["width"] for m in ("material1", "material2")
+                      for x in w.get(m, [])]
+            if not widths or not all(x is not None and x > 0 for x in widths):
+                bad.append("zone widths %s" % widths)
+    return "correct" if not bad else "WRONG: " + "; ".join(bad)
+
+
 def finite_everywhere(x):
     if isinstance(x, float):
         return math.isfinite(x)
@@ -173,6 +229,8 @@ with tempfile.TemporaryDirectory() as tmp:
                 row[k] = "" if v is None else "%.4g" % v
             if not finite_everywhere(s):
                 row["outcome"] = "FAIL: non-finite number in summary.json"
+            elif s["rheology"] == "nonlocal":
+                row["outcome"] = judge_nonlocal(s)
             elif s["rheology"] != "quasi-static":
                 row["outcome"] = "converged (mu(I): deviation from the quasi-static limit)"
             else:
@@ -200,14 +258,15 @@ fields = ["case", "processes", "exit_code", "outcome", "path", "crosses", "cells
           "phi1_deg", "phi2_deg", "refraction_point_over_R", "centre_line_phi1_deg",
           "centre_line_phi2_deg", "dissipation_relative", "u_l1", "wall_seconds", "message"]
 rev = subprocess.run([exe, "version"], capture_output=True, text=True).stdout.strip()
-tmpfile = os.path.join(here, "cases.csv.partial")
+table = "cases_nonlocal.csv" if "--nonlocal" in sys.argv else "cases.csv"
+tmpfile = os.path.join(here, table + ".partial")
 with open(tmpfile, "w", newline="") as f:
     f.write("# results/continuum-stress/run.py, revision %s\n" % rev)
     w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
     w.writeheader()
     for r in rows:
         w.writerow(r)
-os.replace(tmpfile, os.path.join(here, "cases.csv"))
+os.replace(tmpfile, os.path.join(here, table))
 failed = [r for r in rows if r["outcome"].startswith(("FAIL", "WRONG")) or "BUT" in r["outcome"]]
 print("\n%d cases, %d failed" % (len(rows), len(failed)))
 sys.exit(1 if failed else 0)
