@@ -341,6 +341,8 @@ namespace shearzone::particles
     const double *mu, *meff, *ri, *rj;
     Vec3 *sh, *fp, *tp;
     double *vyy;
+    /// delta / 2 of each entry (contact-point laws only)
+    double *ho;
     /// the contact law's coefficients (the fields its parts read)
     ContactCoefficients coefficients;
     double dt, upd, vshift;
@@ -368,7 +370,7 @@ namespace shearzone::particles
       const double *mu = a.mu, *meff = a.meff, *ri = a.ri, *rj = a.rj;
       const std::uint32_t *own = a.own, *jl = a.jl;
       Vec3 *sh = a.sh, *fp = a.fp, *tp = a.tp;
-      double *vyy = a.vyy;
+      double *vyy = a.vyy, *ho = a.ho;
       // a local copy, whose loads the if-converted loop may speculate
       const ContactCoefficients m = a.coefficients;
       const double dt = a.dt, upd = a.upd, vshift = a.vshift;
@@ -438,6 +440,9 @@ namespace shearzone::particles
               tp[k].y = tk.y;
               tp[k].z = tk.z;
             }
+          // the lever arm's offset (tk is zero out of contact)
+          if constexpr (Law::contact_point_lever)
+            ho[k] = 0.5 * (radsum - std::sqrt(rsq));
           fp[k].x = fk.x;
           fp[k].y = fk.y;
           fp[k].z = fk.z;
@@ -532,6 +537,9 @@ namespace shearzone::particles
     a.sh = shear.data();
     a.fp = fpair.data();
     a.tp = tpair.data();
+    if (contact_lever && lever_offset.size() != list.size())
+      lever_offset.assign(list.size(), 0.);
+    a.ho = lever_offset.data();
     // f_y del_y of each entry for the box servo (summed per sphere in row
     // order by sum_spheres; written always, so the loop has no branch)
     if (virial_pair.size() != list.size())
@@ -685,8 +693,10 @@ namespace shearzone::particles
     // the one dispatch on the contact law: its parts (normal, damping,
     // tangential model) become the ContactLaw type of the force passes
     with_contact_law(cm.parameters().normal_law, cm.parameters().damping,
-                     rotation, [this](auto law) {
+                     rotation, cm.parameters().tangential_convention,
+                     [this](auto law) {
                        using Law = decltype(law);
+                       contact_lever = Law::contact_point_lever;
                        force_passes = {&Engine::force_pass<Law, false>,
                                        &Engine::force_pass<Law, true>};
                      });
@@ -708,6 +718,8 @@ namespace shearzone::particles
     const std::uint32_t *start = list.start.data(), *rs = list.rstart.data(),
                         *rk = list.rk.data();
     const Vec3 *fp = fpair.data(), *tp = tpair.data();
+    const double *ho = lever_offset.data();
+    const bool lever = contact_lever;
     Vec3 *f = p.f.data(), *t = p.t.data();
     const double *rad = p.radius.data(), *mass = p.mass.data();
     const std::uint32_t *grp = p.group.data();
@@ -730,7 +742,23 @@ namespace shearzone::particles
         if (gravity && grp[i] == 0)
           fi = mass[i] * g;
         const double ri = rad[i];
-        if (rot)
+        if (rot && lever)
+          {
+            // the tangential force at the contact point: arm R_i - delta/2
+            for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
+              {
+                fi += fp[k];
+                ti -= (ri - ho[k]) * tp[k];
+              }
+            for (std::uint32_t q = rs[i]; q < rs[i + 1]; ++q)
+              {
+                const std::uint32_t k = rk[q];
+                fi -= fp[k];
+                ti -= (ri - ho[k]) * tp[k];
+              }
+            t[i] = ti;
+          }
+        else if (rot)
           {
             for (std::uint32_t k = start[i]; k < start[i + 1]; ++k)
               {
@@ -1162,7 +1190,7 @@ namespace shearzone::particles
            bytes(p.inv_inertia) + bytes(p.material) + bytes(p.group) +
            bytes(p.id) + bytes(x_ref) + bytes(list.start) + bytes(list.j) +
            bytes(list.rstart) + bytes(list.rk) + bytes(list.owner) + bytes(shear) +
-           bytes(fpair) + bytes(tpair) + bytes(virial_yy) +
+           bytes(fpair) + bytes(tpair) + bytes(lever_offset) + bytes(virial_yy) +
            bytes(virial_pair) + bytes(entry_mu) + bytes(entry_meff) +
            bytes(entry_ri) + bytes(entry_rj);
   }

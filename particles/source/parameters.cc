@@ -116,6 +116,17 @@ namespace shearzone::particles
                       "Friction of a contact between two materials: "
                       "min(mu_a, mu_b), (mu_a + mu_b)/2, sqrt(mu_a mu_b) or "
                       "max(mu_a, mu_b).");
+    prm.declare_entry(
+      "Tangential convention", "gran/hooke/history",
+      Selection("gran/hooke/history|pair granular"),
+      "Kinematics of the tangential spring. gran/hooke/history (LAMMPS "
+      "pair gran/hooke/history): the history incremented by v_t dt, then "
+      "projected on the tangent plane; the tangential force acts at the "
+      "distance R from each centre. pair granular (LAMMPS pair granular, "
+      "the law of Run/Engine = lammps): the history rotated onto the "
+      "tangent plane at its length, then incremented; the force acts at "
+      "the contact point, R - delta/2 from each centre. The two differ by "
+      "delta/2R in every frictional torque.");
     prm.leave_subsection();
   }
 
@@ -139,6 +150,10 @@ namespace shearzone::particles
                  mix == "arithmetic mean" ? FrictionMixing::arithmetic_mean :
                  mix == "maximum"         ? FrictionMixing::maximum :
                                             FrictionMixing::geometric_mean;
+    law.tangential_convention =
+      prm.get("Tangential convention") == "pair granular" ?
+        TangentialConvention::pair_granular :
+        TangentialConvention::gran_hooke_history;
     prm.leave_subsection();
   }
 
@@ -557,6 +572,9 @@ namespace shearzone::particles
       << c.tangential_damping_ratio << ' ' << static_cast<int>(c.mixing);
     for (const double m : c.friction)
       s << ' ' << m;
+    // the default convention leaves the hashes of earlier runs as they were
+    if (c.tangential_convention != TangentialConvention::gran_hooke_history)
+      s << " tangential " << static_cast<int>(c.tangential_convention);
     s << ' ' << box.initial_volume_fraction << ' ' << box.aspect[0] << ' '
       << box.aspect[1] << ' ' << box.aspect[2] << ' ' << box.shear_rate << ' '
       << box.walls << ' ' << pressure.pressure << ' ' << pressure.servo_rate

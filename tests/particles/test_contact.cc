@@ -354,12 +354,17 @@ TEST(Contact, DispatchPicksTheNamedParts)
     for (const DampingMode d :
          {DampingMode::restitution, DampingMode::constant_rate})
       for (const bool friction : {false, true})
-        with_contact_law(law, d, friction, [&](auto l) {
-          using L = decltype(l);
-          EXPECT_EQ(L::normal::law, law);
-          EXPECT_EQ(L::damping::mode, d);
-          EXPECT_EQ(L::friction, friction);
-        });
+        for (const TangentialConvention tc :
+             {TangentialConvention::gran_hooke_history,
+              TangentialConvention::pair_granular})
+          with_contact_law(law, d, friction, tc, [&](auto l) {
+            using L = decltype(l);
+            EXPECT_EQ(L::normal::law, law);
+            EXPECT_EQ(L::damping::mode, d);
+            EXPECT_EQ(L::friction, friction);
+            EXPECT_EQ(L::contact_point_lever,
+                      friction && tc == TangentialConvention::pair_granular);
+          });
 }
 
 // Linear spring: F = k_n delta (k_n in N/m).
@@ -515,6 +520,68 @@ TEST(Contact, CoulombLimitReachedInSliding)
   for (int n = 0; n < 1000; ++n)
     Law::force(c, s, rsq, dt, 1., shear, f, tor);
   EXPECT_NEAR(-f.x, limit, 1e-12 * limit);
+}
+
+// The two tangential conventions on one contact. In a first evaluation
+// (no history) their forces agree to round-off. A stuck history carried
+// to a normal turned by theta, with no tangential motion: pair granular
+// rotates it onto the new tangent plane at its length, gran/hooke/history
+// projects it (length cos theta). Sliding: both hold the force at the
+// Coulomb limit.
+TEST(Contact, TangentialConventionsRotateOrProjectTheHistory)
+{
+  const ContactParameters cp =
+    parameters(NormalLaw::linear, DampingMode::restitution);
+  const ContactCoefficients c = ContactModel(cp).coefficients();
+  using LH = ContactLaw<NormalLinear, DampingRestitution,
+                        TangentialLinearHistory>;
+  using GH = ContactLaw<NormalLinear, DampingRestitution,
+                        TangentialGranularHistory>;
+  static_assert(!LH::contact_point_lever && GH::contact_point_lever);
+  const double r = 1e-3, delta = 2e-5, dt = 1e-7, theta = 0.2;
+  PairState s{};
+  s.radi = s.radj = r;
+  s.meff = 1e-5;
+  s.mu = 0.4;
+  const double d = 2. * r - delta;
+  // first evaluation of a moving, spinning contact
+  s.del = Vec3{0.3 * d, 0.8 * d, std::sqrt(1. - 0.73) * d};
+  s.vr = Vec3{0.01, -0.004, 0.002};
+  s.wi = Vec3{3., -1., 2.};
+  s.wj = Vec3{-1., 4., 0.5};
+  const double rsq = dot(s.del, s.del);
+  Vec3 h1{}, h2{}, f1, f2, t1, t2;
+  LH::force(c, s, rsq, dt, 0., h1, f1, t1);
+  GH::force(c, s, rsq, dt, 0., h2, f2, t2);
+  EXPECT_LT(norm(f1 - f2), 1e-14 * norm(f1));
+  EXPECT_LT(norm(t1 - t2), 1e-13 * norm(t1));
+  EXPECT_GT(norm(t1), 0.);
+
+  // a stuck history along x on the normal y, the normal turned by theta
+  // about z
+  s.vr = s.wi = s.wj = Vec3{};
+  s.del = Vec3{-std::sin(theta) * d, std::cos(theta) * d, 0.};
+  const double s0 = 1e-7; // |F_t| = k_t s0, far below the Coulomb limit
+  Vec3 hl{s0, 0., 0.}, hg{s0, 0., 0.};
+  LH::force(c, s, dot(s.del, s.del), dt, 1., hl, f1, t1);
+  GH::force(c, s, dot(s.del, s.del), dt, 1., hg, f2, t2);
+  const Vec3 n = (1. / d) * s.del;
+  EXPECT_NEAR(norm(hg), s0, 1e-14 * s0);
+  EXPECT_NEAR(dot(hg, n), 0., 1e-14 * s0);
+  EXPECT_NEAR(norm(hl), s0 * std::cos(theta), 1e-14 * s0);
+  EXPECT_NEAR(dot(hl, n), 0., 1e-14 * s0);
+  const double kt = c.kt_ratio * c.kn;
+  EXPECT_NEAR(norm(f2 - dot(f2, n) * n), kt * s0, 1e-12 * kt * s0);
+
+  // sliding at the limit
+  s.del = Vec3{0., d, 0.};
+  s.vr = Vec3{0.01, 0., 0.};
+  const double limit = s.mu * c.kn * delta;
+  Vec3 h{};
+  for (int k = 0; k < 200000; ++k)
+    GH::force(c, s, dot(s.del, s.del), dt, 1., h, f2, t2);
+  EXPECT_NEAR(-f2.x, limit, 1e-12 * limit);
+  EXPECT_NEAR(t2.z, limit, 1e-12 * limit); // tor = n x F_t, n = y
 }
 
 // Friction mixing: the rules, and the table a ContactModel makes from them.

@@ -410,8 +410,10 @@ TEST(Stress, StaticConfigurationByHand)
 namespace
 {
   /// A sheared frictional box of @p n spheres at volume fraction 0.3 for
-  /// the reproducibility tests.
-  Engine sheared_box(const std::size_t n = 300, const bool lag = false)
+  /// the reproducibility tests, under the tangential @p convention.
+  Engine sheared_box(const std::size_t n = 300, const bool lag = false,
+                     const TangentialConvention convention =
+                       TangentialConvention::gran_hooke_history)
   {
     const double r = 1e-3;
     Box box = periodic_box(std::cbrt(n * 6.5 / 0.3) * r);
@@ -421,6 +423,7 @@ namespace
     ContactParameters cp;
     cp.friction = {0.5};
     cp.restitution = 0.5;
+    cp.tangential_convention = convention;
     EngineParameters ep;
     ep.skin = 0.1 * r;
     ep.time_step = 1e-6;
@@ -437,45 +440,63 @@ namespace
 
 TEST(Reproducibility, CheckpointRestartBitwise)
 {
-  Engine a = sheared_box();
-  a.setup();
-  a.run(700);
-  std::string state;
-  a.serialize(state);
-  a.run(700);
-  Engine b = sheared_box();
-  std::size_t pos = 0;
-  b.deserialize(state, pos);
-  EXPECT_EQ(pos, state.size());
-  b.run(700);
-  EXPECT_GT(a.n_builds(), 3u);
-  EXPECT_EQ(a.steps(), b.steps());
-  EXPECT_TRUE(same_bits(a.particles().x, b.particles().x));
-  EXPECT_TRUE(same_bits(a.particles().v, b.particles().v));
-  EXPECT_TRUE(same_bits(a.particles().w, b.particles().w));
-  EXPECT_TRUE(same_bits(a.shear_history(), b.shear_history()));
-  EXPECT_EQ(a.box().offset, b.box().offset);
+  for (const TangentialConvention tc :
+       {TangentialConvention::gran_hooke_history,
+        TangentialConvention::pair_granular})
+    {
+      Engine a = sheared_box(300, false, tc);
+      a.setup();
+      a.run(700);
+      std::string state;
+      a.serialize(state);
+      a.run(700);
+      Engine b = sheared_box(300, false, tc);
+      std::size_t pos = 0;
+      b.deserialize(state, pos);
+      EXPECT_EQ(pos, state.size());
+      b.run(700);
+      EXPECT_GT(a.n_builds(), 3u);
+      EXPECT_EQ(a.steps(), b.steps());
+      EXPECT_TRUE(same_bits(a.particles().x, b.particles().x));
+      EXPECT_TRUE(same_bits(a.particles().v, b.particles().v));
+      EXPECT_TRUE(same_bits(a.particles().w, b.particles().w));
+      EXPECT_TRUE(same_bits(a.shear_history(), b.shear_history()));
+      EXPECT_EQ(a.box().offset, b.box().offset);
+    }
+  // the two conventions are different laws
+  Engine g = sheared_box(300, false, TangentialConvention::gran_hooke_history),
+         c = sheared_box(300, false, TangentialConvention::pair_granular);
+  g.setup();
+  c.setup();
+  g.run(700);
+  c.run(700);
+  EXPECT_FALSE(same_bits(g.particles().w, c.particles().w));
 }
 
 TEST(Reproducibility, SameBitsForOneAndTwoThreads)
 {
-  // above the engine's threshold for parallel loops
-  Engine a = sheared_box(1200), b = sheared_box(1200);
-  omp_set_num_threads(1);
-  a.setup();
-  std::size_t contacts = 0;
-  for (int s = 0; s < 100; ++s)
+  for (const TangentialConvention tc :
+       {TangentialConvention::gran_hooke_history,
+        TangentialConvention::pair_granular})
     {
-      a.run(10);
-      contacts += a.measure().n_contacts;
+      // above the engine's threshold for parallel loops
+      Engine a = sheared_box(1200, false, tc), b = sheared_box(1200, false, tc);
+      omp_set_num_threads(1);
+      a.setup();
+      std::size_t contacts = 0;
+      for (int s = 0; s < 100; ++s)
+        {
+          a.run(10);
+          contacts += a.measure().n_contacts;
+        }
+      omp_set_num_threads(2);
+      b.setup();
+      b.run(1000);
+      EXPECT_TRUE(same_bits(a.particles().x, b.particles().x));
+      EXPECT_TRUE(same_bits(a.particles().v, b.particles().v));
+      EXPECT_TRUE(same_bits(a.particles().w, b.particles().w));
+      EXPECT_GT(contacts, 300u); // contacts act throughout (about 6 at a time)
     }
-  omp_set_num_threads(2);
-  b.setup();
-  b.run(1000);
-  EXPECT_TRUE(same_bits(a.particles().x, b.particles().x));
-  EXPECT_TRUE(same_bits(a.particles().v, b.particles().v));
-  EXPECT_TRUE(same_bits(a.particles().w, b.particles().w));
-  EXPECT_GT(contacts, 300u); // contacts act throughout (about 6 at a time)
 }
 
 TEST(Reproducibility, SameBitsForAnyThreadRanges)
@@ -611,6 +632,9 @@ TEST(Reproducibility, SameBitsForEveryPairKernel)
     std::cout << ' ' << pair_kernel_name(k);
   std::cout << '\n';
   for (const NormalLaw law : {NormalLaw::linear, NormalLaw::hertz})
+    for (const TangentialConvention tc :
+         {TangentialConvention::gran_hooke_history,
+          TangentialConvention::pair_granular})
     {
       std::vector<Engine> runs;
       std::size_t contacts = 0;
@@ -627,6 +651,7 @@ TEST(Reproducibility, SameBitsForEveryPairKernel)
             cp.normal_stiffness = 1e9;
           cp.friction = {0.3};
           cp.restitution = 0.5;
+          cp.tangential_convention = tc;
           EngineParameters ep;
           ep.skin = 0.1 * r;
           ep.time_step = 1e-6;

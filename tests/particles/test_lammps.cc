@@ -207,9 +207,11 @@ namespace
   /// state with contacts, the materials by the side of the interface,
   /// random velocities and angular velocities, the wall halves at +-V/2;
   /// a fresh engine (no contact history: LAMMPS's data file carries none)
-  /// with @p frictions and @p mixing.
+  /// with @p frictions, @p mixing and the tangential @p convention.
   Engine cylinder_state(const std::vector<double> &frictions,
-                        const std::string &mixing, CylinderFrame &frame)
+                        const std::string &mixing, CylinderFrame &frame,
+                        const TangentialConvention convention =
+                          TangentialConvention::gran_hooke_history)
   {
     const std::string text =
       "subsection Particles\n set Number = 600\n set Seed = 4\nend\n"
@@ -250,6 +252,7 @@ namespace
     law.friction = frictions;
     law.mixing = mixing == "arithmetic mean" ? FrictionMixing::arithmetic_mean :
                                                FrictionMixing::minimum;
+    law.tangential_convention = convention;
     std::vector<Wall> walls(2);
     walls[0].velocity = {0., 0., 0.5 * V};
     walls[1].velocity = {0., 0., -0.5 * V};
@@ -344,7 +347,8 @@ namespace
     const ContactCoefficients c = m.coefficients();
     std::vector<Vec3> t(p.size(), Vec3{}), tn(p.size(), Vec3{});
     with_contact_law(m.parameters().normal_law, m.parameters().damping,
-                     !m.frictionless(), [&](auto law) {
+                     !m.frictionless(), m.parameters().tangential_convention,
+                     [&](auto law) {
       using Law = decltype(law);
       for (std::size_t i = 0; i < p.size(); ++i)
         for (std::uint32_t k = list.start[i]; k < list.start[i + 1]; ++k)
@@ -433,30 +437,47 @@ TEST(Lammps, SplitCylinderFirstForcesTwoMaterialsAndWalls)
   EXPECT_GT(dt_native / tscale, 1e-8);
 }
 
-// 300 steps of an identical state without friction (no torque, so pair
-// granular's lever arm plays no part): the restitution dashpot, the heavy
-// wall spheres on fix move against the native frozen ones, the
-// integration; on 1 and 2 processes every sphere's position, velocity and
-// force agree to round-off amplified by the dynamics (as the periodic
-// cross-check). With friction the trajectories part by the lever arm
-// (printed: results/dem-lammps-split-cylinder/README.md).
-TEST(Lammps, SplitCylinderStepsFrictionlessWalls)
+// 300 steps of an identical state, on 1 and 2 processes: every sphere's
+// position, velocity, angular velocity, force and torque agree to
+// round-off amplified by the dynamics (as the periodic cross-check)
+// - without friction (no torque): the restitution dashpot, the heavy wall
+//   spheres on fix move against the native frozen ones, the integration;
+// - with friction (mu = 0, 0.5, minimum) and the native engine under pair
+//   granular's tangential convention (history rotated at its length, force
+//   at the contact point): the deck's law per type pair, the history and
+//   the rotation as well.
+// Under the native default convention (gran/hooke/history) the frictional
+// trajectories part by the lever arm, delta/2R in every torque (printed;
+// results/dem-lammps-split-cylinder/README.md).
+TEST(Lammps, SplitCylinderStepsTwoMaterialsAndWalls)
 {
+  enum Case
+  {
+    frictionless,
+    friction_native_convention,
+    friction_granular_convention
+  };
   for (const unsigned int procs : {1u, 2u})
-    for (const bool friction : {false, true})
+    for (const Case c : {frictionless, friction_native_convention,
+                         friction_granular_convention})
       {
         CylinderFrame frame;
-        Engine e = cylinder_state(friction ? std::vector<double>{0., 0.5} :
-                                             std::vector<double>{0., 0.},
-                                  "minimum", frame);
+        Engine e = cylinder_state(
+          c == frictionless ? std::vector<double>{0., 0.} :
+                              std::vector<double>{0., 0.5},
+          "minimum", frame,
+          c == friction_granular_convention ?
+            TangentialConvention::pair_granular :
+            TangentialConvention::gran_hooke_history);
         e.setup();
         const std::uint64_t steps = 300;
         const auto rows = lammps_cylinder(e, frame, steps, procs);
         e.run(steps);
         const Particles &p = e.particles();
         ASSERT_EQ(rows.size(), p.size());
-        const double fscale = largest(p.f), vscale = largest(p.v);
-        double dx = 0., dv = 0., df = 0.;
+        const double fscale = largest(p.f), vscale = largest(p.v),
+                     wscale = largest(p.w), tscale = largest(p.t);
+        double dx = 0., dv = 0., dw = 0., df = 0., dt = 0.;
         for (std::size_t i = 0; i < p.size(); ++i)
           {
             const TorqueRow &r = rows.at(p.id[i] + 1);
@@ -466,17 +487,33 @@ TEST(Lammps, SplitCylinderStepsFrictionlessWalls)
             int ny;
             dx = std::max(dx, norm(e.box().separation(p.x[i], x, ny)));
             dv = std::max(dv, norm(p.v[i] - r.v));
+            dw = std::max(dw, norm(p.w[i] - r.w));
             df = std::max(df, norm(p.f[i] - r.f));
+            dt = std::max(dt, norm(p.t[i] - r.t));
           }
-        std::cout << procs << " process(es), "
-                  << (friction ? "mu = 0, 0.5" : "frictionless") << ", "
-                  << steps << " steps: |dx| = " << dx
-                  << " m, |dv|/v_max = " << dv / vscale
-                  << ", |df|/f_max = " << df / fscale << "\n";
-        if (friction)
-          continue;
+        const char *name[] = {"frictionless", "mu = 0, 0.5, gran/hooke/history",
+                              "mu = 0, 0.5, pair granular"};
+        std::cout << procs << " process(es), " << name[c] << ", " << steps
+                  << " steps: |dx| = " << dx << " m, |dv|/v_max = " << dv / vscale
+                  << ", |df|/f_max = " << df / fscale;
+        if (c != frictionless)
+          std::cout << ", |dw|/w_max = " << dw / wscale
+                    << ", |dt|/t_max = " << dt / tscale;
+        std::cout << "\n";
+        if (c == friction_native_convention)
+          {
+            // the lever arm's difference is visible
+            EXPECT_GT(df / fscale, 1e-6);
+            continue;
+          }
         EXPECT_LT(dx, 1e-14);
         EXPECT_LT(dv / vscale, 5e-11);
         EXPECT_LT(df / fscale, 5e-11);
+        if (c == friction_granular_convention)
+          {
+            EXPECT_GT(tscale, 0.);
+            EXPECT_LT(dw / wscale, 5e-11);
+            EXPECT_LT(dt / tscale, 5e-11);
+          }
       }
 }

@@ -63,6 +63,21 @@ namespace shearzone::particles
     maximum
   };
 
+  /// Kinematics of the tangential spring: how its history follows the
+  /// contact's rotation and where the tangential force acts.
+  enum class TangentialConvention
+  {
+    /// LAMMPS `pair gran/hooke/history`: s <- s + v_t dt, then projected on
+    /// the tangent plane; torque -R_i n x F_t (the force at the distance
+    /// R_i from the centre)
+    gran_hooke_history,
+    /// LAMMPS `pair granular`: s rotated onto the tangent plane at its
+    /// length (when its normal part exceeds 1e-10 of the Coulomb limit),
+    /// then s <- s + v_t dt; torque -(R_i - delta/2) n x F_t (the force at
+    /// the contact point)
+    pair_granular
+  };
+
   /// Parameters of the contact law (README, "Contact law").
   struct ContactParameters
   {
@@ -85,6 +100,9 @@ namespace shearzone::particles
     std::vector<double> friction{0.5};
     /// rule for contacts between two materials
     FrictionMixing mixing = FrictionMixing::minimum;
+    /// kinematics of the tangential spring
+    TangentialConvention tangential_convention =
+      TangentialConvention::gran_hooke_history;
 
     /// Friction of a contact between materials @p a and @p b.
     double mixed_friction(unsigned int a, unsigned int b) const;

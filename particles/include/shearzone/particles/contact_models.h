@@ -12,7 +12,8 @@
  * the loop has no virtual call and no branch on the model.
  *
  * The arithmetic is LAMMPS `pair gran/hooke/history` term by term
- * (README, "Contact law"). The parts keep the exact expression trees of
+ * (README, "Contact law"); TangentialGranularHistory is the tangential
+ * part of LAMMPS `pair granular` instead. The parts keep the exact expression trees of
  * the single law they replace (the same IEEE operations in the same
  * order; the library has no FMA contraction), so that every instantiation
  * gives the same bits as before and in every pair-kernel variant.
@@ -244,6 +245,9 @@ namespace shearzone::particles
   // Tangential models. Interface:
   //   friction       true if the model has a tangential force (rotation
   //                  is integrated)
+  //   contact_point_lever
+  //                  true if the torque's lever arm is R - delta/2 (the
+  //                  force at the contact point), false for R
   //   force(c, s, g, n, cn, ccel, dt, update, shear, f, tor)
   //                  adds the tangential force to f (f holds the normal
   //                  force ccel del), writes tor and the history shear
@@ -272,6 +276,7 @@ namespace shearzone::particles
   struct TangentialNone
   {
     static constexpr bool friction = false;
+    static constexpr bool contact_point_lever = false;
 
     template <typename C>
     SZ_CONTACT_INLINE static void
@@ -294,6 +299,7 @@ namespace shearzone::particles
   struct TangentialLinearHistory
   {
     static constexpr bool friction = true;
+    static constexpr bool contact_point_lever = false;
 
     template <typename C>
     SZ_CONTACT_INLINE static void
@@ -357,6 +363,88 @@ namespace shearzone::particles
     }
   };
 
+  /**
+   * The tangential part of LAMMPS `pair granular` with `tangential
+   * linear_history` (TangentialConvention::pair_granular), in its order of
+   * operations: with n = del / r, the history s is first rotated onto the
+   * tangent plane at its length, s <- |s| (s - (s.n) n) / |s - (s.n) n|,
+   * where |s.n| k_t exceeds 1e-10 of the Coulomb limit mu |F_n|; then s <-
+   * s + v_t dt; F_t = -(k_t s + c_t v_t); at |F_t| > mu |F_n| the history
+   * becomes -(mu |F_n| F_t / |F_t| + c_t v_t) / k_t and F_t is scaled to
+   * the limit. The torque acts at the contact point (contact_point_lever):
+   * -(R_i - delta/2) n x F_t on i. The same force as
+   * TangentialLinearHistory in a first force evaluation (no history), and
+   * different by the history's rotation and the lever arm afterwards.
+   */
+  struct TangentialGranularHistory
+  {
+    static constexpr bool friction = true;
+    static constexpr bool contact_point_lever = true;
+
+    template <typename C>
+    SZ_CONTACT_INLINE static void
+    force(const C &c, const PairState &s, const ContactGeometry &g,
+          const NormalTerms &n, const double cn, const double ccel,
+          const double dt, const double update, Vec3 &shear, Vec3 &f,
+          Vec3 &tor)
+    {
+      const Vec3 &d = s.del;
+      const double rinv = g.rinv, rsqinv = g.rsqinv;
+      const double kt = c.kt_ratio * n.k;
+      const double ct = c.ct_ratio * cn;
+      const Vec3 vt = s.vr - (g.vnnr * rsqinv) * d;
+      const Vec3 wr = rinv * (s.radi * s.wi + s.radj * s.wj);
+      const Vec3 vtr{vt.x - (d.z * wr.y - d.y * wr.z),
+                     vt.y - (d.x * wr.z - d.z * wr.x),
+                     vt.z - (d.y * wr.x - d.x * wr.y)};
+      const double nx = d.x * rinv, ny = d.y * rinv, nz = d.z * rinv;
+      const double fscrit = s.mu * std::fabs(ccel * g.r);
+      Vec3 sh{shear.x, shear.y, shear.z};
+      // the rotation onto the tangent plane, at the history's length
+      const double rsht = sh.x * nx + sh.y * ny + sh.z * nz;
+      const bool frame = update != 0. && std::fabs(rsht) * kt > 1e-10 * fscrit;
+      const double shrmag = std::sqrt(dot(sh, sh));
+      const Vec3 pr{sh.x - rsht * nx, sh.y - rsht * ny, sh.z - rsht * nz};
+      const double prjmag = std::sqrt(dot(pr, pr));
+      const double scale = prjmag > 0. ? shrmag / prjmag : 0.;
+      sh.x = frame ? pr.x * scale : sh.x;
+      sh.y = frame ? pr.y * scale : sh.y;
+      sh.z = frame ? pr.z * scale : sh.z;
+      const double du = update * dt;
+      sh.x += vtr.x * du;
+      sh.y += vtr.y * du;
+      sh.z += vtr.z * du;
+      Vec3 fs{-kt * sh.x - ct * vtr.x, -kt * sh.y - ct * vtr.y,
+              -kt * sh.z - ct * vtr.z};
+      const double fsm = std::sqrt(dot(fs, fs));
+      if (fsm > fscrit)
+        {
+          if (dot(sh, sh) != 0.)
+            {
+              const double a = -1. / kt;
+              sh.x = a * (fscrit * fs.x / fsm + ct * vtr.x);
+              sh.y = a * (fscrit * fs.y / fsm + ct * vtr.y);
+              sh.z = a * (fscrit * fs.z / fsm + ct * vtr.z);
+              const double ratio = fscrit / fsm;
+              fs.x *= ratio;
+              fs.y *= ratio;
+              fs.z *= ratio;
+            }
+          else
+            fs.x = fs.y = fs.z = 0.;
+        }
+      shear.x = sh.x;
+      shear.y = sh.y;
+      shear.z = sh.z;
+      f.x += fs.x;
+      f.y += fs.y;
+      f.z += fs.z;
+      tor.x = ny * fs.z - nz * fs.y;
+      tor.y = nz * fs.x - nx * fs.z;
+      tor.z = nx * fs.y - ny * fs.x;
+    }
+  };
+
   // ------------------------------------------------------------------
   // The composition.
   // ------------------------------------------------------------------
@@ -375,10 +463,13 @@ namespace shearzone::particles
     using tangential = Tangential;
     /// the force loop integrates rotation and carries history
     static constexpr bool friction = Tangential::friction;
+    /// the torques are -(R_i - delta/2) tor and -(R_j - delta/2) tor
+    static constexpr bool contact_point_lever = Tangential::contact_point_lever;
 
     /**
      * The force on particle i from j, @p f, and the vector @p tor such that
-     * the torques are -R_i tor on i and -R_j tor on j (as in LAMMPS), for a
+     * the torques are -R_i tor on i and -R_j tor on j (as in LAMMPS; R -
+     * delta/2 in place of R where contact_point_lever), for a
      * pair in contact (@p rsq = r^2 < (R_i + R_j)^2). @p shear is the
      * tangential displacement history, updated if @p update (it is not in
      * the first force evaluation of a run, as in LAMMPS): @p update is 1
@@ -414,18 +505,23 @@ namespace shearzone::particles
 
   /**
    * Calls @p f with a value of the ContactLaw type of @p law, @p damping and
-   * @p friction (TangentialLinearHistory, or TangentialNone without
+   * @p friction (TangentialLinearHistory, or TangentialGranularHistory
+   * under TangentialConvention::pair_granular, or TangentialNone without
    * friction): the one run-time dispatch, at set-up; @p f instantiates
    * what it needs for that type.
    */
   template <typename F>
   decltype(auto) with_contact_law(const NormalLaw law,
                                   const DampingMode damping,
-                                  const bool friction, F &&f)
+                                  const bool friction,
+                                  const TangentialConvention convention,
+                                  F &&f)
   {
     const auto by_tangential = [&](auto normal, auto damp) -> decltype(auto) {
       using N = decltype(normal);
       using D = decltype(damp);
+      if (friction && convention == TangentialConvention::pair_granular)
+        return f(ContactLaw<N, D, TangentialGranularHistory>{});
       if (friction)
         return f(ContactLaw<N, D, TangentialLinearHistory>{});
       return f(ContactLaw<N, D, TangentialNone>{});

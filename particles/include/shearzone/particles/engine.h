@@ -376,6 +376,10 @@ namespace shearzone::particles
     BoxServo servo;
     NeighbourList list;
     std::vector<Vec3> shear, fpair, tpair;
+    /// delta / 2 of each entry, the lever arm's offset of a contact-point
+    /// law (TangentialConvention::pair_granular; empty otherwise): written
+    /// by the pair loop and read by the sums of the same pass
+    std::vector<double> lever_offset;
     std::vector<double> virial_yy;
     /// f_y del_y of each list entry (scratch of the pair loop)
     std::vector<double> virial_pair;
@@ -389,6 +393,8 @@ namespace shearzone::particles
     std::uint64_t n_steps = 0, builds = 0;
     double ke_max = 0.;
     bool has_walls = false, rotation = false, ready = false;
+    /// the torques act at the contact point (R - delta/2)
+    bool contact_lever = false;
     /// force_pass of the run's contact law without and with Lees-Edwards
     /// shear (choose_contact_law)
     using ForcePass = Pass (Engine::*)(bool, bool, bool, std::uint64_t);
