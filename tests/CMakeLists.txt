@@ -92,11 +92,14 @@ target_link_libraries(test_calibration_core shearzone_calibration_core
   GTest::gtest_main)
 shearzone_discover(test_calibration_core calibration)
 
-# calibration: a tiny plane-shear point, the resume of an interrupted
-# campaign, the report of synthetic points.
+# calibration: a tiny plane-shear point (natively and with its shear in
+# LAMMPS), the resume of an interrupted campaign, the report of synthetic
+# points.
 add_executable(test_calibration support/mpi_main.cc
   calibration/test_campaign.cc)
 target_link_libraries(test_calibration shearzone_calibration GTest::gtest)
+target_compile_definitions(test_calibration PRIVATE
+  SHEARZONE_LAMMPS="${SHEARZONE_LAMMPS}")
 deal_ii_setup_target(test_calibration)
 shearzone_discover(test_calibration calibration)
 

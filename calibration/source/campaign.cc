@@ -72,9 +72,17 @@ namespace shearzone::calibration
                 throw InputError(where + ": '" + word + "' is not key=value. "
                                  "Fix: points like 'mu=0.5 I=1e-3; mu=0 "
                                  "I=1e-3 N=8000' (keys mu, I, N, kappa, "
-                                 "target).");
+                                 "target, engine).");
               const std::string key = word.substr(0, eq);
               const std::string val = word.substr(eq + 1);
+              if (key == "engine")
+                {
+                  if (val != "native" && val != "lammps")
+                    throw InputError(where + ": 'engine=" + val + "' is "
+                                     "neither native nor lammps.");
+                  p.engine = val;
+                  continue;
+                }
               char *end = nullptr;
               const double v = std::strtod(val.c_str(), &end);
               if (val.empty() || *end != '\0' || !std::isfinite(v))
@@ -92,7 +100,8 @@ namespace shearzone::calibration
                 p.target_error = v;
               else
                 throw InputError(where + ": unknown key '" + key +
-                                 "'. Fix: use mu, I, N, kappa or target.");
+                                 "'. Fix: use mu, I, N, kappa, target or "
+                                 "engine.");
             }
           if (!any)
             continue;
@@ -179,6 +188,19 @@ namespace shearzone::calibration
                         "standard errors.");
       prm.declare_entry("Sample strain", "0.005", Double(0.),
                         "Shear strain between two stress samples.");
+      prm.declare_entry(
+        "Engine", "native", Selection("native|lammps"),
+        "Engine of the shear: native, or lammps (LAMMPS pair granular, "
+        "the same law; the compression stays native, then the shear runs "
+        "in LAMMPS: the transient, then segments of 50 samples, each "
+        "continuing from the last one's restart file, until the stopping "
+        "rule below is met). "
+        "LAMMPS points are named ..._lammps.");
+      prm.declare_entry("Processes", "1", Integer(1, 1024),
+                        "LAMMPS processes (mpirun -np) of a LAMMPS point.");
+      prm.declare_entry("LAMMPS command", "lmp", Anything(),
+                        "The LAMMPS executable and its options (e.g. 'lmp "
+                        "-sf omp') for Engine = lammps.");
       prm.declare_entry("Time step", "0.02", Double(0.),
                         "Time step in units of the contact duration t_c, in "
                         "(0, 0.1].");
@@ -213,7 +235,8 @@ namespace shearzone::calibration
 
   bool CampaignParameters::is_check(const PlaneShearParameters &p) const
   {
-    return p.particles != point.particles || p.stiffness != point.stiffness;
+    return p.particles != point.particles || p.stiffness != point.stiffness ||
+           p.engine != point.engine;
   }
 
   CampaignParameters read_campaign(const std::string &file_or_text,
@@ -237,6 +260,9 @@ namespace shearzone::calibration
     c.point.target_error = prm.get_double("Target error");
     c.point.sample_strain = prm.get_double("Sample strain");
     c.point.time_step = prm.get_double("Time step");
+    c.point.engine = prm.get("Engine");
+    c.point.processes = prm.get_integer("Processes");
+    c.point.lammps_command = prm.get("LAMMPS command");
     prm.leave_subsection();
     c.point.check(point_section);
     prm.enter_subsection(campaign_section);

@@ -1,12 +1,14 @@
 #include <shearzone/calibration/plane_shear.h>
 #include <shearzone/calibration/statistics.h>
 #include <shearzone/common/csv.h>
+#include <shearzone/common/errors.h>
 #include <shearzone/common/files.h>
 #include <shearzone/common/hash.h>
 #include <shearzone/common/parameters.h>
 #include <shearzone/common/command.h>
 #include <shearzone/common/revision.h>
 #include <shearzone/particles/io.h>
+#include <shearzone/particles/lammps.h>
 #include <shearzone/particles/run.h>
 #include <shearzone/particles/run_loop.h>
 #include <shearzone/particles/scene.h>
@@ -17,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -168,6 +171,9 @@ namespace shearzone::calibration
       j["target_error"] = s.target_error;
       j["sample_strain"] = s.sample_strain;
       j["time_step"] = s.time_step;
+      j["engine"] = s.engine;
+      if (s.engine == "lammps")
+        j["processes"] = s.processes;
       return j;
     }
 
@@ -196,12 +202,180 @@ namespace shearzone::calibration
       j["particle_steps_per_second"] = r.particle_steps_per_second;
       return j;
     }
+
+    /// A finished LAMMPS segment @p k of @p ldir: its log ends with the
+    /// deck's last line and its restart file was renamed into place.
+    bool segment_finished(const std::string &ldir, const unsigned int k)
+    {
+      const std::string log = ldir + "/log_" + std::to_string(k) + ".lammps";
+      if (!fs::exists(ldir + "/restart_" + std::to_string(k) + ".lammps") ||
+          !fs::exists(log))
+        return false;
+      std::ifstream in(log);
+      std::string line;
+      bool done = false;
+      while (std::getline(in, line))
+        done = done || line.rfind("shearzone: finished", 0) == 0;
+      return done;
+    }
+
+    /**
+     * The shear of a compressed point in LAMMPS (Engine = lammps), from
+     * the native @p engine's state at the start of the shear (streaming
+     * profile added): the transient, then segments of 50 samples, segment
+     * k continuing from segment k - 1's restart file,
+     * each sample taken as the native one (-sigma_xy / p, sigma_yy / p,
+     * volume fraction, contacts per sphere), until the native stopping
+     * rule holds. Finished segments are kept: an interrupted point
+     * continues after its last finished segment. Returns false if
+     * stopped (by @p stopping, or before a segment that would start at or
+     * beyond @p stop_at_strain).
+     */
+    bool shear_in_lammps(const PlaneShearParameters &prm,
+                         const particles::Engine &engine,
+                         const std::string &dir,
+                         const std::function<bool()> &stopping,
+                         const double stop_at_strain,
+                         const std::function<void(const std::string &)> &log,
+                         std::vector<ShearSample> &samples,
+                         PlaneShearResult &result, double &lammps_seconds,
+                         std::uint64_t &lammps_steps)
+    {
+      const std::string tag = "[" + prm.name() + "] ";
+      const std::string ldir = dir + "/lammps";
+      fs::create_directories(ldir);
+      const double gdot = shear_rate(prm);
+      const double dt = engine.parameters().time_step;
+      const unsigned int n_types = 1;
+      const std::uint64_t per_sample = std::max<std::uint64_t>(
+        1, static_cast<std::uint64_t>(
+             std::llround(prm.sample_strain / (gdot * dt))));
+      const double strain_end = prm.transient_strain + prm.maximum_strain;
+      const double strain_min = prm.transient_strain + prm.minimum_strain;
+      // LAMMPS's streaming profile (temp/deform, remap v) is 0 at y = 0;
+      // the native one is centred: the same flow, shifted by gdot L_y / 2
+      const double shift = 0.5 * gdot * engine.box().length.y;
+      write_file_atomically(ldir + "/system.data",
+                            particles::periodic_data_file(engine, n_types,
+                                                          true, shift));
+      samples.clear();
+      lammps_seconds = 0.;
+      lammps_steps = 0;
+      unsigned int k = 0;
+      for (;; ++k)
+        {
+          const std::string series =
+            ldir + "/series_" + std::to_string(k) + ".txt";
+          const bool finished = segment_finished(ldir, k);
+          if (!finished)
+            {
+              const double strain_now =
+                samples.empty() ? 0. : samples.back().strain;
+              if (stopping() || strain_now >= stop_at_strain)
+                return false;
+              particles::PlaneShearDeck deck;
+              deck.shear_rate = gdot;
+              deck.pressure = pressure;
+              deck.servo_rate = prm.servo_rate / inertial_time;
+              deck.sample_interval = per_sample;
+              const double strain0 = samples.empty() ? 0. : samples.back().strain;
+              // the first segment is the transient, in which L_y changes
+              // by the shear's dilatancy (about 2 %); fix deform tilts the
+              // box at gdot times L_y at the segment's start, so that the
+              // later, shorter segments keep the shear rate within the
+              // servo's fluctuations of L_y
+              const std::uint64_t n_samples =
+                k == 0 ? std::max<std::uint64_t>(
+                           1, static_cast<std::uint64_t>(std::ceil(
+                                prm.transient_strain / prm.sample_strain -
+                                1e-9))) :
+                         50;
+              deck.steps = n_samples * per_sample;
+              deck.strain_before = strain0;
+              deck.continues = k > 0;
+              deck.input = "in_" + std::to_string(k) + ".lammps";
+              deck.series = "series_" + std::to_string(k) + ".txt";
+              deck.restart_in =
+                k > 0 ? "restart_" + std::to_string(k - 1) + ".lammps" : "";
+              deck.restart_out = "restart_" + std::to_string(k) + ".lammps";
+              const std::string script =
+                particles::plane_shear_script(engine, deck);
+              write_file_atomically(ldir + "/" + deck.input, script);
+              const std::string lg = "log_" + std::to_string(k) + ".lammps";
+              const std::vector<std::string> argv =
+                particles::lammps_command_line(prm.lammps_command,
+                                               prm.processes, deck.input, lg);
+              log(tag + "LAMMPS segment " + std::to_string(k) + " on " +
+                  std::to_string(prm.processes) + " process(es), strain " +
+                  number(strain0) + " to " +
+                  number(strain0 + n_samples * prm.sample_strain));
+              const ProcessResult r = run_process(
+                argv, ldir + "/screen_" + std::to_string(k) + ".txt",
+                particles::lammps_process_options(ldir));
+              if (!r.ok())
+                {
+                  if (stopping())
+                    return false;
+                  if (!fs::exists(ldir + "/" + lg))
+                    throw NumericalFailure(
+                      "Point " + prm.name() + ": LAMMPS did not start ('" +
+                      prm.lammps_command + "', exit status " +
+                      std::to_string(r.exit_code) + "; see " + ldir +
+                      "/screen_" + std::to_string(k) +
+                      ".txt). Fix: 'LAMMPS command' in subsection 'Plane "
+                      "shear' naming an executable on the PATH.");
+                  particles::check_lammps_log(ldir + "/" + lg,
+                                              "shearzone: finished");
+                  throw NumericalFailure(
+                    "Point " + prm.name() + ": LAMMPS exited with status " +
+                    std::to_string(r.exit_code) + "; see " + ldir + "/" + lg);
+                }
+              particles::check_lammps_log(ldir + "/" + lg,
+                                          "shearzone: finished");
+            }
+          const particles::LammpsLoopTimes t = particles::lammps_loop_times(
+            ldir + "/log_" + std::to_string(k) + ".lammps");
+          lammps_seconds += t.seconds;
+          lammps_steps += t.steps;
+          // each segment also prints the row of its first step, the last
+          // one of the segment before (or strain 0): not a new sample
+          const double strain_before =
+            samples.empty() ? 0. : samples.back().strain;
+          for (const auto &row : particles::read_plane_shear_series(series))
+            {
+              if (row.strain <= strain_before + 0.5 * prm.sample_strain)
+                continue;
+              ShearSample q;
+              q.strain = row.strain;
+              q.shear_stress = -row.stress[3] / pressure;
+              q.normal_stress = row.stress[1] / pressure;
+              q.volume_fraction = row.volume_fraction;
+              q.coordination = row.coordination;
+              samples.push_back(q);
+            }
+          if (samples.empty())
+            throw NumericalFailure(
+              "Point " + prm.name() + ": the LAMMPS segment " +
+              std::to_string(k) + " wrote no samples (" + series + ").");
+          const double strain = samples.back().strain;
+          if (strain + 1e-9 >= strain_min)
+            {
+              result = analyse(prm, samples);
+              if (result.reached_target || strain + 1e-9 >= strain_end)
+                return true;
+            }
+          if (finished)
+            log(tag + "LAMMPS segment " + std::to_string(k) +
+                " finished before, strain " + number(strain));
+        }
+    }
   } // namespace
 
   std::string PlaneShearParameters::name() const
   {
     return "mu" + number(friction) + "_I" + number(inertial_number) + "_N" +
-           std::to_string(particles) + "_kappa" + number(stiffness);
+           std::to_string(particles) + "_kappa" + number(stiffness) +
+           (engine == "lammps" ? "_lammps" : "");
   }
 
   std::uint64_t PlaneShearParameters::physics_hash() const
@@ -211,6 +385,10 @@ namespace shearzone::calibration
     s << friction << ' ' << inertial_number << ' ' << particles << ' '
       << stiffness << ' ' << restitution << ' ' << radius_ratio << ' ' << seed
       << ' ' << servo_rate << ' ' << sample_strain << ' ' << time_step;
+    // the native engine keeps the hashes of the points measured before
+    // the engine could be chosen
+    if (engine != "native")
+      s << ' ' << engine;
     return fnv1a(s.str());
   }
 
@@ -464,6 +642,40 @@ namespace shearzone::calibration
         start_shear(engine, gdot);
         phase = "shear";
         loop.save();
+      }
+
+    if (prm.engine == "lammps")
+      {
+        double seconds = 0.;
+        std::uint64_t steps = 0;
+        const bool done =
+          shear_in_lammps(prm, engine, dir, stopping, control.stop_at_strain,
+                          log, samples, result, seconds, steps);
+        loop.saved();
+        if (!done)
+          {
+            log(tag + "stopped; it continues after its last finished "
+                      "LAMMPS segment");
+            return PointStatus::interrupted;
+          }
+        result.compression_time = compression_time;
+        result.steps = engine.steps() + steps;
+        result.wall_seconds = wall_before + loop.elapsed();
+        result.particle_steps_per_second =
+          seconds > 0. ? steps * n / seconds : 0.;
+        write_result(prm, dir, result);
+        std::ostringstream o;
+        o << tag << "mu_eff = " << std::setprecision(4) << result.mu_eff
+          << " +- " << std::setprecision(2) << result.mu_eff_error
+          << " over strain " << std::setprecision(3) << result.averaged_strain
+          << " (LAMMPS, "
+          << (result.reached_target ? "target reached" : "maximum strain")
+          << "), volume fraction " << std::setprecision(4)
+          << result.volume_fraction << ", I = " << std::setprecision(3)
+          << result.inertial_number << ", "
+          << particles::format_seconds(result.wall_seconds);
+        log(o.str());
+        return PointStatus::finished;
       }
 
     // the shear, one sample per chunk, until the stopping rule is met or

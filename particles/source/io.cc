@@ -2,6 +2,7 @@
 #include <shearzone/common/hash.h>
 #include <shearzone/common/parameters.h>
 #include <shearzone/particles/io.h>
+#include <shearzone/particles/lammps.h>
 
 #include <hdf5.h>
 #include <hdf5_hl.h>
@@ -500,35 +501,10 @@ namespace shearzone::particles
     if (!(box.periodic[0] && box.periodic[1] && box.periodic[2]))
       throw InputError("The LAMMPS export needs a periodic box.");
     fs::create_directories(dir);
-    std::ostringstream d;
-    d << std::setprecision(17);
-    double tilt = box.offset;
-    if (tilt > 0.5 * box.length.x)
-      tilt -= box.length.x;
-    d << "shearzone DEM export: " << p.size() << " spheres, t = "
-      << engine.time() << " s\n\n"
-      << p.size() << " atoms\n"
-      << cp.friction.size() << " atom types\n\n"
-      << "0 " << box.length.x << " xlo xhi\n"
-      << "0 " << box.length.y << " ylo yhi\n"
-      << "0 " << box.length.z << " zlo zhi\n";
-    if (box.lees_edwards)
-      d << tilt << " 0 0 xy xz yz\n";
-    d << "\nAtoms # sphere\n\n";
-    for (std::size_t i = 0; i < p.size(); ++i)
-      {
-        const double r = p.radius[i];
-        const double rho = p.mass[i] / (4. / 3. * M_PI * r * r * r);
-        d << p.id[i] + 1 << ' ' << p.material[i] + 1 << ' ' << 2. * r << ' '
-          << rho << ' ' << p.x[i].x << ' ' << p.x[i].y << ' ' << p.x[i].z
-          << '\n';
-      }
-    d << "\nVelocities\n\n";
-    for (std::size_t i = 0; i < p.size(); ++i)
-      d << p.id[i] + 1 << ' ' << p.v[i].x << ' ' << p.v[i].y << ' '
-        << p.v[i].z << ' ' << p.w[i].x << ' ' << p.w[i].y << ' ' << p.w[i].z
-        << '\n';
-    write_file_atomically(dir + "/system.data", d.str());
+    write_file_atomically(
+      dir + "/system.data",
+      periodic_data_file(engine,
+                         static_cast<unsigned int>(cp.friction.size()), true));
 
     std::ostringstream s;
     s << std::setprecision(17);

@@ -582,3 +582,165 @@ namespace shearzone::particles
                      "lammps` wrote (OUTPUT/lammps).");
   }
 } // namespace shearzone::particles
+
+namespace shearzone::particles
+{
+  std::string periodic_data_file(const Engine &engine,
+                                 const unsigned int n_types,
+                                 const bool velocities, const double vx_shift)
+  {
+    const Particles &p = engine.particles();
+    const Box &box = engine.box();
+    if (!(box.periodic[0] && box.periodic[1] && box.periodic[2]))
+      throw InputError("A LAMMPS periodic data file needs a box periodic in "
+                       "x, y and z. Fix: 'set Walls = none' in subsection "
+                       "'Box'.");
+    for (const auto g : p.group)
+      if (g != 0)
+        throw InputError("A LAMMPS periodic data file holds free spheres "
+                         "only. Fix: 'set Walls = none' in subsection "
+                         "'Box'.");
+    for (const auto m : p.material)
+      if (m >= n_types)
+        throw InputError("A sphere of material " + std::to_string(m) +
+                         " where the contact law has " +
+                         std::to_string(n_types) +
+                         " materials. Fix: one 'Contact/Friction' value per "
+                         "material.");
+    double tilt = box.offset;
+    if (tilt > 0.5 * box.length.x)
+      tilt -= box.length.x;
+    std::ostringstream d;
+    d << std::setprecision(17);
+    d << "shearzone DEM state: " << p.size() << " spheres, t = "
+      << engine.time() << " s\n\n"
+      << p.size() << " atoms\n"
+      << n_types << " atom types\n\n"
+      << "0 " << box.length.x << " xlo xhi\n"
+      << "0 " << box.length.y << " ylo yhi\n"
+      << "0 " << box.length.z << " zlo zhi\n"
+      << tilt << " 0 0 xy xz yz\n"
+      << "\nAtoms # sphere\n\n";
+    for (std::size_t i = 0; i < p.size(); ++i)
+      {
+        const double r = p.radius[i];
+        const double rho = p.mass[i] / (4. / 3. * M_PI * r * r * r);
+        d << p.id[i] + 1 << ' ' << p.material[i] + 1 << ' ' << 2. * r << ' '
+          << rho << ' ' << p.x[i].x << ' ' << p.x[i].y << ' ' << p.x[i].z
+          << '\n';
+      }
+    if (velocities)
+      {
+        d << "\nVelocities\n\n";
+        for (std::size_t i = 0; i < p.size(); ++i)
+          d << p.id[i] + 1 << ' ' << p.v[i].x + vx_shift << ' ' << p.v[i].y
+            << ' ' << p.v[i].z << ' ' << p.w[i].x << ' ' << p.w[i].y << ' '
+            << p.w[i].z << '\n';
+      }
+    return d.str();
+  }
+
+  std::string plane_shear_script(const Engine &engine,
+                                 const PlaneShearDeck &deck)
+  {
+    const ContactModel &model = engine.model();
+    const unsigned int n_types =
+      static_cast<unsigned int>(model.parameters().friction.size());
+    const double dt = engine.parameters().time_step;
+    const double P = deck.pressure, g = deck.servo_rate;
+    if (!(P > 0. && g >= 0. && deck.shear_rate > 0. && deck.steps > 0 &&
+          deck.sample_interval > 0))
+      throw InputError("A plane-shear deck needs a pressure > 0, a servo "
+                       "rate >= 0, a shear rate > 0 and steps > 0 (given " +
+                       number(P) + ", " + number(g) + ", " +
+                       number(deck.shear_rate) + ", " +
+                       std::to_string(deck.steps) + ").");
+    double solid = 0.;
+    for (const double r : engine.particles().radius)
+      solid += 4. / 3. * M_PI * r * r * r;
+    std::ostringstream s;
+    s << std::setprecision(17)
+      << "# shearzone: plane shear of a periodic box at controlled normal "
+         "stress, one segment\n"
+      << "units si\natom_style sphere\natom_modify map array\n"
+      << "boundary p p p\ncomm_modify vel yes\n";
+    if (deck.continues)
+      s << "read_restart " << deck.restart_in << "\n";
+    else
+      s << "read_data system.data\n";
+    s << "\n# the contact law per type pair (type = material + 1)\n"
+      << "pair_style granular\n"
+      << granular_pair_coefficients(model, n_types)
+      << "neighbor " << engine.parameters().skin << " bin\n"
+      << "neigh_modify delay 0 every 1 check yes\n"
+      << "timestep " << dt << "\n"
+      << "fix integrate all nve/sphere\n"
+      << "\n# the stress of the last force evaluation, streaming profile "
+         "removed; the servo\n# scales L_y by 1 + dt g (sigma_yy - p) / p "
+         "after every step, the shear\n# tilts the box at the shear rate "
+         "(one fix deform, remap v)\n"
+      << "compute tdef all temp/deform\n"
+      << "compute p all pressure tdef\n"
+      << "fix stress all ave/time 1 1 1 c_p[1] c_p[2] c_p[3] c_p[4] c_p[5] "
+         "c_p[6]\n"
+      << "variable ratio equal 1+" << dt * g << "*(f_stress[2]-" << P << ")/"
+      << P << "\n"
+      << "variable zero equal 0\n"
+      << "variable L0 equal $(ly:%.17g)\n"
+      << "variable dL equal ly*v_ratio-v_L0\n"
+      << "fix shear all deform 1 xy erate " << deck.shear_rate
+      << " y variable v_dL v_zero remap v flip yes\n"
+      << "compute contacts all contact/atom\n"
+      << "compute z all reduce ave c_contacts\n"
+      << "variable step0 equal $(step)\n"
+      << "variable strain equal " << deck.strain_before << "+(step-v_step0)*"
+      << dt * deck.shear_rate << "\n"
+      << "variable phi equal " << solid << "/vol\n"
+      << "thermo_style custom step time f_stress[2] f_stress[4] c_z ly\n"
+      << "thermo_modify norm no\n"
+      << "thermo " << std::max<std::uint64_t>(deck.steps / 20, 1) << "\n"
+      << "fix series all print " << deck.sample_interval
+      << " \"$(v_strain:%.17g) $(f_stress[1]:%.17g) $(f_stress[2]:%.17g) "
+         "$(f_stress[3]:%.17g) $(f_stress[4]:%.17g) $(f_stress[5]:%.17g) "
+         "$(f_stress[6]:%.17g) $(v_phi:%.17g) $(c_z:%.17g) $(ly:%.17g)\" "
+         "file "
+      << deck.series << " screen no\n"
+      << "run " << deck.steps << "\n"
+      << "write_restart " << deck.restart_out << ".new\n"
+      << "shell mv " << deck.restart_out << ".new " << deck.restart_out << "\n"
+      << "print \"shearzone: finished\"\n";
+    return s.str();
+  }
+
+  std::vector<PlaneShearRow> read_plane_shear_series(const std::string &file)
+  {
+    std::ifstream in(file);
+    if (!in)
+      throw NumericalFailure("The LAMMPS series '" + file +
+                             "' is missing: the run ended before its first "
+                             "row.");
+    std::vector<PlaneShearRow> rows;
+    std::string line;
+    while (std::getline(in, line))
+      {
+        if (line.empty() || line[0] == '#')
+          continue;
+        std::istringstream l(line);
+        PlaneShearRow r;
+        l >> r.strain;
+        for (double &x : r.stress)
+          l >> x;
+        l >> r.volume_fraction >> r.coordination >> r.ly;
+        bool finite = std::isfinite(r.strain) &&
+                      std::isfinite(r.volume_fraction) &&
+                      std::isfinite(r.coordination) && std::isfinite(r.ly);
+        for (const double x : r.stress)
+          finite = finite && std::isfinite(x);
+        if (l.fail() || !finite)
+          throw NumericalFailure("A bad row in the LAMMPS series '" + file +
+                                 "': " + line);
+        rows.push_back(r);
+      }
+    return rows;
+  }
+} // namespace shearzone::particles

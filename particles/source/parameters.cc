@@ -531,9 +531,11 @@ namespace shearzone::particles
         if (!cyl)
           throw InputError("'Engine = lammps' in subsection 'Run' covers the "
                            "split cylinder only (Box/Walls = split cylinder), "
-                           "not '" + box.walls + "'. Fix: 'Engine = native', "
-                           "or 'Output/LAMMPS export = true' for an export of "
-                           "a periodic box.");
+                           "not '" + box.walls + "'. Fix: 'Engine = native'; "
+                           "a plane-shear point runs its shear in LAMMPS "
+                           "through `shearzone calibrate` ('Plane shear/Engine "
+                           "= lammps'), and 'Output/LAMMPS export = true' "
+                           "exports a periodic box.");
         if (!output.restart_file.empty() || !cylinder.compressed_state.empty())
           throw InputError("'Output/Restart file' and 'Split cylinder/"
                            "Compressed state' are native checkpoints; a LAMMPS "

@@ -9,7 +9,9 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <fstream>
 #include <sstream>
 
@@ -200,4 +202,80 @@ TEST(Campaign, MismatchedCheckpointRefused)
       EXPECT_NE(std::string(e.what()).find("hash"), std::string::npos)
         << e.what();
     }
+}
+
+// The shear of a point in LAMMPS (Engine = lammps, pair granular), from
+// the native compression: the tiny point's mu_eff as the native point's
+// within 3 combined standard errors (the two are independent trajectories
+// after the first steps), sigma_yy = p, the imposed I; an interrupted point continues after its last finished segment
+// and gives the uninterrupted answer bitwise; a missing executable is a
+// clear failure without a result. Skipped where `lmp` was not found.
+TEST(PlaneShearLammps, TinyPointAgreesWithNativeAndContinues)
+{
+  const std::string lmp = SHEARZONE_LAMMPS;
+  if (lmp.find("NOTFOUND") != std::string::npos)
+    GTEST_SKIP() << "LAMMPS (`lmp`) was not found at configure time: "
+                    "install it (Debian: lammps) and configure again";
+  PlaneShearParameters native = tiny(0.5), lammps = tiny(0.5);
+  lammps.engine = "lammps";
+  lammps.lammps_command = lmp;
+  EXPECT_EQ(lammps.name(), native.name() + "_lammps");
+  EXPECT_NE(lammps.physics_hash(), native.physics_hash());
+  fs::remove_all("calibration-lammps-native");
+  fs::remove_all("calibration-lammps");
+  fs::remove_all("calibration-lammps-resumed");
+  PlaneShearResult n, l;
+  ASSERT_EQ(run_point(native, "calibration-lammps-native", quiet(), n),
+            PointStatus::finished);
+  ASSERT_EQ(run_point(lammps, "calibration-lammps", quiet(), l),
+            PointStatus::finished);
+  std::cout << "native mu_eff " << n.mu_eff << " +- " << n.mu_eff_error
+            << ", LAMMPS " << l.mu_eff << " +- " << l.mu_eff_error
+            << "; volume fraction " << n.volume_fraction << ", "
+            << l.volume_fraction << "\n";
+  const auto z = [](double a, double ea, double b, double eb) {
+    return std::fabs(a - b) / std::sqrt(ea * ea + eb * eb);
+  };
+  EXPECT_LT(z(n.mu_eff, n.mu_eff_error, l.mu_eff, l.mu_eff_error), 3.);
+  // the tiny box's volume fraction wanders over strains longer than its
+  // window: compared within 1 % (the statistical comparison is the
+  // calibration's point of 2000 spheres, results/dem-lammps-plane-shear)
+  EXPECT_NEAR(l.volume_fraction, n.volume_fraction, 0.01 * n.volume_fraction);
+  EXPECT_NEAR(l.normal_stress, 1., 0.03);
+  EXPECT_NEAR(l.inertial_number, 0.1, 0.003);
+  EXPECT_GE(l.averaged_strain, 1.);
+  EXPECT_GT(l.steps, 0u);
+  EXPECT_NE(slurp("calibration-lammps/result.json").find("\"engine\": \"lammps\""),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists("calibration-lammps/samples.csv"));
+  // stopped after its first segment (the transient, to strain 0.5), then
+  // continued
+  PointControl half = quiet();
+  half.stop_at_strain = 0.4;
+  PlaneShearResult r;
+  ASSERT_EQ(run_point(lammps, "calibration-lammps-resumed", half, r),
+            PointStatus::interrupted);
+  ASSERT_FALSE(fs::exists("calibration-lammps-resumed/result.json"));
+  ASSERT_TRUE(fs::exists("calibration-lammps-resumed/lammps/restart_0.lammps"));
+  ASSERT_FALSE(fs::exists("calibration-lammps-resumed/lammps/log_1.lammps"));
+  ASSERT_EQ(run_point(lammps, "calibration-lammps-resumed", quiet(), r),
+            PointStatus::finished);
+  EXPECT_EQ(r.mu_eff, l.mu_eff);
+  EXPECT_EQ(r.mu_eff_error, l.mu_eff_error);
+  EXPECT_EQ(r.samples, l.samples);
+  // a missing executable
+  PlaneShearParameters bad = lammps;
+  bad.lammps_command = "/nonexistent/lmp";
+  fs::remove_all("calibration-lammps-bad");
+  try
+    {
+      run_point(bad, "calibration-lammps-bad", quiet(), r);
+      ADD_FAILURE() << "a missing LAMMPS executable was not reported";
+    }
+  catch (const std::exception &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("LAMMPS command"), std::string::npos)
+        << e.what();
+    }
+  EXPECT_FALSE(fs::exists("calibration-lammps-bad/result.json"));
 }

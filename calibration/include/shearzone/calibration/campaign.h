@@ -45,7 +45,8 @@ namespace shearzone::calibration
     /// (cheapest first, so that an interrupted campaign has whole
     /// frictions early).
     std::vector<PlaneShearParameters> points() const;
-    /// True if @p p is a check (its N or kappa differ from the defaults):
+    /// True if @p p is a check (its N, kappa or engine differ from the
+    /// defaults):
     /// reported in checks.csv, not used in the fits.
     bool is_check(const PlaneShearParameters &p) const;
   };

@@ -54,8 +54,15 @@ namespace shearzone::calibration
     double sample_strain = 5e-3;
     /// time step in units of the contact duration t_c
     double time_step = 0.02;
+    /// engine of the shear: "native", or "lammps" (the compression is
+    /// native either way; the shear then runs in LAMMPS in segments)
+    std::string engine = "native";
+    /// LAMMPS processes (mpirun -np) and command (engine "lammps")
+    unsigned int processes = 1;
+    std::string lammps_command = "lmp";
 
-    /// Directory name of the point: mu<mu>_I<I>_N<N>_kappa<kappa>.
+    /// Directory name of the point: mu<mu>_I<I>_N<N>_kappa<kappa>, with
+    /// _lammps for the LAMMPS engine.
     std::string name() const;
     /// Hash of what determines the trajectory (checkpoints).
     std::uint64_t physics_hash() const;

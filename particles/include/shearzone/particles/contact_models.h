@@ -288,6 +288,20 @@ namespace shearzone::particles
     }
   };
 
+  /// The tangential relative velocity at the contact point, v_t = v_r -
+  /// v_n - ((R_i w_i + R_j w_j) / r) x del, the same for both tangential
+  /// conventions (LAMMPS's expression tree).
+  SZ_CONTACT_INLINE Vec3 contact_point_velocity(const PairState &s,
+                                                const ContactGeometry &g)
+  {
+    const Vec3 &d = s.del;
+    const Vec3 vt = s.vr - (g.vnnr * g.rsqinv) * d;
+    const Vec3 wr = g.rinv * (s.radi * s.wi + s.radj * s.wj);
+    return Vec3{vt.x - (d.z * wr.y - d.y * wr.z),
+                vt.y - (d.x * wr.z - d.z * wr.x),
+                vt.z - (d.y * wr.x - d.x * wr.y)};
+  }
+
   /**
    * Linear spring with history and a dashpot, Coulomb limit (Cundall-Strack
    * as LAMMPS gran/hooke/history): s <- s + v_t dt, projected on the
@@ -312,11 +326,7 @@ namespace shearzone::particles
       const double rinv = g.rinv, rsqinv = g.rsqinv;
       const double kt = c.kt_ratio * n.k;
       const double ct = c.ct_ratio * cn;
-      const Vec3 vt = s.vr - (g.vnnr * rsqinv) * d;
-      const Vec3 wr = rinv * (s.radi * s.wi + s.radj * s.wj);
-      const Vec3 vtr{vt.x - (d.z * wr.y - d.y * wr.z),
-                     vt.y - (d.x * wr.z - d.z * wr.x),
-                     vt.z - (d.y * wr.x - d.x * wr.y)};
+      const Vec3 vtr = contact_point_velocity(s, g);
       // the history in a local, so that the kernel has no conditional
       // stores and the flat pair loop vectorises (if-converted)
       Vec3 sh{shear.x, shear.y, shear.z};
@@ -389,14 +399,10 @@ namespace shearzone::particles
           Vec3 &tor)
     {
       const Vec3 &d = s.del;
-      const double rinv = g.rinv, rsqinv = g.rsqinv;
+      const double rinv = g.rinv;
       const double kt = c.kt_ratio * n.k;
       const double ct = c.ct_ratio * cn;
-      const Vec3 vt = s.vr - (g.vnnr * rsqinv) * d;
-      const Vec3 wr = rinv * (s.radi * s.wi + s.radj * s.wj);
-      const Vec3 vtr{vt.x - (d.z * wr.y - d.y * wr.z),
-                     vt.y - (d.x * wr.z - d.z * wr.x),
-                     vt.z - (d.y * wr.x - d.x * wr.y)};
+      const Vec3 vtr = contact_point_velocity(s, g);
       const double nx = d.x * rinv, ny = d.y * rinv, nz = d.z * rinv;
       const double fscrit = s.mu * std::fabs(ccel * g.r);
       Vec3 sh{shear.x, shear.y, shear.z};

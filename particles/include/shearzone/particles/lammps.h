@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <fstream>
+#include <array>
 #include <map>
 #include <string>
 #include <vector>
@@ -186,4 +187,72 @@ namespace shearzone::particles
   /// The counts and steps of a written deck (from its header), for an
   /// import; throws InputError if @p dir holds no deck.
   CylinderDeck read_cylinder_deck(const std::string &dir);
+  /**
+   * The LAMMPS data file (atom_style sphere) of the spheres of @p engine in
+   * its periodic box: ids = native id + 1, type = material + 1 of
+   * @p n_types, diameter, density, positions; a triclinic box whose tilt
+   * xy is the Lees-Edwards offset (wrapped into [-L_x/2, L_x/2]); with
+   * @p velocities a Velocities section, each x velocity shifted by
+   * @p vx_shift (m/s).
+   */
+  std::string periodic_data_file(const Engine &engine, unsigned int n_types,
+                                 bool velocities, double vx_shift = 0.);
+
+  /// The shear at controlled normal stress of a periodic box in LAMMPS.
+  struct PlaneShearDeck
+  {
+    /// shear rate dv_x/dy (1/s)
+    double shear_rate = 0.;
+    /// target sigma_yy (Pa)
+    double pressure = 0.;
+    /// servo rate g (1/s): L_y <- L_y (1 + dt g (sigma_yy - p) / p) each
+    /// step, the native box servo
+    double servo_rate = 0.;
+    /// steps of this segment, and between two rows of its series
+    std::uint64_t steps = 0, sample_interval = 1;
+    /// shear strain before this segment (its series continues from it)
+    double strain_before = 0.;
+    /// the segment continues from the restart file @p restart_in (else it
+    /// starts from `system.data`)
+    bool continues = false;
+    /// file names: this segment's input script, series, the restart file
+    /// it reads and the one it writes
+    std::string input = "in.lammps", series = "series.txt",
+                restart_in = "restart.lammps", restart_out = "restart.lammps";
+  };
+
+  /**
+   * The input script of one segment of a plane shear (@p deck) of the
+   * spheres of @p engine (the contact law, time step and skin; its state
+   * in `system.data`, periodic_data_file()): pair granular per type pair
+   * (the native law under `Tangential convention = pair granular`),
+   * nve/sphere, the Lees-Edwards shear and the normal-stress servo as one
+   * `fix deform` (xy erate, y from the servo, remap v: the velocities of
+   * spheres crossing the y boundaries shifted by the shear), the stress
+   * from `compute pressure` with the streaming profile removed
+   * (temp/deform), a series row every sample_interval steps (strain, the
+   * six stress components in Pa, compression positive, volume fraction,
+   * contacts per sphere, L_y), the restart file restart_out written at
+   * the end (through a rename, so that an interrupted segment leaves the
+   * last one whole) and the line "shearzone: finished".
+   */
+  std::string plane_shear_script(const Engine &engine,
+                                 const PlaneShearDeck &deck);
+
+  /// One row of a plane-shear segment's series.
+  struct PlaneShearRow
+  {
+    /// shear strain
+    double strain = 0.;
+    /// sigma_xx, sigma_yy, sigma_zz, sigma_xy, sigma_xz, sigma_yz (Pa,
+    /// compression positive, as Measurement's stresses)
+    std::array<double, 6> stress{};
+    /// volume fraction, contacts per sphere, L_y (m)
+    double volume_fraction = 0., coordination = 0., ly = 0.;
+  };
+
+  /// The rows of a series written by plane_shear_script(); throws
+  /// NumericalFailure naming the file for a row that is not finite or
+  /// incomplete.
+  std::vector<PlaneShearRow> read_plane_shear_series(const std::string &file);
 } // namespace shearzone::particles
