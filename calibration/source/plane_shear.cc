@@ -277,6 +277,7 @@ namespace shearzone::calibration
               deck.shear_rate = gdot;
               deck.pressure = pressure;
               deck.servo_rate = prm.servo_rate / inertial_time;
+              deck.frame_velocity = shift;
               deck.sample_interval = per_sample;
               const double strain0 = samples.empty() ? 0. : samples.back().strain;
               // the first segment is the transient, in which L_y changes

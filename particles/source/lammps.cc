@@ -648,10 +648,10 @@ namespace shearzone::particles
       static_cast<unsigned int>(model.parameters().friction.size());
     const double dt = engine.parameters().time_step;
     const double P = deck.pressure, g = deck.servo_rate;
-    if (!(P > 0. && g >= 0. && deck.shear_rate > 0. && deck.steps > 0 &&
+    if (!(P > 0. && g >= 0. && deck.shear_rate >= 0. && deck.steps > 0 &&
           deck.sample_interval > 0))
       throw InputError("A plane-shear deck needs a pressure > 0, a servo "
-                       "rate >= 0, a shear rate > 0 and steps > 0 (given " +
+                       "rate >= 0, a shear rate >= 0 and steps > 0 (given " +
                        number(P) + ", " + number(g) + ", " +
                        number(deck.shear_rate) + ", " +
                        std::to_string(deck.steps) + ").");
@@ -692,6 +692,10 @@ namespace shearzone::particles
       << " y variable v_dL v_zero remap v flip yes\n"
       << "compute contacts all contact/atom\n"
       << "compute z all reduce ave c_contacts\n"
+      << "variable ke atom 0.5*mass*((vx-" << deck.frame_velocity
+      << ")^2+vy^2+vz^2)\n"
+      << "compute ke all reduce sum v_ke\n"
+      << "compute erot all erotate/sphere\n"
       << "variable step0 equal $(step)\n"
       << "variable strain equal " << deck.strain_before << "+(step-v_step0)*"
       << dt * deck.shear_rate << "\n"
@@ -700,9 +704,11 @@ namespace shearzone::particles
       << "thermo_modify norm no\n"
       << "thermo " << std::max<std::uint64_t>(deck.steps / 20, 1) << "\n"
       << "fix series all print " << deck.sample_interval
-      << " \"$(v_strain:%.17g) $(f_stress[1]:%.17g) $(f_stress[2]:%.17g) "
-         "$(f_stress[3]:%.17g) $(f_stress[4]:%.17g) $(f_stress[5]:%.17g) "
-         "$(f_stress[6]:%.17g) $(v_phi:%.17g) $(c_z:%.17g) $(ly:%.17g)\" "
+      << " \"$(time:%.17g) $(v_strain:%.17g) $(f_stress[1]:%.17g) "
+         "$(f_stress[2]:%.17g) $(f_stress[3]:%.17g) $(f_stress[4]:%.17g) "
+         "$(f_stress[5]:%.17g) $(f_stress[6]:%.17g) $(v_phi:%.17g) "
+         "$(c_z:%.17g) $(ly:%.17g) $(c_ke:%.17g) "
+         "$(0.5*(c_tdef[1]+c_tdef[2]+c_tdef[3]):%.17g) $(c_erot:%.17g)\" "
          "file "
       << deck.series << " screen no\n"
       << "run " << deck.steps << "\n"
@@ -727,13 +733,17 @@ namespace shearzone::particles
           continue;
         std::istringstream l(line);
         PlaneShearRow r;
-        l >> r.strain;
+        l >> r.time >> r.strain;
         for (double &x : r.stress)
           l >> x;
-        l >> r.volume_fraction >> r.coordination >> r.ly;
-        bool finite = std::isfinite(r.strain) &&
+        l >> r.volume_fraction >> r.coordination >> r.ly >> r.kinetic_energy >>
+          r.fluctuating_kinetic_energy >> r.rotational_energy;
+        bool finite = std::isfinite(r.time) && std::isfinite(r.strain) &&
                       std::isfinite(r.volume_fraction) &&
-                      std::isfinite(r.coordination) && std::isfinite(r.ly);
+                      std::isfinite(r.coordination) && std::isfinite(r.ly) &&
+                      std::isfinite(r.kinetic_energy) &&
+                      std::isfinite(r.fluctuating_kinetic_energy) &&
+                      std::isfinite(r.rotational_energy);
         for (const double x : r.stress)
           finite = finite && std::isfinite(x);
         if (l.fail() || !finite)

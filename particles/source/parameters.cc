@@ -529,13 +529,16 @@ namespace shearzone::particles
     if (run.engine == "lammps")
       {
         if (!cyl)
-          throw InputError("'Engine = lammps' in subsection 'Run' covers the "
-                           "split cylinder only (Box/Walls = split cylinder), "
-                           "not '" + box.walls + "'. Fix: 'Engine = native'; "
-                           "a plane-shear point runs its shear in LAMMPS "
-                           "through `shearzone calibrate` ('Plane shear/Engine "
-                           "= lammps'), and 'Output/LAMMPS export = true' "
-                           "exports a periodic box.");
+          throw InputError(
+            "'Engine = lammps' in subsection 'Run' covers the split cylinder "
+            "only (Box/Walls = split cylinder), not '" + box.walls +
+            "': a box compressed from a gas on its servo needs the servo's "
+            "affine scaling and the Lees-Edwards shear's velocity remap at "
+            "once, which one LAMMPS fix deform cannot give. Fix: 'Engine = "
+            "native'; a plane-shear point takes its shear (after the native "
+            "compression) to LAMMPS through `shearzone calibrate` with "
+            "'Plane shear/Engine = lammps'; 'Output/LAMMPS export = true' "
+            "exports a periodic box.");
         if (!output.restart_file.empty() || !cylinder.compressed_state.empty())
           throw InputError("'Output/Restart file' and 'Split cylinder/"
                            "Compressed state' are native checkpoints; a LAMMPS "

@@ -212,6 +212,10 @@ namespace shearzone::particles
     std::uint64_t steps = 0, sample_interval = 1;
     /// shear strain before this segment (its series continues from it)
     double strain_before = 0.;
+    /// the x velocity added to every sphere in `system.data`
+    /// (periodic_data_file's vx_shift): the kinetic energy is reported
+    /// without it
+    double frame_velocity = 0.;
     /// the segment continues from the restart file @p restart_in (else it
     /// starts from `system.data`)
     bool continues = false;
@@ -230,9 +234,10 @@ namespace shearzone::particles
    * `fix deform` (xy erate, y from the servo, remap v: the velocities of
    * spheres crossing the y boundaries shifted by the shear), the stress
    * from `compute pressure` with the streaming profile removed
-   * (temp/deform), a series row every sample_interval steps (strain, the
-   * six stress components in Pa, compression positive, volume fraction,
-   * contacts per sphere, L_y), the restart file restart_out written at
+   * (temp/deform), a series row every sample_interval steps (time, strain,
+   * the six stress components in Pa, compression positive, volume
+   * fraction, contacts per sphere, L_y, the kinetic energy, its part
+   * without the streaming profile, the rotational energy), the restart file restart_out written at
    * the end (through a rename, so that an interrupted segment leaves the
    * last one whole) and the line "shearzone: finished".
    */
@@ -242,13 +247,18 @@ namespace shearzone::particles
   /// One row of a plane-shear segment's series.
   struct PlaneShearRow
   {
-    /// shear strain
-    double strain = 0.;
+    /// LAMMPS's time (s; it starts again at 0 in a segment read from a
+    /// restart file) and the shear strain
+    double time = 0., strain = 0.;
     /// sigma_xx, sigma_yy, sigma_zz, sigma_xy, sigma_xz, sigma_yz (Pa,
     /// compression positive, as Measurement's stresses)
     std::array<double, 6> stress{};
     /// volume fraction, contacts per sphere, L_y (m)
     double volume_fraction = 0., coordination = 0., ly = 0.;
+    /// kinetic energy, its part without the streaming profile, rotational
+    /// energy (J)
+    double kinetic_energy = 0., fluctuating_kinetic_energy = 0.,
+           rotational_energy = 0.;
   };
 
   /// The rows of a series written by plane_shear_script(); throws
