@@ -269,9 +269,8 @@ namespace shearzone::calibration
           const bool finished = segment_finished(ldir, k);
           if (!finished)
             {
-              const double strain_now =
-                samples.empty() ? 0. : samples.back().strain;
-              if (stopping() || strain_now >= stop_at_strain)
+              const double strain0 = samples.empty() ? 0. : samples.back().strain;
+              if (stopping() || strain0 >= stop_at_strain)
                 return false;
               particles::PlaneShearDeck deck;
               deck.shear_rate = gdot;
@@ -279,7 +278,6 @@ namespace shearzone::calibration
               deck.servo_rate = prm.servo_rate / inertial_time;
               deck.frame_velocity = shift;
               deck.sample_interval = per_sample;
-              const double strain0 = samples.empty() ? 0. : samples.back().strain;
               // the first segment is the transient, in which L_y changes
               // by the shear's dilatancy (about 2 %); fix deform tilts the
               // box at gdot times L_y at the segment's start, so that the
