@@ -11,7 +11,8 @@ time.
 
     results/nonlocal-paper-size/run.py build/bin/shearzone [R ...]
 
-A radius already solved (its summary.json in runs/) is not solved again.
+A radius already solved (its summary.json in runs/) is not solved again;
+the radii given are solved for A and C in parallel (two processes).
 """
 import csv
 import json
@@ -27,6 +28,10 @@ CAMPAIGN = os.path.join(ROOT, "results/validation/refraction/runs")
 # initial refinements: cells of at most about 3 A d / R (the solver's
 # advice); A d / R = 0.0082 at R = 130 r_min, 0.0041 at 260
 INITIAL_REFINEMENTS = {130: 3, 260: 4}
+# adaptive cycles after the initial mesh: at R = 130 the first mesh's
+# angles were within 0.001 deg (A) and 0.009 deg (C) of the third's, and
+# at R = 260 the initial mesh alone takes 10-20 minutes
+CYCLES = {130: 2, 260: 0}
 
 
 def scene(system, radius_rmin):
@@ -40,21 +45,25 @@ def scene(system, radius_rmin):
     return text, out
 
 
-def solve(shearzone, system, radius_rmin):
+def solve(shearzone, system, radius_rmin, wait=True):
     text, out = scene(system, radius_rmin)
     if os.path.exists(os.path.join(out, "summary.json")):
-        return out
+        return out if wait else None
     os.makedirs(os.path.join(HERE, "runs"), exist_ok=True)
     prm = out + ".prm"
     with open(prm, "w") as f:
         f.write(text)
     cmd = [shearzone, "run", prm,
            "--set", f"Mesh refinement/Initial refinements={INITIAL_REFINEMENTS[radius_rmin]}",
-           "--set", "Mesh refinement/Adaptive cycles=2",
-           "--set", "Mesh refinement/Maximum cycles=2"]
+           "--set", f"Mesh refinement/Adaptive cycles={CYCLES[radius_rmin]}",
+           "--set", f"Mesh refinement/Maximum cycles={CYCLES[radius_rmin]}"]
     print(" ".join(cmd), flush=True)
-    with open(out + ".log", "w") as log:
-        subprocess.run(cmd, check=True, stdout=log, stderr=subprocess.STDOUT)
+    log = open(out + ".log", "w")
+    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+    if not wait:
+        return proc
+    if proc.wait() != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed: see {out}.log")
     return out
 
 
@@ -83,6 +92,12 @@ def row(system, radius_rmin, directory):
 def main():
     shearzone = sys.argv[1]
     radii = [int(x) for x in sys.argv[2:]] or [130, 260]
+    # the radii's solves, A and C at once
+    for radius in radii:
+        procs = [solve(shearzone, s, radius, wait=False) for s in ("A", "C")]
+        for p in procs:
+            if p is not None and p.wait() != 0:
+                raise SystemExit(f"{' '.join(p.args)} failed: see its log")
     rows = []
     for system in ("A", "C"):
         for radius in (40, 65):
