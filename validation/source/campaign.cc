@@ -23,7 +23,7 @@ namespace shearzone::validation
   namespace
   {
     /// groups of runs a campaign file may declare
-    constexpr unsigned int max_groups = 16;
+    constexpr unsigned int max_groups = 32;
 
     std::string number(const double x)
     {
