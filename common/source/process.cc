@@ -166,4 +166,12 @@ namespace shearzone
       }
     return result;
   }
+
+  ProcessOptions mpi_launcher_options()
+  {
+    ProcessOptions options;
+    options.unset_prefixes = {"OMPI_", "PMIX_", "ORTE_", "OPAL_", "PRTE_"};
+    options.set = {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"};
+    return options;
+  }
 } // namespace shearzone

@@ -37,6 +37,10 @@ namespace shearzone::continuum
       std::string overrides;
       /// the peer's command line (without its output directory argument)
       std::vector<std::string> peer_command;
+      /// MPI processes of an own run (more than one: through mpirun)
+      unsigned int processes = 1;
+      /// the nonlocal benchmark's reference (its finest case)
+      bool reference = false;
     };
 
     /// What one case produced.
@@ -108,6 +112,49 @@ namespace shearzone::continuum
                              o.str(),
                              {}});
           }
+      return cases;
+    }
+
+    /**
+     * The nonlocal model's cases: Q2 and Q3 with increasing adaptive
+     * cycles, one on two processes, and the reference, Q3 with more
+     * cycles than its family's finest: the nonlocal zone has no exact
+     * solution, and the cases' errors are their differences from it.
+     * (Q1 is left out: its piecewise constant stress, mu = |grad psi|,
+     * stalls Newton after the first refinement.)
+     */
+    std::vector<BenchCase> nonlocal_cases(const bool quick)
+    {
+      struct Family
+      {
+        unsigned int degree;
+        std::vector<unsigned int> cycles;
+      };
+      const std::vector<Family> families =
+        quick ? std::vector<Family>{{2, {0, 1}}, {3, {0, 1}}} :
+                std::vector<Family>{{2, {0, 1, 2, 3, 4}}, {3, {0, 1, 2, 3}}};
+      const auto overrides = [](const unsigned int degree, const unsigned int c) {
+        std::ostringstream o;
+        o << "subsection Mesh refinement\n  set Polynomial degree = " << degree
+          << "\n  set Adaptive cycles = " << c << "\n  set Maximum cycles = " << c
+          << "\n  set Target angle accuracy = 0\nend\n";
+        return o.str();
+      };
+      std::vector<BenchCase> cases = {{"shearzone default", "defaults", "", {}}};
+      for (const Family &f : families)
+        for (const unsigned int c : f.cycles)
+          cases.push_back({"shearzone Q" + std::to_string(f.degree),
+                           "cycles " + std::to_string(c),
+                           overrides(f.degree, c),
+                           {}});
+      // the same Q2 run on two processes (the parallel solver's cost)
+      const unsigned int c2 = quick ? 1 : 3;
+      cases.push_back({"shearzone Q2 2 processes", "cycles " + std::to_string(c2),
+                       overrides(2, c2), {}, 2});
+      const unsigned int degree = quick ? 2 : 3, c = quick ? 3 : 5;
+      cases.push_back({"shearzone Q" + std::to_string(degree) + " reference",
+                       "cycles " + std::to_string(c), overrides(degree, c), {}, 1,
+                       true});
       return cases;
     }
 
@@ -299,7 +346,20 @@ namespace shearzone::continuum
                               "\n  set Verbosity = 0\n  set Write fields = "
                               "false\n  set Write image = false\nend\n");
       BenchResult r;
-      r.process = run_process({self_executable(), "run", prm}, dir + "/log.txt");
+      std::vector<std::string> argv = {self_executable(), "run", prm};
+      if (c.processes > 1)
+        {
+          const std::string mpirun = find_in_path("mpirun");
+          if (mpirun.empty())
+            {
+              r.status = "skipped: mpirun not found (apt-get install openmpi-bin)";
+              return r;
+            }
+          argv.insert(argv.begin(), {mpirun, "-np", std::to_string(c.processes)});
+        }
+      r.process = c.processes > 1 ?
+                    run_process(argv, dir + "/log.txt", mpi_launcher_options()) :
+                    run_process(argv, dir + "/log.txt");
       if (!r.process.ok())
         {
           r.status = "failed (exit " + std::to_string(r.process.exit_code) +
@@ -323,7 +383,9 @@ namespace shearzone::continuum
       argv.push_back("-out");
       argv.push_back(run_dir);
       BenchResult r;
-      r.process = run_process(argv, dir + "/log.txt");
+      r.process = c.processes > 1 ?
+                    run_process(argv, dir + "/log.txt", mpi_launcher_options()) :
+                    run_process(argv, dir + "/log.txt");
       if (!r.process.ok())
         {
           r.status = "failed (exit " + std::to_string(r.process.exit_code) +
@@ -354,7 +416,8 @@ namespace shearzone::continuum
                                                  "refraction_point_over_R",
                                                  "zero_crossing_over_R",
                                                  "u_l1",
-                                                 "dissipation_relative"};
+                                                 "dissipation_relative",
+                                                 "zone_width_relative"};
 
     /// The error of an angle by the paper's definition (largest shear
     /// rate): shearzone reports it beside its reported estimate; the peers'
@@ -369,7 +432,8 @@ namespace shearzone::continuum
     std::vector<std::string> csv_columns()
     {
       std::vector<std::string> c = {"solver",         "setting",
-                                    "cells",          "dofs",
+                                    "processes",      "cells",
+                                    "dofs",           "newton_iterations",
                                     "wall_seconds",   "solver_seconds",
                                     "cpu_seconds",    "peak_memory_mib"};
       for (const std::string &k : error_keys)
@@ -384,8 +448,10 @@ namespace shearzone::continuum
     {
       std::vector<CsvCell> row = {c.solver,
                                   c.setting,
+                                  static_cast<long long>(c.processes),
                                   number_or_nan(r.summary, "cells"),
                                   number_or_nan(r.summary, "dofs"),
+                                  number_or_nan(r.summary, "newton_iterations"),
                                   r.process.wall_seconds,
                                   r.solver_seconds,
                                   r.process.cpu_seconds,
@@ -424,6 +490,80 @@ namespace shearzone::continuum
                 << std::setw(9) << largest_shear_rate_error(errors, "phi2_deg")
                 << std::defaultfloat << "  " << r.status << std::endl;
     }
+    /// The largest |relative difference| of the zone widths at the
+    /// stations of two summaries (NaN where neither has one).
+    double width_difference(const json &a, const json &b)
+    {
+      double worst = std::nan("");
+      if (!a.is_object() || !b.is_object())
+        return worst;
+      for (const char *m : {"material1", "material2"})
+        if (a.contains(m) && b.contains(m))
+          for (std::size_t k = 0; k < std::min(a[m].size(), b[m].size()); ++k)
+            {
+              const json &x = a[m][k]["width"], &y = b[m][k]["width"];
+              if (x.is_number() && y.is_number() && y.get<double>() > 0.)
+                {
+                  const double d = std::abs(x.get<double>() / y.get<double>() - 1.);
+                  worst = std::isnan(worst) ? d : std::max(worst, d);
+                }
+            }
+      return worst;
+    }
+
+    /// A nonlocal case's differences from the reference, under the keys
+    /// of the errors of bench.csv (the refraction point's over R; the
+    /// zone widths' largest relative difference as u_l1's column is not
+    /// defined without an exact field, and stays NaN).
+    json nonlocal_differences(const json &s, const json &ref, const RunParameters &p)
+    {
+      json e;
+      for (const char *k : {"phi1_deg", "phi2_deg"})
+        {
+          e[k] = number_or_nan(s, k) - number_or_nan(ref, k);
+          e[std::string("largest_shear_rate_") + k] =
+            number_or_nan(s, std::string("largest_shear_rate_") + k) -
+            number_or_nan(ref, std::string("largest_shear_rate_") + k);
+        }
+      const json &x = s.value("refraction_point", json()), &y =
+        ref.value("refraction_point", json());
+      e["refraction_point_over_R"] =
+        x.is_array() && y.is_array() ?
+          std::hypot(x[0].get<double>() - y[0].get<double>(),
+                     x[1].get<double>() - y[1].get<double>()) /
+            p.geometry.radius :
+          std::nan("");
+      e["zone_width_relative"] = width_difference(
+        s.value("zone_width_over_d", json()), ref.value("zone_width_over_d", json()));
+      return e;
+    }
+
+    /// A nonlocal case's line: cells, times, Newton iterations, the
+    /// angles, and with @p ref their differences from the reference's.
+    void print_nonlocal_row(const BenchCase &c, const BenchResult &r,
+                            const BenchResult *ref)
+    {
+      std::cout << std::left << std::setw(28) << c.solver << std::setw(11)
+                << c.setting << std::right << std::fixed << std::setw(8)
+                << std::setprecision(0) << number_or_nan(r.summary, "cells")
+                << std::setw(8) << std::setprecision(2) << r.process.wall_seconds
+                << std::setw(8) << r.solver_seconds << std::setw(7)
+                << std::setprecision(0) << number_or_nan(r.summary, "newton_iterations")
+                << std::setprecision(4) << std::setw(10)
+                << number_or_nan(r.summary, "phi1_deg") << std::setw(10)
+                << number_or_nan(r.summary, "phi2_deg");
+      if (ref && r.summary.is_object())
+        {
+          const json e = r.summary.value(errors_key(true), json::object());
+          std::cout << std::setw(10) << number_or_nan(e, "phi1_deg") << std::setw(10)
+                    << number_or_nan(e, "phi2_deg") << std::scientific
+                    << std::setprecision(1) << std::setw(9)
+                    << number_or_nan(e, "refraction_point_over_R") << std::fixed
+                    << std::setprecision(3) << std::setw(8)
+                    << number_or_nan(e, "zone_width_relative");
+        }
+      std::cout << std::defaultfloat << "  " << r.status << std::endl;
+    }
   } // namespace
 
   int bench_command(const BenchOptions &options, MPI_Comm comm)
@@ -455,13 +595,38 @@ namespace shearzone::continuum
             scene = text.str();
           }
         StagedDirectory dir(output, MPI_COMM_SELF);
-        std::vector<BenchCase> cases = own_cases(quick);
+        const bool nonlocal = params.loading.nonlocal;
+        std::vector<BenchCase> cases =
+          nonlocal ? nonlocal_cases(quick) : own_cases(quick);
         std::vector<std::string> notes;
-        for (BenchCase &c : peer_cases(quick, params, notes))
-          cases.push_back(std::move(c));
+        if (nonlocal)
+          notes.push_back("the nonlocal model: no exact solution and no peer; "
+                          "the errors are the differences from the reference "
+                          "case (the finest, run last), linear solver MUMPS");
+        else
+          for (BenchCase &c : peer_cases(quick, params, notes))
+            cases.push_back(std::move(c));
         for (const std::string &n : notes)
           std::cout << "note: " << n << '\n';
 
+        if (nonlocal)
+          std::cout << "shearzone bench continuum: " << cases.size()
+                    << " cases of " << scene_file
+                    << " (the nonlocal model), one process each but where "
+                       "named\n\n"
+                    << std::left << std::setw(28) << "solver" << std::setw(11)
+                    << "setting" << std::right << std::setw(8) << "cells"
+                    << std::setw(8) << "wall_s" << std::setw(8) << "solve_s"
+                    << std::setw(7) << "Newton" << std::setw(10) << "phi1"
+                    << std::setw(10) << "phi2" << std::setw(10) << "dphi1"
+                    << std::setw(10) << "dphi2" << std::setw(9) << "point/R"
+                    << std::setw(8) << "width"
+                    << "\n(phi1, phi2: the centre line; dphi1, dphi2, point/R, "
+                       "width: differences from the reference, width the "
+                       "largest relative one of the zone widths at the "
+                       "stations)"
+                    << std::endl;
+        else
         std::cout << "shearzone bench continuum: " << cases.size()
                   << " cases of " << scene_file << ", one process each\n\n"
                   << std::left << std::setw(26) << "solver" << std::setw(27)
@@ -486,6 +651,7 @@ namespace shearzone::continuum
         for (const BenchCase &c : cases)
           families.push_back(family_of(c));
         std::string exact_file;
+        std::vector<BenchResult> results;
         for (std::size_t i = 0; i < cases.size(); ++i)
           {
             const std::string case_dir =
@@ -507,14 +673,40 @@ namespace shearzone::continuum
               }
             elapsed += r.process.wall_seconds;
             case_seconds.push_back(r.process.wall_seconds);
-            print_row(cases[i], r);
-            csv.add_row(csv_row(cases[i], r));
+            if (nonlocal)
+              print_nonlocal_row(cases[i], r, nullptr);
+            else
+              {
+                print_row(cases[i], r);
+                csv.add_row(csv_row(cases[i], r));
+              }
+            results.push_back(std::move(r));
             if (i + 1 < cases.size())
               std::cout << "    [" << i + 1 << "/" << cases.size()
                         << " cases, " << std::fixed << std::setprecision(0)
                         << elapsed << " s so far, roughly "
                         << bench_time_to_go(families, case_seconds)
                         << " s to go]" << std::defaultfloat << std::endl;
+          }
+        if (nonlocal)
+          {
+            // the differences from the reference, the last case
+            const BenchResult &ref = results.back();
+            if (!ref.summary.is_object())
+              throw NumericalFailure("shearzone bench: the nonlocal reference "
+                                     "case failed (" + ref.status + ").");
+            std::cout << "\ndifferences from the reference ("
+                      << cases.back().solver << ", " << cases.back().setting
+                      << "):" << std::endl;
+            for (std::size_t i = 0; i < cases.size(); ++i)
+              {
+                BenchResult &r = results[i];
+                if (r.summary.is_object() && !cases[i].reference)
+                  r.summary[errors_key(true)] =
+                    nonlocal_differences(r.summary, ref.summary, params);
+                print_nonlocal_row(cases[i], r, &ref);
+                csv.add_row(csv_row(cases[i], r));
+              }
           }
         std::cout << "\ntotal " << std::fixed << std::setprecision(1)
                   << elapsed << " s" << std::defaultfloat << std::endl;

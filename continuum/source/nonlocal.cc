@@ -155,6 +155,7 @@ namespace shearzone::continuum
   {
     make_split_cylinder_mesh(tria, geom, cell_size);
     tria.refine_global(refinements);
+    finest_continuation_level = refinements;
   }
 
   unsigned int NonlocalSolver::n_active_cells() const
@@ -252,6 +253,87 @@ namespace shearzone::continuum
     for (const auto &cell : tria.active_cell_iterators())
       if (cell->is_locally_owned() && cell->level() >= static_cast<int>(max_level))
         cell->clear_refine_flag();
+    execute_refinement();
+  }
+
+  unsigned int NonlocalSolver::refine_for_length(const double factor,
+                                                 const unsigned int max_level,
+                                                 const double min_fraction)
+  {
+    const QGauss<2> quad(fe.degree + 1);
+    unsigned int passes = 0;
+    for (;;)
+      {
+        // the disk's mean fluidity, the scale of "negligible"
+        FEValues<2> fv(map, fe, quad,
+                       update_values | update_gradients | update_JxW_values);
+        std::vector<double> val_g(quad.size());
+        std::vector<Tensor<1, 2>> grad_g(quad.size());
+        double local[2] = {0., 0.};
+        for (const auto &cell : dofs.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              fv.reinit(cell);
+              fv[fluidity].get_function_values(state_ghosted, val_g);
+              for (unsigned int q = 0; q < quad.size(); ++q)
+                {
+                  local[0] += std::max(val_g[q], 0.) * fv.JxW(q);
+                  local[1] += fv.JxW(q);
+                }
+            }
+        double sum[2];
+        Utilities::MPI::sum(ArrayView<const double>(local, 2), comm,
+                            ArrayView<double>(sum, 2));
+        const double negligible = 1e-2 * sum[0] / sum[1];
+        unsigned int flagged = 0;
+        for (const auto &cell : dofs.active_cell_iterators())
+          if (cell->is_locally_owned() && cell->level() < static_cast<int>(max_level))
+            {
+              const NonlocalMaterial &mat = mats[cell->material_id() == 2 ? 1 : 0];
+              const double h = cell->diameter() / std::sqrt(2.);
+              if (h <= continuation_cell_size * factor * mat.length)
+                continue;
+              // refined where g matters and changes by more than half its
+              // value over the cell: the boundary layers of decay length
+              // xi = l / sqrt(mu_s - mu) at the zone's edges and the fans,
+              // not the zone's inside, where g varies over its width
+              fv.reinit(cell);
+              fv[fluidity].get_function_values(state_ghosted, val_g);
+              fv[fluidity].get_function_gradients(state_ghosted, grad_g);
+              double g_top = 0., slope = 0.;
+              for (unsigned int q = 0; q < quad.size(); ++q)
+                {
+                  g_top = std::max(g_top, std::abs(val_g[q]));
+                  slope = std::max(slope, grad_g[q].norm());
+                }
+              if (g_top > negligible && h * slope > 0.5 * g_top)
+                {
+                  cell->set_refine_flag();
+                  ++flagged;
+                }
+            }
+        const unsigned int n_flagged = Utilities::MPI::sum(flagged, comm);
+        if (n_flagged == 0 || n_flagged < min_fraction * tria.n_global_active_cells())
+          {
+            for (const auto &cell : tria.active_cell_iterators())
+              if (cell->is_locally_owned())
+                cell->clear_refine_flag();
+            return passes;
+          }
+        execute_refinement();
+        ++passes;
+        for (const auto &cell : tria.active_cell_iterators())
+          if (cell->is_locally_owned())
+            finest_continuation_level =
+              std::max(finest_continuation_level,
+                       static_cast<unsigned int>(cell->level()));
+        finest_continuation_level =
+          Utilities::MPI::max(finest_continuation_level, comm);
+      }
+  }
+
+  void NonlocalSolver::execute_refinement()
+  {
     parallel::distributed::SolutionTransfer<2, NLA::MPI::Vector> transfer(dofs);
     tria.prepare_coarsening_and_refinement();
     transfer.prepare_for_coarsening_and_refinement(state_ghosted);
@@ -582,8 +664,14 @@ namespace shearzone::continuum
     // the step would be below 2 % (then the failure is reported); a first
     // step that fails is retried at twice its factor, up to 64 times the
     // first factor
-    unsigned int total = 0;
-    double done = 0.;
+    // A shortened step is lengthened again (its ratio squared, up to the
+    // reduction) after `needed` consecutive steps that Newton took in at
+    // most 6 iterations; a lengthened step that fails doubles `needed`.
+    // An intermediate step gives up after 25 iterations (the easy ones
+    // take under 10), the first and the last after 50.
+    unsigned int total = 0, streak = 0, needed = 3;
+    bool lengthened = false;
+    double done = 0., ratio = reduction;
     double f = std::max(first_factor, 1.);
     NLA::MPI::Vector converged(state);
     for (;;)
@@ -591,9 +679,10 @@ namespace shearzone::continuum
         factor = f;
         try
           {
-            const auto rep =
-              solve_newton(f > 1. ? std::max(tolerance, 1e-6) : tolerance);
+            const auto rep = solve_newton(f > 1. ? std::max(tolerance, 1e-6) : tolerance,
+                                          done == 0. || f == 1. ? 50 : 25);
             total += rep.iterations;
+            streak = rep.iterations <= 6 ? streak + 1 : 0;
             pcout << "nonlocal: " << name << " " << f << ": " << rep.iterations
                   << " Newton iterations" << std::endl;
           }
@@ -620,15 +709,52 @@ namespace shearzone::continuum
                   << "); a shorter step" << std::endl;
             state = converged;
             state_ghosted = state;
+            if (lengthened)
+              needed *= 2;
+            lengthened = false;
+            streak = 0;
             f = std::sqrt(f * done);
             continue;
           }
+        ratio = done > 0. ? std::max(f / done, reduction) : reduction;
+        lengthened = false;
+        if (ratio > reduction && streak >= needed)
+          {
+            ratio = std::max(ratio * ratio, reduction);
+            lengthened = true;
+            streak = 0;
+          }
+        const double step = ratio;
+        // (a step that ends within round-off of 1 ends at 1)
+        const double next = f * step < 1. + 1e-9 ? 1. : f * step;
+        if (continuation_cell_size > 0.)
+          {
+            // the mesh for the next step's cooperative length (the
+            // amplitude continuation's next factor; the rate
+            // continuation's amplitude stays), then the state solved on it
+            // at this step's factor, so that a failed next step restarts
+            // from a converged state on the mesh it runs on
+            const double l_next =
+              &factor == &amplitude_factor ? next : amplitude_factor;
+            const unsigned int passes = refine_for_length(
+              l_next, continuation_max_level, f == 1. ? 0. : 0.02);
+            if (passes > 0)
+              {
+                const auto rep =
+                  solve_newton(f > 1. ? std::max(tolerance, 1e-6) : tolerance);
+                total += rep.iterations;
+                pcout << "nonlocal: " << name << " " << f << ": refined ("
+                      << passes << " pass(es), " << n_active_cells()
+                      << " cells), " << rep.iterations << " Newton iterations"
+                      << std::endl;
+              }
+          }
+        converged.reinit(owned, comm);
         converged = state;
         if (f == 1.)
           return total;
-        const double step = done > 0. ? std::max(f / done, reduction) : reduction;
         done = f;
-        f = std::max(1., f * step);
+        f = next;
       }
   }
 

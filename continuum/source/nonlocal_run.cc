@@ -115,6 +115,8 @@ namespace shearzone::continuum
       unit, mats, reg, p.refinement.polynomial_degree, comm);
     NonlocalSolver &s = *owned;
     s.verbosity = p.output.verbosity >= 2 ? 1 : 0;
+    s.continuation_cell_size = p.nonlocal.continuation_cell_size;
+    s.continuation_max_level = p.nonlocal.continuation_max_level;
     const double first_factor =
       std::max(p.nonlocal.initial_length /
                  std::max(mats[0].length, mats[1].length),
@@ -150,11 +152,14 @@ namespace shearzone::continuum
         s.setup_system(false, 1.);
       },
       [&](const unsigned int cycle) {
+        // one level more per cycle than the finest the continuation
+        // reached (the initial mesh's without the adaptive continuation)
+        const unsigned int base = std::max(initial_level, s.continuation_level());
         if (p.refinement.uniform)
-          s.adapt_mesh(1., 0., initial_level + cycle);
+          s.adapt_mesh(1., 0., base + cycle);
         else
           s.adapt_mesh(p.nonlocal.refine_fraction, p.nonlocal.coarsen_fraction,
-                       initial_level + cycle);
+                       base + cycle);
       },
       [&]() { return s.n_active_cells(); },
       [&]() { return s.n_dofs(); },
@@ -164,9 +169,23 @@ namespace shearzone::continuum
         s.set_amplitude_factor(first_factor);
         s.set_rate_factor(first_rate);
         s.initialise();
-        unsigned int n = s.solve_continuation(first_factor,
-                                              p.nonlocal.amplitude_reduction,
-                                              p.nonlocal.tolerance);
+        unsigned int n = 0;
+        if (p.nonlocal.continuation_cell_size > 0.)
+          {
+            // the adaptive continuation: the rate first, at the large
+            // amplitude on the coarse mesh (g smooth, the mesh cheap),
+            // then the amplitude in the scene's flow, the mesh following
+            // the narrowing zone
+            if (first_rate > 1.)
+              n += s.solve_rate_continuation(first_rate,
+                                             p.nonlocal.amplitude_reduction,
+                                             p.nonlocal.tolerance);
+            n += s.solve_continuation(first_factor, p.nonlocal.amplitude_reduction,
+                                      p.nonlocal.tolerance);
+            return n;
+          }
+        n += s.solve_continuation(first_factor, p.nonlocal.amplitude_reduction,
+                                  p.nonlocal.tolerance);
         if (first_rate > 1.)
           n += s.solve_rate_continuation(first_rate,
                                          p.nonlocal.amplitude_reduction,
@@ -205,17 +224,29 @@ namespace shearzone::continuum
         catch (const NumericalFailure &e)
           {
             // the usual cause: a cooperative length the mesh does not
-            // resolve (the continuation runs on the initial mesh)
+            // resolve
             std::ostringstream m;
             m << e.what() << " The cooperative lengths A d / R = "
-              << mats[0].length << " / " << mats[1].length
-              << " against the initial mesh's cells of about "
-              << p.refinement.coarse_cell_size /
-                   std::pow(2., p.refinement.initial_refinements)
-              << " R. Fix: refine the initial mesh (Mesh refinement/Initial "
-                 "refinements or Coarse cell size) to cells of at most about "
-                 "3 A d / R, or a larger Nonlocal model/Initial length, or "
-                 "a smaller Amplitude reduction.";
+              << mats[0].length << " / " << mats[1].length;
+            if (p.nonlocal.continuation_cell_size > 0.)
+              m << " with the adaptive continuation (cells of at most "
+                << p.nonlocal.continuation_cell_size
+                << " A d where g matters, finest level "
+                << s.continuation_level() << " of at most "
+                << p.nonlocal.continuation_max_level
+                << "). Fix: a smaller Nonlocal model/Continuation cell size "
+                   "or a higher Continuation maximum level, or a smaller "
+                   "Amplitude reduction.";
+            else
+              m << " against the initial mesh's cells of about "
+                << p.refinement.coarse_cell_size /
+                     std::pow(2., p.refinement.initial_refinements)
+                << " R. Fix: the adaptive continuation (Nonlocal "
+                   "model/Continuation cell size = 2), or refine the initial "
+                   "mesh (Mesh refinement/Initial refinements or Coarse cell "
+                   "size) to cells of at most about 3 A d / R, or a larger "
+                   "Nonlocal model/Initial length, or a smaller Amplitude "
+                   "reduction.";
             throw NumericalFailure(m.str());
           }
       }
@@ -243,6 +274,8 @@ namespace shearzone::continuum
       {"grain_diameter_over_R", {d_over_R[0], d_over_R[1]}},
       {"inertial_number_scale", {mats[0].kappa, mats[1].kappa}},
       {"continuation_first_factor", first_factor},
+      {"continuation_cell_size", p.nonlocal.continuation_cell_size},
+      {"continuation_finest_level", s.continuation_level()},
       {"rate_continuation_first_factor", first_rate},
       {"fluidity_floor", reg.fluidity_floor},
       {"stress_regularisation", reg.stress},

@@ -391,6 +391,21 @@ namespace shearzone::continuum
     prm.declare_entry("Coarsen fraction", "0.03", Double(),
                       "Fraction of the cells coarsened per adaptive cycle, "
                       "in [0, 1 - Refine fraction).");
+    prm.declare_entry("Continuation cell size", "0", Double(),
+                      "The adaptive continuation: after each converged step "
+                      "of the continuations, the cells where the fluidity "
+                      "is not negligible (above 1e-2 of its mean over the "
+                      "disk) and larger than this many cooperative lengths "
+                      "A d of the next step are refined (cell size: "
+                      "diameter / sqrt 2), and the step solved again on the "
+                      "refined mesh; 0: the continuations run on the "
+                      "initial mesh. Small d / R needs it (about 2); in [0, "
+                      "100].");
+    prm.declare_entry("Continuation maximum level", "12", Integer(0, 30),
+                      "The finest refinement level of the coarse mesh's "
+                      "cells the adaptive continuation refines to (the "
+                      "adaptive cycles then refine up to one level more "
+                      "per cycle from the finest level reached).");
     prm.leave_subsection();
   }
 
@@ -406,6 +421,8 @@ namespace shearzone::continuum
     friction_smoothing = prm.get_double("Friction smoothing");
     refine_fraction = prm.get_double("Refine fraction");
     coarsen_fraction = prm.get_double("Coarsen fraction");
+    continuation_cell_size = prm.get_double("Continuation cell size");
+    continuation_max_level = prm.get_integer("Continuation maximum level");
     prm.leave_subsection();
   }
 
@@ -434,6 +451,9 @@ namespace shearzone::continuum
                         coarsen_fraction < 1. - refine_fraction,
                       s, "Coarsen fraction", coarsen_fraction,
                       "lie in [0, 1 - Refine fraction)");
+    require_parameter(continuation_cell_size >= 0. && continuation_cell_size <= 100.,
+                      s, "Continuation cell size", continuation_cell_size,
+                      "lie in [0, 100] (0: no refinement in the continuation)");
   }
 
   void RefinementParameters::declare(ParameterHandler &prm)

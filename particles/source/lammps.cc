@@ -116,13 +116,8 @@ namespace shearzone::particles
 
   ProcessOptions lammps_process_options(const std::string &dir)
   {
-    ProcessOptions options;
-    // this process is an MPI singleton: a launcher started with its Open
-    // MPI and PMIx variables takes itself for a child of this job
-    options.unset_prefixes = {"OMPI_", "PMIX_", "ORTE_", "OPAL_", "PRTE_"};
-    // Open MPI refuses root without these; other users ignore them
-    options.set = {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1",
-                   "OMP_NUM_THREADS=1"};
+    ProcessOptions options = mpi_launcher_options();
+    options.set.push_back("OMP_NUM_THREADS=1");
     options.working_directory = dir;
     return options;
   }

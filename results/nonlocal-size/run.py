@@ -4,10 +4,15 @@ d / R falls (A = 0.5, slow flow): writes sizes.csv and prints its table.
 
 Usage: results/nonlocal-size/run.py [--binary build/bin/shearzone]
        [--output output/nonlocal-size] [--sizes 0.05,0.025,...]
+       [--continuation-cell-size C] [--base-cycles N]
 Run from the repository root; each size is one `shearzone run` of
-tests/continuum/test_nonlocal_run.cc's scene with Grain diameter = d R
-the initial mesh refined once more per halving, and two adaptive
-cycles.
+tests/continuum/test_nonlocal_run.cc's scene with Grain diameter = d R,
+and N (2) adaptive cycles. Without --continuation-cell-size the initial
+mesh is refined once more per halving of d (the continuation runs on it)
+and the table goes to sizes.csv; with it, every size starts from the
+coarse mesh R/8 and the adaptive continuation (Nonlocal
+model/Continuation cell size = C) refines it, and the table goes to
+sizes_adaptive.csv.
 """
 import argparse, csv, json, math, os, subprocess, sys, tempfile, time
 
@@ -44,6 +49,9 @@ subsection Mesh refinement
   set Adaptive cycles = {cycles}
   set Maximum cycles = {cycles}
 end
+subsection Nonlocal model
+  set Continuation cell size = {c}
+end
 subsection Output
   set Directory = {out}
   set Write fields = false
@@ -61,6 +69,7 @@ def main():
     ap.add_argument("--sizes", default="0.05,0.025,0.0125,0.00625,0.003125")
     ap.add_argument("--wall-speed", type=float, default=1e-3)
     ap.add_argument("--base-cycles", type=int, default=2)
+    ap.add_argument("--continuation-cell-size", type=float, default=0.)
     a = ap.parse_args()
     sizes = [float(x) for x in a.sizes.split(",")]
     os.makedirs(a.output, exist_ok=True)
@@ -72,8 +81,10 @@ def main():
         with open(prm, "w") as f:
             # the initial mesh refined once per halving, so that its cells
             # keep their size against A d
+            adaptive = a.continuation_cell_size > 0
             f.write(SCENE.format(V=a.wall_speed, d=d, cycles=a.base_cycles,
-                                 initial=k, out=out))
+                                 initial=0 if adaptive else k, out=out,
+                                 c=a.continuation_cell_size))
         t0 = time.time()
         r = subprocess.run([a.binary, "run", prm], capture_output=True, text=True)
         if r.returncode != 0:
@@ -95,6 +106,9 @@ def main():
             "angle_uncertainty_deg": s["angle_uncertainty_deg"],
             "width_mid1_over_d": mid("material1"), "width_mid2_over_d": mid("material2"),
             "u_l1": s["deviation_from_quasi_static_limit"]["u_l1"],
+            "newton_iterations": s["newton_iterations"],
+            "continuation_seconds": s["cycles"][0]["wall_seconds"],
+            "solver_seconds": s["wall_seconds"],
             "wall_seconds": time.time() - t0})
         x = rows[-1]
         print("d/R = %-9g cycles %d, %6d cells: phi1 %.3f (%+.3f), phi2 %.3f (%+.3f), "
@@ -110,7 +124,9 @@ def main():
         print("  rate %g -> %g: phi1 %.2f, phi2 %.2f, L1 %.2f" % (
             p["d_over_R"], q["d_over_R"], rate("error_phi1_deg"),
             rate("error_phi2_deg"), rate("u_l1")))
-    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "sizes.csv")
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                        "sizes_adaptive.csv" if a.continuation_cell_size > 0
+                        else "sizes.csv")
     with tempfile.NamedTemporaryFile("w", dir=os.path.dirname(path), delete=False,
                                      newline="") as f:
         wr = csv.DictWriter(f, fieldnames=list(rows[0].keys()))

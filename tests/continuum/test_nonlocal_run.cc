@@ -11,6 +11,7 @@
 #include <shearzone/continuum/run.h>
 
 #include <cmath>
+#include <iomanip>
 #include <string>
 #include <vector>
 
@@ -148,6 +149,47 @@ TEST(NonlocalRun, SlowFlowWidthDoesNotFollowTheWallSpeed)
       std::cout << m << ": local width " << wa.get<double>() << " -> "
                 << wb.get<double>() << " d\n";
       EXPECT_LT(wb.get<double>() / wa.get<double>(), 0.9) << m;
+    }
+}
+
+// The adaptive continuation (Nonlocal model/Continuation cell size): at d
+// = 0.025 R (A d = 0.0125 R, a tenth of the coarse cells) in slow flow, the
+// continuation from the unrefined R/8 mesh with the mesh refined between
+// its steps and no adaptive cycle gives the centre line and the widths of
+// the fixed-mesh continuation on R/16 followed by two adaptive cycles
+// (measured: within 0.02 deg and 1 %).
+TEST(NonlocalRun, AdaptiveContinuationGivesTheRefinedMeshAnswer)
+{
+  const std::vector<std::string> small = {
+    "Material 1/Grain diameter=0.025", "Material 2/Grain diameter=0.025",
+    "Loading/Wall speed=1e-3"};
+  auto with = [&](std::vector<std::string> more) {
+    more.insert(more.begin(), small.begin(), small.end());
+    return more;
+  };
+  const nlohmann::json fixed =
+    run(with({"Mesh refinement/Initial refinements=1",
+              "Mesh refinement/Adaptive cycles=2",
+              "Mesh refinement/Maximum cycles=2"}));
+  const nlohmann::json adaptive =
+    run(with({"Nonlocal model/Continuation cell size=2",
+              "Mesh refinement/Adaptive cycles=0",
+              "Mesh refinement/Maximum cycles=0"}));
+  EXPECT_GT(adaptive.at("nonlocal").at("continuation_finest_level").get<int>(), 1);
+  EXPECT_EQ(fixed.at("nonlocal").at("continuation_finest_level").get<int>(), 1);
+  for (const char *k : {"phi1_deg", "phi2_deg"})
+    {
+      std::cout << std::setprecision(6) << k << ": adaptive continuation "
+                << adaptive.at(k).get<double>()
+                << ", fixed mesh " << fixed.at(k).get<double>() << " deg\n";
+      EXPECT_NEAR(adaptive.at(k).get<double>(), fixed.at(k).get<double>(), 0.05) << k;
+    }
+  const auto a = widths(adaptive), b = widths(fixed);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k)
+    {
+      std::cout << "station " << k << ": widths " << a[k] << " / " << b[k] << " d\n";
+      EXPECT_NEAR(a[k] / b[k], 1., 0.03) << "station " << k;
     }
 }
 

@@ -67,4 +67,12 @@ namespace shearzone
   ProcessResult run_process(const std::vector<std::string> &argv,
                             const std::string &log,
                             const ProcessOptions &options);
+
+  /**
+   * The environment for an mpirun started by this program, itself an MPI
+   * singleton: without its Open MPI and PMIx variables (a launcher that
+   * sees them takes itself for a child of this job), with Open MPI's
+   * permission to run as root (other users ignore it).
+   */
+  ProcessOptions mpi_launcher_options();
 } // namespace shearzone

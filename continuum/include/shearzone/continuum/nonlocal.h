@@ -54,8 +54,11 @@
  * against finite differences), from a staggered start (each equation with
  * the other field frozen), a backtracking line search on the residual
  * norm, and a continuation in A from a large amplitude (g nearly uniform,
- * a nearly linear problem) down to the materials' amplitudes. Linear
- * systems: MUMPS (LU) through PETSc; any number of MPI processes.
+ * a nearly linear problem) down to the materials' amplitudes, the mesh
+ * refined between its steps where g matters and the cells are coarse
+ * against the next step's cooperative length (the adaptive
+ * continuation). Linear systems: MUMPS (LU) through PETSc; any number of
+ * MPI processes.
  */
 
 #include <deal.II/base/conditional_ostream.h>
@@ -176,6 +179,27 @@ namespace shearzone::continuum
     /// @p coarsen_fraction where they vary least, carry the solution over.
     void adapt_mesh(double refine_fraction, double coarsen_fraction,
                     unsigned int max_level);
+    /**
+     * The continuation's refinement: refine, in passes until none is
+     * flagged, every cell larger than continuation_cell_size times its
+     * material's cooperative length l at the amplitude factor @p factor
+     * (cell size = diameter / sqrt 2) where the fluidity is not
+     * negligible (g above 1e-2 of the disk's mean fluidity at a
+     * quadrature point; in the rigid blocks g decays exponentially and
+     * the mesh is
+     * kept) and changes by more than half its value over the cell (the
+     * boundary layers of decay length l / sqrt(mu_s - mu) at the zone's
+     * edges and the fans; inside the zone g varies over its width), up to
+     * the level @p max_level; carries the solution over. A pass that
+     * would refine fewer than @p min_fraction of the cells refines
+     * nothing (the refinement waits for the next step). Returns the
+     * number of passes.
+     */
+    unsigned int refine_for_length(double factor, unsigned int max_level,
+                                   double min_fraction = 0.);
+    /// The finest level the continuation's refinement reached (the
+    /// initial mesh's level where it refined nothing).
+    unsigned int continuation_level() const { return finest_continuation_level; }
 
     /**
      * A starting state: g = g0 + the cut points' fans (g = 1 / (pi mu* r)
@@ -286,6 +310,16 @@ namespace shearzone::continuum
     dealii::ConditionalOStream pcout;
     /// 1: a line per Newton iteration
     unsigned int verbosity = 0;
+    /**
+     * The adaptive continuation: where > 0, after each converged step of
+     * the continuations the mesh is refined (refine_for_length) so that
+     * the cells where g is not negligible are at most this many
+     * cooperative lengths at the next step's amplitude factor, up to
+     * continuation_max_level; 0: the continuations run on the mesh they
+     * start on.
+     */
+    double continuation_cell_size = 0.;
+    unsigned int continuation_max_level = 12;
     /// sweeps of the staggered start (initialise())
     unsigned int staggered_sweeps = 1;
 
@@ -296,6 +330,7 @@ namespace shearzone::continuum
     NonlocalRegularisation reg;
     double amplitude_factor = 1.;
     double rate_factor = 1.;
+    unsigned int finest_continuation_level = 0;
 
     dealii::parallel::distributed::Triangulation<2> tria;
     dealii::FESystem<2> fe;
@@ -318,6 +353,9 @@ namespace shearzone::continuum
     bool manufactured = false;
 
     void make_constraints();
+    /// Execute the refinement and coarsening flagged, carrying the state
+    /// over (hanging nodes' values from the constraints).
+    void execute_refinement();
     /// Which equations a solve updates: both (Newton on the coupled
     /// system) or one with the other field frozen (the staggered start).
     enum class Fields

@@ -138,6 +138,11 @@ namespace shearzone::continuum
            friction_smoothing = 1e-4;
     /// the fractions of cells refined and coarsened per adaptive cycle
     double refine_fraction = 0.3, coarsen_fraction = 0.03;
+    /// the adaptive continuation: cells where g matters refined to at
+    /// most this many cooperative lengths A d of the next step (0: off)
+    double continuation_cell_size = 0.;
+    /// the finest level the adaptive continuation refines to
+    unsigned int continuation_max_level = 12;
 
     static void declare(dealii::ParameterHandler &prm);
     void parse(dealii::ParameterHandler &prm);
