@@ -23,7 +23,7 @@ def value(row, key):
     if key == "angle":
         a = [abs(float(row[k])) for k in ("error_phi1_deg", "error_phi2_deg")]
         return max(a) if all(x == x for x in a) else float("nan")
-    x = float(row[key]) if row[key] else float("nan")
+    x = float(row[key]) if row.get(key) else float("nan")
     return abs(x)
 
 
@@ -36,8 +36,16 @@ def main(directory):
     for r in rows:
         if r["solver"] not in solvers:
             solvers.append(r["solver"])
-    fig, axes = plt.subplots(1, len(PANELS), figsize=(13, 4.2), dpi=130)
-    for ax, (key, label) in zip(axes, PANELS):
+    panels = list(PANELS)
+    # a nonlocal benchmark has no exact field: its third panel is the
+    # zone widths' largest relative difference from the reference
+    if all(value(r, "error_u_l1") != value(r, "error_u_l1") for r in rows) and \
+            any(value(r, "error_zone_width_relative") == value(r, "error_zone_width_relative")
+                for r in rows if "error_zone_width_relative" in r):
+        panels[2] = ("error_zone_width_relative",
+                     "zone widths: largest relative difference")
+    fig, axes = plt.subplots(1, len(panels), figsize=(13, 4.2), dpi=130)
+    for ax, (key, label) in zip(axes, panels):
         for s in solvers:
             pts = [(float(r["wall_seconds"]), value(r, key)) for r in rows
                    if r["solver"] == s]

@@ -301,33 +301,23 @@ namespace shearzone::calibration
                 particles::plane_shear_script(engine, deck);
               write_file_atomically(ldir + "/" + deck.input, script);
               const std::string lg = "log_" + std::to_string(k) + ".lammps";
-              const std::vector<std::string> argv =
-                particles::lammps_command_line(prm.lammps_command,
-                                               prm.processes, deck.input, lg);
               log(tag + "LAMMPS segment " + std::to_string(k) + " on " +
                   std::to_string(prm.processes) + " process(es), strain " +
                   number(strain0) + " to " +
                   number(strain0 + n_samples * prm.sample_strain));
-              const ProcessResult r = run_process(
-                argv, ldir + "/screen_" + std::to_string(k) + ".txt",
-                particles::lammps_process_options(ldir));
-              if (!r.ok())
+              const std::string screen =
+                ldir + "/screen_" + std::to_string(k) + ".txt";
+              const particles::LammpsRun run = particles::run_lammps(
+                prm.lammps_command, prm.processes, ldir, deck.input, lg, screen);
+              if (!run.result.ok())
                 {
+                  // a segment stopped by a signal is interrupted, not failed
                   if (stopping())
                     return false;
-                  if (!fs::exists(ldir + "/" + lg))
-                    throw NumericalFailure(
-                      "Point " + prm.name() + ": LAMMPS did not start ('" +
-                      prm.lammps_command + "', exit status " +
-                      std::to_string(r.exit_code) + "; see " + ldir +
-                      "/screen_" + std::to_string(k) +
-                      ".txt). Fix: 'LAMMPS command' in subsection 'Plane "
-                      "shear' naming an executable on the PATH.");
-                  particles::check_lammps_log(ldir + "/" + lg,
-                                              "shearzone: finished");
-                  throw NumericalFailure(
-                    "Point " + prm.name() + ": LAMMPS exited with status " +
-                    std::to_string(r.exit_code) + "; see " + ldir + "/" + lg);
+                  particles::explain_lammps_failure(
+                    run, ldir, lg, screen, "Point " + prm.name() + ": LAMMPS",
+                    "'LAMMPS command' in subsection 'Plane shear' naming an "
+                    "executable on the PATH.");
                 }
               particles::check_lammps_log(ldir + "/" + lg,
                                           "shearzone: finished");

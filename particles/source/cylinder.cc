@@ -694,35 +694,22 @@ namespace shearzone::particles
                     << " --set Output/Directory=OUT`." << std::endl;
           return false;
         }
-      const std::vector<std::string> argv = lammps_command_line(
-        prm.run.lammps_command, prm.run.processes, "in.lammps", "log.lammps");
-      std::string line;
-      for (const auto &a : argv)
-        line += (line.empty() ? "" : " ") + a;
+      const std::string screen = deck_dir + "/screen.txt";
       std::cout << "dem: LAMMPS on " << prm.run.processes
-                << " process(es) in '" << final_deck << "': " << line
-                << std::endl;
-      const ProcessResult r = run_process(argv, deck_dir + "/screen.txt",
-                                          lammps_process_options(deck_dir));
+                << " process(es) in '" << final_deck << "'" << std::endl;
+      const LammpsRun run = particles::run_lammps(prm.run.lammps_command, prm.run.processes,
+                                       deck_dir, "in.lammps", "log.lammps", screen);
+      const ProcessResult &r = run.result;
       if (!r.ok())
-        {
-          if (!std::filesystem::exists(deck_dir + "/log.lammps"))
-            throw NumericalFailure(
-              "LAMMPS did not start: '" + line + "' exited with status " +
-              std::to_string(r.exit_code) + " (see " + deck_dir +
-              "/screen.txt). Fix: 'LAMMPS command' in subsection 'Run' "
-              "naming an executable on the PATH" +
-              (prm.run.processes > 1 ? std::string(", and mpirun installed") :
-                                       std::string()) +
-              ".");
-          // the reason from the log
-          check_lammps_log(deck_dir + "/log.lammps", "shearzone: finished");
-          throw NumericalFailure("LAMMPS ('" + line + "') exited with status " +
-                                 std::to_string(r.exit_code) + "; see " +
-                                 deck_dir + "/screen.txt.");
-        }
+        explain_lammps_failure(
+          run, deck_dir, "log.lammps", screen, "LAMMPS",
+          "'LAMMPS command' in subsection 'Run' naming an executable on the "
+          "PATH" +
+            (prm.run.processes > 1 ? std::string(", and mpirun installed") :
+                                     std::string()) +
+            ".");
       std::cout << "dem: LAMMPS done in " << format_seconds(r.wall_seconds)
-                << std::endl;
+                << " (" << run.line << ")" << std::endl;
       import_lammps(deck_dir);
       return true;
     }

@@ -253,6 +253,34 @@ namespace shearzone::particles
                              finished + "' not in " + log + ").");
   }
 
+  LammpsRun run_lammps(const std::string &command, const unsigned int processes,
+                       const std::string &dir, const std::string &input,
+                       const std::string &log, const std::string &screen)
+  {
+    LammpsRun run;
+    run.argv = lammps_command_line(command, processes, input, log);
+    for (const auto &a : run.argv)
+      run.line += (run.line.empty() ? "" : " ") + a;
+    run.result = run_process(run.argv, screen, lammps_process_options(dir));
+    return run;
+  }
+
+  void explain_lammps_failure(const LammpsRun &run, const std::string &dir,
+                              const std::string &log, const std::string &screen,
+                              const std::string &what, const std::string &fix)
+  {
+    const std::string status = std::to_string(run.result.exit_code);
+    if (!std::filesystem::exists(dir + "/" + log))
+      throw NumericalFailure(what + " did not start: '" + run.line +
+                             "' exited with status " + status + " (see " +
+                             screen + "). Fix: " + fix);
+    // the reason from the log
+    check_lammps_log(dir + "/" + log, "shearzone: finished");
+    throw NumericalFailure(what + " ('" + run.line + "') exited with status " +
+                           status + "; see " + screen + " and " + dir + "/" + log +
+                           ".");
+  }
+
   std::map<std::string, double> lammps_marker(const std::string &log,
                                               const std::string &key)
   {

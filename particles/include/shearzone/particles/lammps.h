@@ -72,6 +72,40 @@ namespace shearzone::particles
                                                const std::string &input,
                                                const std::string &log);
 
+  /// A LAMMPS run of run_lammps(): its command line (also as one line
+  /// for messages) and the process's result.
+  struct LammpsRun
+  {
+    std::vector<std::string> argv;
+    std::string line;
+    ProcessResult result;
+  };
+
+  /**
+   * Run LAMMPS (lammps_command_line()) in @p dir on @p input with the log
+   * @p log (relative to @p dir), its screen output in @p screen (a path);
+   * the environment of lammps_process_options(). Returns the run (check
+   * its result, then explain_lammps_failure() where it failed).
+   */
+  LammpsRun run_lammps(const std::string &command, unsigned int processes,
+                       const std::string &dir, const std::string &input,
+                       const std::string &log, const std::string &screen);
+
+  /**
+   * Throw the NumericalFailure that explains a failed LAMMPS run in @p
+   * dir: without a log @p log, LAMMPS did not start (the message names
+   * the command line, the exit status, @p screen and the fix @p fix);
+   * otherwise the log's reason (check_lammps_log() with the deck's last
+   * line "shearzone: finished"), or else the exit status. @p what opens
+   * the message ("LAMMPS", "Point P: LAMMPS").
+   */
+  [[noreturn]] void explain_lammps_failure(const LammpsRun &run,
+                                           const std::string &dir,
+                                           const std::string &log,
+                                           const std::string &screen,
+                                           const std::string &what,
+                                           const std::string &fix);
+
   /// One frame of a LAMMPS `dump custom` text file.
   struct DumpFrame
   {
