@@ -322,13 +322,8 @@ namespace shearzone::continuum
           }
         execute_refinement();
         ++passes;
-        for (const auto &cell : tria.active_cell_iterators())
-          if (cell->is_locally_owned())
-            finest_continuation_level =
-              std::max(finest_continuation_level,
-                       static_cast<unsigned int>(cell->level()));
         finest_continuation_level =
-          Utilities::MPI::max(finest_continuation_level, comm);
+          std::max(finest_continuation_level, tria.n_global_levels() - 1);
       }
   }
 
@@ -671,7 +666,7 @@ namespace shearzone::continuum
     // take under 10), the first and the last after 50.
     unsigned int total = 0, streak = 0, needed = 3;
     bool lengthened = false;
-    double done = 0., ratio = reduction;
+    double done = 0.;
     double f = std::max(first_factor, 1.);
     NLA::MPI::Vector converged(state);
     for (;;)
@@ -716,15 +711,14 @@ namespace shearzone::continuum
             f = std::sqrt(f * done);
             continue;
           }
-        ratio = done > 0. ? std::max(f / done, reduction) : reduction;
+        double step = done > 0. ? std::max(f / done, reduction) : reduction;
         lengthened = false;
-        if (ratio > reduction && streak >= needed)
+        if (step > reduction && streak >= needed)
           {
-            ratio = std::max(ratio * ratio, reduction);
+            step = std::max(step * step, reduction);
             lengthened = true;
             streak = 0;
           }
-        const double step = ratio;
         // (a step that ends within round-off of 1 ends at 1)
         const double next = f * step < 1. + 1e-9 ? 1. : f * step;
         if (continuation_cell_size > 0.)
@@ -734,10 +728,10 @@ namespace shearzone::continuum
             // continuation's amplitude stays), then the state solved on it
             // at this step's factor, so that a failed next step restarts
             // from a converged state on the mesh it runs on
-            const double l_next =
+            const double next_amplitude =
               &factor == &amplitude_factor ? next : amplitude_factor;
             const unsigned int passes = refine_for_length(
-              l_next, continuation_max_level, f == 1. ? 0. : 0.02);
+              next_amplitude, continuation_max_level, f == 1. ? 0. : 0.02);
             if (passes > 0)
               {
                 const auto rep =
