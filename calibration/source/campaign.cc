@@ -155,6 +155,16 @@ namespace shearzone::calibration
       prm.declare_entry("Time limit", "0", Double(0.),
                         "Stop every point with a checkpoint after this many "
                         "wall seconds (0: no limit); the exit code is then 5.");
+      prm.declare_entry("Nonlocal amplitudes", "", Anything(),
+                        "Fits of the nonlocal model's amplitude A to DEM "
+                        "zone widths: a CSV with the columns run, material "
+                        "('mu = 0.5'), A and A_err (results/nonlocal-"
+                        "calibration/fit.py writes one). The report pools "
+                        "each material's fits (weighted mean, its error "
+                        "scaled by the fits' scatter) into the table's "
+                        "columns nonlocal_A, nonlocal_A_err and "
+                        "nonlocal_A_runs, which the continuum's calibrated "
+                        "materials read. Empty: no amplitudes.");
       prm.leave_subsection();
       prm.enter_subsection(point_section);
       const PlaneShearParameters d;
@@ -275,6 +285,13 @@ namespace shearzone::calibration
     c.checkpoint_seconds = prm.get_double("Checkpoint interval");
     c.progress_seconds = prm.get_double("Progress interval");
     c.time_limit = prm.get_double("Time limit");
+    c.nonlocal_amplitudes = prm.get("Nonlocal amplitudes");
+    if (!c.nonlocal_amplitudes.empty() && !std::ifstream(c.nonlocal_amplitudes))
+      throw InputError("Parameter 'Nonlocal amplitudes' in subsection '" +
+                       std::string(campaign_section) + "': '" +
+                       c.nonlocal_amplitudes + "' cannot be read. Fix: run "
+                       "results/nonlocal-calibration/fit.py, name the "
+                       "amplitudes.csv it wrote, or leave the entry empty.");
     prm.leave_subsection();
     for (const double mu : c.frictions)
       require_parameter(mu >= 0., campaign_section, "Frictions", mu,
@@ -466,6 +483,8 @@ namespace shearzone::calibration
         m.I_max = f.points.back().I;
         table.materials.push_back(m);
       }
+    if (!prm.nonlocal_amplitudes.empty())
+      table.add_nonlocal_amplitudes(prm.nonlocal_amplitudes);
     points.write(dir + "/points.csv");
     checks.write(dir + "/checks.csv");
     fit_csv.write(dir + "/fits.csv");
@@ -482,6 +501,12 @@ namespace shearzone::calibration
                   << std::setprecision(2) << f.power.error(0)
                   << " (mu(I): chi2 " << f.mu_i.chi2 << ", power law: chi2 "
                   << f.power.chi2 << ")" << std::endl;
+    for (const rheology::CalibratedMaterial &m : table.materials)
+      if (m.has_nonlocal_amplitude())
+        std::cout << "calibrate:   mu = " << m.mu << ": nonlocal A = "
+                  << std::setprecision(4) << m.nonlocal_amplitude << " +- "
+                  << std::setprecision(2) << m.nonlocal_amplitude_error
+                  << " (" << m.nonlocal_amplitude_runs << ")" << std::endl;
     if (!done.empty())
       draw_with_script("plot_calibration.py", dir);
     return fits;

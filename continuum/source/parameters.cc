@@ -91,12 +91,16 @@ namespace shearzone::continuum
                       "must be left unset. Empty: the frictions below.");
     prm.declare_entry("Grain diameter", "1e-3", Double(), "d (m), > 0.");
     prm.declare_entry("Nonlocal amplitude",
-                      "0.48",
-                      Double(),
+                      "",
+                      Anything(),
                       "A of the nonlocal granular fluidity model "
                       "(dimensionless), in (0, 100]; the cooperativity "
                       "length is A d. Used only when Rheology/Model = "
-                      "nonlocal (0.48: Henann and Kamrin's glass beads).");
+                      "nonlocal. Empty: a Calibrated material's A from the "
+                      "calibration table (column nonlocal_A, written by "
+                      "`shearzone calibrate` from the Campaign/Nonlocal "
+                      "amplitudes fits), otherwise 0.48 (Henann and "
+                      "Kamrin's glass beads).");
     prm.declare_entry("Grain density",
                       "2500",
                       Double(),
@@ -113,8 +117,22 @@ namespace shearzone::continuum
     law = mu_i;
     grain_diameter = prm.get_double("Grain diameter");
     grain_density = prm.get_double("Grain density");
-    nonlocal_amplitude = prm.get_double("Nonlocal amplitude");
     calibrated = prm.get("Calibrated material");
+    const std::string amplitude = prm.get("Nonlocal amplitude");
+    amplitude_from_table = amplitude.empty() && !calibrated.empty();
+    if (amplitude.empty())
+      nonlocal_amplitude = 0.48;
+    else
+      {
+        const std::vector<double> a =
+          parse_number_list(amplitude, s, "Nonlocal amplitude");
+        if (a.size() != 1)
+          throw InputError("Parameter 'Nonlocal amplitude' in subsection '" +
+                           s + "' is '" + amplitude + "'. Fix: one number "
+                           "in (0, 100], or empty (the calibration table's "
+                           "A for a calibrated material).");
+        nonlocal_amplitude = a[0];
+      }
     if (!calibrated.empty())
       for (const auto &[entry, default_value] :
            {std::pair<const char *, const char *>{"Static friction", "0.38"},
@@ -130,6 +148,7 @@ namespace shearzone::continuum
 
   void MaterialParameters::apply_calibration(const std::string &table,
                                              const bool quasi_static,
+                                             const bool nonlocal,
                                              const std::string &section)
   {
     const double mu = rheology::parse_calibrated_name(calibrated, section);
@@ -137,6 +156,16 @@ namespace shearzone::continuum
       rheology::CalibrationTable::read(table);
     const rheology::CalibratedMaterial &row =
       t.find(mu, "'Calibrated material' in subsection '" + section + "'");
+    if (amplitude_from_table && row.has_nonlocal_amplitude())
+      nonlocal_amplitude = row.nonlocal_amplitude;
+    else if (amplitude_from_table && nonlocal)
+      throw InputError("Parameter 'Nonlocal amplitude' in subsection '" +
+                       section + "' is empty, and the calibration table '" +
+                       table + "' has no nonlocal amplitude for '" +
+                       calibrated + "'. Fix: set Nonlocal amplitude, or "
+                       "pool the amplitude fits into the table with "
+                       "`shearzone calibrate CAMPAIGN.prm --report` and "
+                       "Campaign/Nonlocal amplitudes.");
     if (quasi_static)
       {
         rheology::MuI mu_i = law.mu_i;
@@ -669,6 +698,7 @@ namespace shearzone::continuum
     for (unsigned int m = 0; m < 2; ++m)
       if (!material[m].calibrated.empty())
         material[m].apply_calibration(calibration_table, loading.quasi_static,
+                                      loading.nonlocal,
                                       m == 0 ? "Material 1" : "Material 2");
     solver.parse(prm);
     nonlocal.parse(prm);

@@ -40,6 +40,14 @@ namespace shearzone::rheology
       return t;
     }
 
+    /// The optional columns of the nonlocal amplitude, written last.
+    const std::vector<std::string> &amplitude_columns()
+    {
+      static const std::vector<std::string> c = {
+        "nonlocal_A", "nonlocal_A_err", "nonlocal_A_runs"};
+      return c;
+    }
+
     std::string covariance_column(const std::string &fit, const int i,
                                   const int j)
     {
@@ -77,6 +85,11 @@ namespace shearzone::rheology
       return std::sqrt(std::max(v, 0.));
     }
   } // namespace
+
+  bool CalibratedMaterial::has_nonlocal_amplitude() const
+  {
+    return std::isfinite(nonlocal_amplitude);
+  }
 
   FrictionLaw CalibratedMaterial::law() const
   {
@@ -269,6 +282,26 @@ namespace shearzone::rheology
                   fit == "mu_i" ? m.mu_i_covariance : m.power_covariance;
                 c[i][j] = c[j][i] = number(covariance_column(fit, i, j));
               }
+        // the nonlocal amplitude: empty cells (or no columns) where A
+        // was not calibrated, else A > 0 and its standard error
+        if (index.count("nonlocal_A") && !row[index.at("nonlocal_A")].empty())
+          {
+            for (const std::string &c : amplitude_columns())
+              if (!index.count(c))
+                throw InputError("The calibration table '" + file + "' has "
+                                 "the column 'nonlocal_A' but not '" + c +
+                                 "'. Fix: regenerate it with `shearzone "
+                                 "calibrate CAMPAIGN.prm --report`.");
+            m.nonlocal_amplitude = finite("nonlocal_A");
+            if (!(m.nonlocal_amplitude > 0.))
+              throw InputError("The calibration table " + where("nonlocal_A") +
+                               ": '" + row[index.at("nonlocal_A")] + "' is not "
+                               "an amplitude (> 0). Fix: regenerate the table "
+                               "with `shearzone calibrate CAMPAIGN.prm "
+                               "--report`.");
+            m.nonlocal_amplitude_error = error("nonlocal_A_err");
+            m.nonlocal_amplitude_runs = row[index.at("nonlocal_A_runs")];
+          }
         table.materials.push_back(m);
       }
     return table;
@@ -280,6 +313,8 @@ namespace shearzone::rheology
     for (const std::string fit : {"mu_i", "power"})
       for (const auto &[i, j] : triangle())
         header.push_back(covariance_column(fit, i, j));
+    for (const std::string &c : amplitude_columns())
+      header.push_back(c);
     CsvWriter csv(header);
     for (const CalibratedMaterial &m : materials)
       {
@@ -295,6 +330,12 @@ namespace shearzone::rheology
         for (const Covariance *c : {&m.mu_i_covariance, &m.power_covariance})
           for (const auto &[i, j] : triangle())
             row.push_back((*c)[i][j]);
+        if (m.has_nonlocal_amplitude())
+          row.insert(row.end(), {m.nonlocal_amplitude,
+                                 m.nonlocal_amplitude_error,
+                                 m.nonlocal_amplitude_runs});
+        else
+          row.insert(row.end(), {std::string(), std::string(), std::string()});
         csv.add_row(row);
       }
     return csv.text();
@@ -322,5 +363,88 @@ namespace shearzone::rheology
                                             known.str()) +
                      ". Fix: name one of these, or calibrate mu = " +
                      CsvWriter::format(mu) + ".");
+  }
+
+  void CalibrationTable::add_nonlocal_amplitudes(const std::string &fits)
+  {
+    std::ifstream in(fits);
+    if (!in)
+      throw InputError("The amplitude fits '" + fits + "' cannot be read. "
+                       "Fix: run results/nonlocal-calibration/fit.py, or name "
+                       "the amplitudes.csv it wrote.");
+    std::string line;
+    std::getline(in, line);
+    const std::vector<std::string> header = split(line);
+    std::map<std::string, std::size_t> index;
+    for (std::size_t k = 0; k < header.size(); ++k)
+      index[header[k]] = k;
+    for (const std::string c : {"run", "material", "A", "A_err"})
+      if (!index.count(c))
+        throw InputError("The amplitude fits '" + fits + "' have no column '" +
+                         c + "' (line 1). Fix: the columns run, material, A, "
+                         "A_err.");
+    struct Fit
+    {
+      double A, error;
+      std::string run;
+    };
+    std::map<double, std::vector<Fit>> by_mu;
+    unsigned int line_number = 1;
+    while (std::getline(in, line))
+      {
+        ++line_number;
+        if (line.empty())
+          continue;
+        const std::vector<std::string> row = split(line);
+        const std::string where =
+          "The amplitude fits '" + fits + "', line " + std::to_string(line_number);
+        if (row.size() != header.size())
+          throw InputError(where + ", have " + std::to_string(row.size()) +
+                           " fields for " + std::to_string(header.size()) +
+                           " columns.");
+        const auto number = [&](const std::string &column) {
+          const std::string &text = row[index.at(column)];
+          char *end = nullptr;
+          const double x = std::strtod(text.c_str(), &end);
+          if (text.empty() || end != text.c_str() + text.size() ||
+              !std::isfinite(x))
+            throw InputError(where + ", column '" + column + "': '" + text +
+                             "' is not a finite number.");
+          return x;
+        };
+        const Fit f{number("A"), number("A_err"), row[index.at("run")]};
+        if (!(f.A > 0.) || !(f.error > 0.))
+          throw InputError(where + ": A = " + row[index.at("A")] +
+                           " +- " + row[index.at("A_err")] + ". Fix: A > 0 "
+                           "with a standard error > 0.");
+        const double mu =
+          parse_calibrated_name(row[index.at("material")], where);
+        by_mu[find(mu, where).mu].push_back(f);
+      }
+    for (CalibratedMaterial &m : materials)
+      {
+        const auto it = by_mu.find(m.mu);
+        if (it == by_mu.end())
+          continue;
+        double sw = 0., swa = 0.;
+        std::string runs;
+        for (const Fit &f : it->second)
+          {
+            const double w = 1. / (f.error * f.error);
+            sw += w;
+            swa += w * f.A;
+            runs += (runs.empty() ? "" : ";") + f.run;
+          }
+        const double mean = swa / sw;
+        double chi2 = 0.;
+        for (const Fit &f : it->second)
+          chi2 += std::pow((f.A - mean) / f.error, 2);
+        const std::size_t n = it->second.size();
+        const double birge =
+          n > 1 ? std::max(1., std::sqrt(chi2 / static_cast<double>(n - 1))) : 1.;
+        m.nonlocal_amplitude = mean;
+        m.nonlocal_amplitude_error = birge / std::sqrt(sw);
+        m.nonlocal_amplitude_runs = runs;
+      }
   }
 } // namespace shearzone::rheology

@@ -8,7 +8,11 @@
 
 #include <shearzone/common/errors.h>
 #include <shearzone/continuum/nonlocal.h>
+#include <shearzone/continuum/parameters.h>
 #include <shearzone/continuum/run.h>
+#include <shearzone/rheology/calibration_table.h>
+
+#include <deal.II/base/parameter_handler.h>
 
 #include <cmath>
 #include <iomanip>
@@ -191,6 +195,69 @@ TEST(NonlocalRun, AdaptiveContinuationGivesTheRefinedMeshAnswer)
       std::cout << "station " << k << ": widths " << a[k] << " / " << b[k] << " d\n";
       EXPECT_NEAR(a[k] / b[k], 1., 0.03) << "station " << k;
     }
+}
+
+// A calibrated material's amplitude comes from the calibration table
+// where Nonlocal amplitude is left empty, and a value given overrides it.
+// The nonlocal model refuses a table without one, naming the parameter;
+// the local models do not need it.
+TEST(NonlocalRun, CalibratedMaterialTakesItsAmplitudeFromTheTable)
+{
+  rheology::CalibrationTable t;
+  for (const double mu : {0., 0.5})
+    {
+      rheology::CalibratedMaterial m;
+      m.mu = mu;
+      m.mu_i = {0.1 + mu / 2., 0.4 + mu / 2., 0.3};
+      m.points = 4;
+      t.materials.push_back(m);
+    }
+  t.materials[1].nonlocal_amplitude = 0.41;
+  t.materials[1].nonlocal_amplitude_error = 0.02;
+  t.materials[1].nonlocal_amplitude_runs = "C_alpha0";
+  t.write("nonlocal-calibrated-table.csv");
+  const std::string calibrated = R"(
+subsection Calibration
+  set Table = nonlocal-calibrated-table.csv
+end
+subsection Rheology
+  set Model = nonlocal
+end
+subsection Material 1
+  set Calibrated material = mu = 0
+end
+subsection Material 2
+  set Calibrated material = mu = 0.5
+end
+)";
+  const auto read = [&](const std::vector<std::string> &overrides) {
+    dealii::ParameterHandler prm;
+    RunParameters p;
+    read_parameters(calibrated, prm, p, true, overrides);
+    return p;
+  };
+  const RunParameters p = read({"Material 1/Nonlocal amplitude=0.6"});
+  EXPECT_EQ(p.material[0].nonlocal_amplitude, 0.6);
+  EXPECT_EQ(p.material[1].nonlocal_amplitude, 0.41);
+  EXPECT_EQ(read({"Material 1/Nonlocal amplitude=0.6",
+                  "Material 2/Nonlocal amplitude=0.5"})
+              .material[1]
+              .nonlocal_amplitude,
+            0.5);
+  try
+    {
+      read({});
+      FAIL() << "no error for mu = 0, which has no amplitude";
+    }
+  catch (const InputError &e)
+    {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("'Nonlocal amplitude' in subsection 'Material 1'"),
+                std::string::npos) << what;
+      EXPECT_NE(what.find("shearzone calibrate"), std::string::npos) << what;
+    }
+  EXPECT_NO_THROW(read({"Rheology/Model=mu(I)"}));
+  EXPECT_THROW(read({"Material 1/Nonlocal amplitude=0.6 0.7"}), InputError);
 }
 
 // Bad input: a material without rate dependence cannot give a local

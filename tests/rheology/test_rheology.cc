@@ -143,13 +143,14 @@ TEST(Table, WithoutCovariancesTheErrorsAtFiniteIAreUnknown)
   CalibrationTable t;
   t.materials = {material(LawForm::power_law)};
   std::string text = t.text();
-  // drop the twelve covariance columns of the header and the row
+  // drop the twelve covariance columns of the header and the row, and the
+  // three of the nonlocal amplitude after them
   std::istringstream in(text);
   std::string out, line;
   while (std::getline(in, line))
     {
       std::size_t cut = line.size();
-      for (int k = 0; k < 12; ++k)
+      for (int k = 0; k < 15; ++k)
         cut = line.rfind(',', cut - 1);
       out += line.substr(0, cut) + "\n";
     }
@@ -161,6 +162,59 @@ TEST(Table, WithoutCovariancesTheErrorsAtFiniteIAreUnknown)
   EXPECT_TRUE(std::isnan(m.standard_error(0.01)));
   EXPECT_NEAR(m.evaluate(0.01), material(LawForm::power_law).evaluate(0.01),
               1e-9);
+}
+
+// The nonlocal amplitude's fits are pooled into the table: the weighted
+// mean of a material's fits, its error scaled by their scatter (Birge
+// ratio); one fit keeps its own; a material without fits has none. The
+// values below are worked by hand: A = 0.363 +- 0.041 and 0.478 +- 0.024
+// give 0.44865 and a chi^2 of 5.86 on one degree of freedom, so the error
+// 0.0207 of the mean becomes 0.0501.
+TEST(Table, NonlocalAmplitudesArePooledWrittenAndReadBack)
+{
+  CalibrationTable t;
+  t.materials = {material(LawForm::power_law), material(LawForm::mu_i),
+                 material(LawForm::mu_i)};
+  t.materials[2].mu = 0.7;
+  t.file = "the table";
+  write("rheology-amplitudes.csv",
+        "run,material,A,A_err,A_stations\n"
+        "A_alpha0,mu = 0.5,0.363,0.041,0.3 0.4\n"
+        "C_alpha0,mu=0.5,0.478,0.024,0.4 0.5\n"
+        "A_alpha0,mu = 0,0.4538,0.0484,0.4 0.5\n");
+  t.add_nonlocal_amplitudes("rheology-amplitudes.csv");
+  t.write("rheology-table-A.csv");
+  const CalibrationTable r = CalibrationTable::read("rheology-table-A.csv");
+  EXPECT_EQ(r.text(), t.text());
+  const CalibratedMaterial &a = r.find(0.5, "test"), &b = r.find(0., "test");
+  ASSERT_TRUE(a.has_nonlocal_amplitude());
+  EXPECT_NEAR(a.nonlocal_amplitude, 0.44865, 1e-5);
+  EXPECT_NEAR(a.nonlocal_amplitude_error, 0.05014, 1e-5);
+  EXPECT_EQ(a.nonlocal_amplitude_runs, "A_alpha0;C_alpha0");
+  ASSERT_TRUE(b.has_nonlocal_amplitude());
+  EXPECT_NEAR(b.nonlocal_amplitude, 0.4538, 1e-12);
+  EXPECT_NEAR(b.nonlocal_amplitude_error, 0.0484, 1e-12);
+  EXPECT_FALSE(r.find(0.7, "test").has_nonlocal_amplitude());
+  // a material the table lacks, a fit without error: named with the line
+  const auto error = [&](const std::string &fits) {
+    write("rheology-amplitudes-bad.csv", "run,material,A,A_err\n" + fits);
+    try
+      {
+        CalibrationTable u = t;
+        u.add_nonlocal_amplitudes("rheology-amplitudes-bad.csv");
+      }
+    catch (const InputError &e)
+      {
+        return std::string(e.what());
+      }
+    return std::string();
+  };
+  const std::string unknown = error("x,mu = 0.3,0.4,0.01\n");
+  EXPECT_NE(unknown.find("line 2"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("mu = 0.3"), std::string::npos) << unknown;
+  const std::string no_error = error("x,mu = 0.5,0.4,0.01\ny,mu = 0.5,0.4,0\n");
+  EXPECT_NE(no_error.find("line 3"), std::string::npos) << no_error;
+  EXPECT_NE(error("x,mu = 0.5,abc,0.01\n").find("'A'"), std::string::npos);
 }
 
 TEST(Table, BadEntriesNameFileLineAndColumn)

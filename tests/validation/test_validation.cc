@@ -205,6 +205,32 @@ TEST(Campaign, NonlocalAmplitudesPerMaterial)
   EXPECT_NE(twice.find("twice"), std::string::npos) << twice;
 }
 
+// 'calibrated' (the default): the solve's file names the calibrated
+// materials and leaves their amplitude to the table, which the continuum
+// reads; a material of the runs whose row has no amplitude is named
+// before anything runs.
+TEST(Campaign, CalibratedAmplitudesAreTheTables)
+{
+  const std::string runs = "subsection Runs 1\n  set Systems = C\n  set Interface "
+                           "angles = 30\nend\nsubsection Continuum\n  set Models = "
+                           "nonlocal\nend\n";
+  const auto c = read(campaign_file("nonlocal-calibrated", runs));
+  EXPECT_TRUE(c.nonlocal_amplitude_from_table);
+  EXPECT_FALSE(c.nonlocal_amplitude(0.5).has_value());
+  const std::string summary = R"({"R_over_Rmin": 40, "wall_speed": 0.06, )"
+                              R"("mean_diameter": 0.00115, "I_zone": 0.025})";
+  const std::string nl = model_parameter_file(c, c.runs[0], summary, "nonlocal");
+  EXPECT_EQ(nl.find("Nonlocal amplitude"), std::string::npos) << nl;
+  EXPECT_NE(nl.find("set Calibrated material = mu = 0.5"), std::string::npos) << nl;
+  const std::string missing = error_of(
+    campaign_file("nonlocal-uncalibrated",
+                  "subsection Runs 1\n  set Systems = D\nend\nsubsection "
+                  "Continuum\n  set Models = nonlocal\nend\n"),
+    {"Campaign/Systems=C: 0.1, 0.5; D: 0.3, 0.5"});
+  EXPECT_NE(missing.find("mu = 0.3"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("'calibrated'"), std::string::npos) << missing;
+}
+
 // A run group on LAMMPS: its runs named by the engine beside the native
 // ones, their parameter files for `shearzone dem` with Run/Engine =
 // lammps on DEM/Threads processes, without the native compressed state

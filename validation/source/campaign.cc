@@ -75,14 +75,18 @@ namespace shearzone::validation
     }
 
     /**
-     * Continuum/Nonlocal amplitude into @p c: "A" (every material) or items
-     * "mu = X: A" and at most one "A" (the others'), each A in (0, 100].
+     * Continuum/Nonlocal amplitude into @p c: "calibrated" (the table's),
+     * "A" (every material) or items "mu = X: A" and at most one "A" (the
+     * others'), each A in (0, 100].
      */
     void parse_amplitudes(const std::string &text, Campaign &c)
     {
       const std::string s = "Continuum", e = "Nonlocal amplitude";
       c.nonlocal_amplitudes.clear();
       c.nonlocal_default_amplitude.reset();
+      c.nonlocal_amplitude_from_table = trim(text) == "calibrated";
+      if (c.nonlocal_amplitude_from_table)
+        return;
       for (const std::string &item : split(text, ','))
         {
           const auto colon = item.find(':');
@@ -280,13 +284,17 @@ namespace shearzone::validation
                         "pressure, grain size and density), nonlocal (the "
                         "nonlocal granular fluidity model with those laws "
                         "and Nonlocal amplitude).");
-      prm.declare_entry("Nonlocal amplitude", "0.48", Anything(),
-                        "The amplitude A of the nonlocal model's solves, "
-                        "each in (0, 100]: one number for every material "
-                        "(0.48: Henann and Kamrin's glass beads), or per "
-                        "microscopic friction, 'mu = 0: 0.454, mu = 0.5: "
-                        "0.45' (every material of the runs named; a number "
-                        "alone among them is the default of the others).");
+      prm.declare_entry("Nonlocal amplitude", "calibrated", Anything(),
+                        "The amplitude A of the nonlocal model's solves: "
+                        "'calibrated', each material's A from the "
+                        "calibration table (its nonlocal_A column, which "
+                        "`shearzone calibrate` pools from the fits named by "
+                        "its Campaign/Nonlocal amplitudes); or, each in (0, "
+                        "100], one number for every material (0.48: Henann "
+                        "and Kamrin's glass beads), or per microscopic "
+                        "friction, 'mu = 0: 0.454, mu = 0.5: 0.45' (every "
+                        "material of the runs named; a number alone among "
+                        "them is the default of the others).");
       prm.declare_entry("Sample grid points", "81", Integer(11, 1001),
                         "Points per axis of the grid on which each solve's "
                         "solution is sampled (grid.csv).");
@@ -662,6 +670,26 @@ namespace shearzone::validation
                   "calibrate that friction first.");
             }
       }
+    // the nonlocal model's calibrated amplitudes, before anything runs
+    if (c.nonlocal_amplitude_from_table &&
+        std::find(c.models.begin(), c.models.end(), "nonlocal") != c.models.end() &&
+        fs::is_regular_file(c.table))
+      {
+        const auto table = rheology::CalibrationTable::read(c.table);
+        for (const RunSpec &r : c.runs)
+          for (const double mu : {r.system.mu1, r.system.mu2})
+            for (const auto &m : table.materials)
+              if (std::abs(m.mu - mu) < 1e-9 && !m.has_nonlocal_amplitude())
+                throw InputError(
+                  "Parameter 'Nonlocal amplitude' in subsection 'Continuum' "
+                  "is 'calibrated', and the calibration table '" + c.table +
+                  "' has no nonlocal amplitude for mu = " + number(mu) +
+                  " (system '" + r.system.name + "'). Fix: give the "
+                  "amplitudes ('mu = " + number(mu) + ": 0.45'), or pool "
+                  "the fits into the table with `shearzone calibrate "
+                  "CAMPAIGN.prm --report` and its Campaign/Nonlocal "
+                  "amplitudes.");
+      }
 
     // the directory: this campaign's, or new
     const std::string marker = c.directory + "/campaign.name";
@@ -699,8 +727,10 @@ namespace shearzone::validation
     return parameter_listing(declare);
   }
 
-  double Campaign::nonlocal_amplitude(const double mu) const
+  std::optional<double> Campaign::nonlocal_amplitude(const double mu) const
   {
+    if (nonlocal_amplitude_from_table)
+      return std::nullopt;
     for (const auto &[m, A] : nonlocal_amplitudes)
       if (std::abs(m - mu) < 1e-12)
         return A;

@@ -432,9 +432,12 @@ namespace shearzone::validation
               << (k == 1 ? r.system.mu1 : r.system.mu2)
               << "\n  set Grain diameter = " << s.at("mean_diameter").get<double>()
               << "\n  set Grain density = " << c.dem.density;
-            if (model == "nonlocal")
-              o << "\n  set Nonlocal amplitude = "
-                << c.nonlocal_amplitude(k == 1 ? r.system.mu1 : r.system.mu2);
+            // the amplitude where the campaign gives one; else the
+            // calibrated material's, from the table
+            if (const auto A = c.nonlocal_amplitude(k == 1 ? r.system.mu1 :
+                                                             r.system.mu2);
+                model == "nonlocal" && A)
+              o << "\n  set Nonlocal amplitude = " << *A;
             o << "\nend\n";
           }
         o << "subsection Rheology\n  set Model = " << model << "\nend\n";

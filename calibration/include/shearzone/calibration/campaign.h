@@ -38,6 +38,9 @@ namespace shearzone::calibration
     /// stop every point with a checkpoint after this many wall seconds
     /// (0: no limit)
     double time_limit = 0.;
+    /// amplitude fits of the nonlocal model (run, material, A, A_err)
+    /// pooled into the table's nonlocal_A columns; empty: none
+    std::string nonlocal_amplitudes;
     /// the defaults of every point
     PlaneShearParameters point;
 

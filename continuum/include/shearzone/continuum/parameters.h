@@ -47,6 +47,9 @@ namespace shearzone::continuum
     /// the nonlocal amplitude A (Rheology/Model = nonlocal): the
     /// cooperativity length is A d
     double nonlocal_amplitude = 0.48;
+    /// true if Nonlocal amplitude was left empty for a calibrated material:
+    /// A is then the calibration table's
+    bool amplitude_from_table = false;
 
     static void declare(dealii::ParameterHandler &prm);
     void parse(dealii::ParameterHandler &prm, const std::string &section);
@@ -56,11 +59,13 @@ namespace shearzone::continuum
      * of the microscopic friction named by @p calibrated; with
      * @p quasi_static mu_s = the table's quasi-static mu_eff, otherwise the
      * form the table adopted for that material (the mu(I) law, or the
-     * power law mu_0 + a I^b). Throws InputError naming @p section if the
-     * table or the row is missing or the law is not constrained.
+     * power law mu_0 + a I^b). With amplitude_from_table, A is the
+     * table's nonlocal_A. Throws InputError naming @p section if the
+     * table or the row is missing, the law is not constrained, or the
+     * nonlocal model (@p nonlocal) needs an A the table does not have.
      */
     void apply_calibration(const std::string &table, bool quasi_static,
-                           const std::string &section);
+                           bool nonlocal, const std::string &section);
     void check(const std::string &section) const;
   };
 

@@ -12,12 +12,15 @@
  * an InputError naming the file, the line and the column), every column
  * this reader knows must be present, except the covariances, which
  * tables written before they were recorded lack (their standard errors
- * at I > 0 are then unknown, NaN).
+ * at I > 0 are then unknown, NaN), and the nonlocal amplitude's columns
+ * (nonlocal_A, nonlocal_A_err, nonlocal_A_runs), which are empty or
+ * missing for a material whose A was not calibrated.
  */
 
 #include <shearzone/rheology/mu_i.h>
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -49,6 +52,15 @@ namespace shearzone::rheology
     /// measured points and the range of their inertial numbers
     int points = 0;
     double I_min = 0., I_max = 0.;
+    /// amplitude A of the nonlocal granular fluidity model, fitted to the
+    /// zone widths of the DEM runs named in nonlocal_amplitude_runs
+    /// (';'-separated); NaN if not calibrated
+    double nonlocal_amplitude = std::numeric_limits<double>::quiet_NaN();
+    double nonlocal_amplitude_error = std::numeric_limits<double>::quiet_NaN();
+    std::string nonlocal_amplitude_runs;
+
+    /// true if the table holds a calibrated A for this material
+    bool has_nonlocal_amplitude() const;
 
     /// The adopted law.
     FrictionLaw law() const;
@@ -89,6 +101,17 @@ namespace shearzone::rheology
      * parameter or option that asked) in the message.
      */
     const CalibratedMaterial &find(double mu, const std::string &who) const;
+    /**
+     * Pool the amplitude fits of @p file into the rows: a CSV with the
+     * columns run, material ('mu = 0.5'), A and A_err, one line per fit
+     * (results/nonlocal-calibration/fit.py writes it). Each material's A
+     * is the inverse-variance weighted mean of its fits; its error the
+     * weighted mean's, scaled by sqrt(chi^2 / (n - 1)) where the fits
+     * scatter more than their errors say. Rows without fits keep NaN.
+     * Throws InputError naming the file and line for a bad entry or a
+     * material the table does not have.
+     */
+    void add_nonlocal_amplitudes(const std::string &file);
   };
 
   /**

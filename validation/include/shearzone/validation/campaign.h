@@ -129,10 +129,14 @@ namespace shearzone::validation
     /// the nonlocal model's amplitudes A per microscopic friction (mu,
     /// A), and the amplitude of every other material (none if empty)
     std::vector<std::pair<double, double>> nonlocal_amplitudes;
-    std::optional<double> nonlocal_default_amplitude = 0.48;
-    /// The amplitude of the material of microscopic friction @p mu;
-    /// throws InputError naming the parameter where there is none.
-    double nonlocal_amplitude(double mu) const;
+    std::optional<double> nonlocal_default_amplitude;
+    /// true ('calibrated'): every material's A is the calibration table's
+    /// (its nonlocal_A column)
+    bool nonlocal_amplitude_from_table = true;
+    /// The amplitude of the material of microscopic friction @p mu, or
+    /// none where it is the calibration table's; throws InputError naming
+    /// the parameter where the campaign gives none.
+    std::optional<double> nonlocal_amplitude(double mu) const;
     /// points per axis of the continuum's sampled grid
     unsigned int grid_points = 81;
     /// the stations: fractions of each centre-line segment from the
