@@ -270,13 +270,16 @@ end
 } // namespace
 
 // A -> 0: the nonlocal solution tends to the local mu(I) solution of the
-// same scene on the same mesh. Measured here (Q2, coarse cell R/8 refined
-// twice): |w - w_local|_L2 / V = 0.140, 0.089, 0.050 at A d / R = 0.04,
-// 0.02, 0.01, a rate of 0.7-0.8 in A. The continuation reaches A d / R of
-// about 2.5e-3 on this mesh (a quarter of its node spacing); the
-// difference of 1e-3 would need A d / R near 1e-4, and a mesh refined
-// where g varies (not yet done). Checked: the difference falls at each
-// halving, at a rate of at least 0.5.
+// same scene (Q2, R/8 refined twice: 5280 cells). The nonlocal solves use
+// the adaptive continuation from the unrefined R/8 mesh (cells at most 2 A d
+// where g varies). Measured: |w - w_local|_L2 / V = 0.1405, 0.0889,
+// 0.0495, 0.0246 at A d / R = 0.04, 0.02, 0.01, 0.005 (735 to 7887 cells),
+// rates 0.66, 0.84, 1.01: the difference becomes linear in A d, as from the cut
+// points' fans, where w differs by O(V) within about A d of the point.
+// At that rate 1e-3 needs A d / R near 2e-4; the continuation stalls
+// near 3.6e-3 on this scene (continuum/README.md, "The nonlocal model").
+// Checked: the difference falls at each halving, the last halving at a
+// rate of at least 0.9.
 TEST(Nonlocal, VanishingAmplitudeApproachesTheLocalLaw)
 {
   dealii::ParameterHandler prm;
@@ -290,23 +293,24 @@ TEST(Nonlocal, VanishingAmplitudeApproachesTheLocalLaw)
   local.solve_continuation(p.solver.initial_regularisation,
                            p.solver.final_regularisation, p.solver.tolerance);
   std::vector<double> diff;
-  for (const double l : {4e-2, 2e-2, 1e-2})
+  for (const double l : {4e-2, 2e-2, 1e-2, 5e-3})
     {
       NonlocalSolver s(geometry::SplitCylinder(1., M_PI / 6., 0.),
                        {limit_material(p, 0, l), limit_material(p, 1, l)},
                        NonlocalRegularisation(), p.refinement.polynomial_degree,
                        MPI_COMM_WORLD);
-      s.make_mesh(p.refinement.coarse_cell_size, refinements);
+      s.make_mesh(p.refinement.coarse_cell_size, 0);
       s.setup_system(false, 1.);
-      s.verbosity = 1;
-      s.set_amplitude_factor(std::max(0.05 / l, 1.));
+      s.continuation_cell_size = 2.;
+      const double first = std::max(0.05 / l, 1.);
+      s.set_amplitude_factor(first);
       s.initialise();
-      s.solve_continuation(std::max(0.05 / l, 1.), 0.5, 1e-9);
+      s.solve_continuation(first, 0.5, 1e-9);
       s.compute_velocity();
       diff.push_back(s.w_difference(local.dof_handler(), local.solution(),
                                     local.mapping()));
-      std::cout << "A d / R = " << l << ": |w - w_local|_L2 / V = " << diff.back()
-                << "\n";
+      std::cout << "A d / R = " << l << " (" << s.n_active_cells()
+                << " cells): |w - w_local|_L2 / V = " << diff.back() << "\n";
     }
   for (std::size_t k = 1; k < diff.size(); ++k)
     {
@@ -314,7 +318,8 @@ TEST(Nonlocal, VanishingAmplitudeApproachesTheLocalLaw)
       std::cout << "rate " << rate << "\n";
       EXPECT_GT(rate, 0.5);
     }
-  EXPECT_LT(diff.back(), 0.06);
+  EXPECT_GT(std::log2(diff[2] / diff[3]), 0.9);
+  EXPECT_LT(diff.back(), 0.03);
 }
 
 
