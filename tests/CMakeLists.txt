@@ -142,10 +142,11 @@ add_test(NAME app.dem_bench_command
           $<TARGET_FILE:shearzone>)
 set_tests_properties(app.dem_bench_command PROPERTIES PROCESSORS 2)
 
-# `bench continuum --quick` on a nonlocal scene: every case runs (one on two
-# processes through mpirun) and is measured against the reference case.
+# `bench continuum --quick` on a nonlocal scene: every case runs (MUMPS and
+# GMRES with the field-split AMG, one on two processes through mpirun) and
+# is measured against the reference case.
 add_test(NAME app.continuum_bench_nonlocal
-  COMMAND sh -c "rm -rf bench-nonlocal && \"$0\" bench continuum \"$1\" --quick --output bench-nonlocal > bench-nonlocal.log && grep -q '^differences from the reference' bench-nonlocal.log && test $(grep -c ',ok$' bench-nonlocal/bench.csv) -eq 7"
+  COMMAND sh -c "rm -rf bench-nonlocal && \"$0\" bench continuum \"$1\" --quick --output bench-nonlocal > bench-nonlocal.log && grep -q '^differences from the reference' bench-nonlocal.log && test $(grep -c ',ok$' bench-nonlocal/bench.csv) -eq 11"
           $<TARGET_FILE:shearzone> ${CMAKE_CURRENT_SOURCE_DIR}/prm/nonlocal_bench.prm)
 set_tests_properties(app.continuum_bench_nonlocal PROPERTIES PROCESSORS 2)
 

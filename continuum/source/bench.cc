@@ -117,7 +117,9 @@ namespace shearzone::continuum
 
     /**
      * The nonlocal model's cases: Q2 and Q3 with increasing adaptive
-     * cycles, one on two processes, and the reference, Q3 with more
+     * cycles, each with MUMPS and with GMRES and the field-split
+     * BoomerAMG preconditioner (Nonlocal model/Linear solver), one on two
+     * processes, and the reference, Q3 with more
      * cycles than its family's finest: the nonlocal zone has no exact
      * solution, and the cases' errors are their differences from it.
      * (Q1 is left out: its piecewise constant stress, mu = |grad psi|,
@@ -133,20 +135,25 @@ namespace shearzone::continuum
       const std::vector<Family> families =
         quick ? std::vector<Family>{{2, {0, 1}}, {3, {0, 1}}} :
                 std::vector<Family>{{2, {0, 1, 2, 3, 4}}, {3, {0, 1, 2, 3}}};
-      const auto overrides = [](const unsigned int degree, const unsigned int c) {
+      const auto overrides = [](const unsigned int degree, const unsigned int c,
+                                const bool amg = false) {
         std::ostringstream o;
         o << "subsection Mesh refinement\n  set Polynomial degree = " << degree
           << "\n  set Adaptive cycles = " << c << "\n  set Maximum cycles = " << c
           << "\n  set Target angle accuracy = 0\nend\n";
+        if (amg)
+          o << "subsection Nonlocal model\n  set Linear solver = gmres-amg\nend\n";
         return o.str();
       };
       std::vector<BenchCase> cases = {{"shearzone default", "defaults", "", {}}};
-      for (const Family &f : families)
-        for (const unsigned int c : f.cycles)
-          cases.push_back({"shearzone Q" + std::to_string(f.degree),
-                           "cycles " + std::to_string(c),
-                           overrides(f.degree, c),
-                           {}});
+      for (const bool amg : {false, true})
+        for (const Family &f : families)
+          for (const unsigned int c : f.cycles)
+            cases.push_back({"shearzone Q" + std::to_string(f.degree) +
+                               (amg ? " gmres-amg" : ""),
+                             "cycles " + std::to_string(c),
+                             overrides(f.degree, c, amg),
+                             {}});
       // the same Q2 run on two processes (the parallel solver's cost)
       const unsigned int c2 = quick ? 1 : 3;
       cases.push_back({"shearzone Q2 2 processes", "cycles " + std::to_string(c2),
@@ -434,6 +441,7 @@ namespace shearzone::continuum
       std::vector<std::string> c = {"solver",         "setting",
                                     "processes",      "cells",
                                     "dofs",           "newton_iterations",
+                                    "linear_iterations",
                                     "wall_seconds",   "solver_seconds",
                                     "cpu_seconds",    "peak_memory_mib"};
       for (const std::string &k : error_keys)
@@ -452,6 +460,9 @@ namespace shearzone::continuum
                                   number_or_nan(r.summary, "cells"),
                                   number_or_nan(r.summary, "dofs"),
                                   number_or_nan(r.summary, "newton_iterations"),
+                                  r.summary.is_object() && r.summary.contains("nonlocal") ?
+                                    number_or_nan(r.summary["nonlocal"], "linear_iterations") :
+                                    std::nan(""),
                                   r.process.wall_seconds,
                                   r.solver_seconds,
                                   r.process.cpu_seconds,

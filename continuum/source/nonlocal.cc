@@ -13,6 +13,8 @@
 
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/petsc_solver.h>
+
+#include <petscksp.h>
 #include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/sparsity_tools.h>
 
@@ -537,16 +539,21 @@ namespace shearzone::continuum
                                  std::to_string(rate_factor) + ").");
         minus_residual = residual;
         minus_residual *= -1.;
-        SolverControl control(1, 0.);
-        PETScWrappers::SparseDirectMUMPS direct(control, comm);
-        try
+        if (iterative_linear_solver && fields == Fields::both)
+          linear_iterations += solve_iteratively(delta, minus_residual);
+        else
           {
-            direct.solve(matrix, delta, minus_residual);
-          }
-        catch (const std::exception &e)
-          {
-            throw NumericalFailure("Nonlocal Newton: MUMPS failed at iteration " +
-                                   std::to_string(it) + ": " + e.what());
+            SolverControl control(1, 0.);
+            PETScWrappers::SparseDirectMUMPS direct(control, comm);
+            try
+              {
+                direct.solve(matrix, delta, minus_residual);
+              }
+            catch (const std::exception &e)
+              {
+                throw NumericalFailure("Nonlocal Newton: MUMPS failed at iteration " +
+                                       std::to_string(it) + ": " + e.what());
+              }
           }
         zero_constraints.distribute(delta);
         if (!std::isfinite(delta.l2_norm()))
@@ -901,6 +908,78 @@ namespace shearzone::continuum
     if (sum[3] < 0.5)
       return {nan, nan, nan};
     return {sum[0] / sum[3], sum[1] / sum[3], sum[2] / sum[3]};
+  }
+
+  unsigned int NonlocalSolver::solve_iteratively(NLA::MPI::Vector &delta,
+                                                 const NLA::MPI::Vector &rhs)
+  {
+    // the owned DOFs of each field, in PETSc's global numbering (deal.II's)
+    const auto field_is = [&](const unsigned int c) {
+      const IndexSet f =
+        DoFTools::extract_dofs(dofs, fe.component_mask(
+                                       FEValuesExtractors::Scalar(c))) &
+        owned;
+      std::vector<PetscInt> idx;
+      idx.reserve(f.n_elements());
+      for (const auto i : f)
+        idx.push_back(static_cast<PetscInt>(i));
+      IS is;
+      ISCreateGeneral(comm, static_cast<PetscInt>(idx.size()), idx.data(),
+                      PETSC_COPY_VALUES, &is);
+      return is;
+    };
+    IS is_psi = field_is(0), is_g = field_is(1);
+    KSP ksp;
+    PC pc;
+    PetscErrorCode ierr = KSPCreate(comm, &ksp);
+    ierr = ierr || KSPSetOperators(ksp, matrix.petsc_matrix(), matrix.petsc_matrix());
+    ierr = ierr || KSPSetType(ksp, KSPGMRES);
+    ierr = ierr || KSPGMRESSetRestart(ksp, 200);
+    ierr = ierr || KSPSetTolerances(ksp, 1e-10, 1e-300, 1e10, 1000);
+    ierr = ierr || KSPGetPC(ksp, &pc);
+    ierr = ierr || PCSetType(pc, PCFIELDSPLIT);
+    ierr = ierr || PCFieldSplitSetIS(pc, "psi", is_psi);
+    ierr = ierr || PCFieldSplitSetIS(pc, "g", is_g);
+    ierr = ierr || PCFieldSplitSetType(pc, PC_COMPOSITE_MULTIPLICATIVE);
+    ierr = ierr || KSPSetUp(ksp);
+    PetscInt n_split = 0;
+    KSP *sub = nullptr;
+    ierr = ierr || PCFieldSplitGetSubKSP(pc, &n_split, &sub);
+    for (PetscInt k = 0; k < n_split && !ierr; ++k)
+      {
+        PC sub_pc;
+        ierr = ierr || KSPSetType(sub[k], KSPPREONLY);
+        ierr = ierr || KSPGetPC(sub[k], &sub_pc);
+        ierr = ierr || PCSetType(sub_pc, PCHYPRE);
+        ierr = ierr || PCHYPRESetType(sub_pc, "boomeramg");
+      }
+    if (sub)
+      PetscFree(sub);
+    ierr = ierr || KSPSolve(ksp, rhs, delta);
+    KSPConvergedReason reason = KSP_DIVERGED_ITS;
+    PetscInt iterations = 0;
+    PetscReal rnorm = 0.;
+    if (!ierr)
+      {
+        KSPGetConvergedReason(ksp, &reason);
+        KSPGetIterationNumber(ksp, &iterations);
+        KSPGetResidualNorm(ksp, &rnorm);
+      }
+    KSPDestroy(&ksp);
+    ISDestroy(&is_psi);
+    ISDestroy(&is_g);
+    if (ierr || reason <= 0)
+      {
+        std::ostringstream m;
+        m << "Nonlocal Newton: GMRES with the field-split BoomerAMG "
+             "preconditioner did not converge ("
+          << (ierr ? "PETSc error " + std::to_string(ierr) :
+                     "reason " + std::to_string(static_cast<int>(reason)))
+          << ", " << iterations << " iterations, residual " << rnorm
+          << "). Fix: Nonlocal model/Linear solver = direct.";
+        throw NumericalFailure(m.str());
+      }
+    return static_cast<unsigned int>(iterations);
   }
 
   double NonlocalSolver::w_difference(const DoFHandler<2> &other_dofs,

@@ -117,6 +117,7 @@ namespace shearzone::continuum
     s.verbosity = p.output.verbosity >= 2 ? 1 : 0;
     s.continuation_cell_size = p.nonlocal.continuation_cell_size;
     s.continuation_max_level = p.nonlocal.continuation_max_level;
+    s.iterative_linear_solver = p.nonlocal.linear_solver == "gmres-amg";
     const double first_factor =
       std::max(p.nonlocal.initial_length /
                  std::max(mats[0].length, mats[1].length),
@@ -279,7 +280,9 @@ namespace shearzone::continuum
       {"rate_continuation_first_factor", first_rate},
       {"fluidity_floor", reg.fluidity_floor},
       {"stress_regularisation", reg.stress},
-      {"friction_smoothing", reg.friction}};
+      {"friction_smoothing", reg.friction},
+      {"linear_solver", p.nonlocal.linear_solver},
+      {"linear_iterations", s.linear_iterations}};
 
     std::unique_ptr<StagedDirectory> staged;
     if (write_output)

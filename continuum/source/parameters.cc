@@ -435,6 +435,13 @@ namespace shearzone::continuum
                       "cells the adaptive continuation refines to (the "
                       "adaptive cycles then refine up to one level more "
                       "per cycle from the finest level reached).");
+    prm.declare_entry("Linear solver", "direct", Selection("direct|gmres-amg"),
+                      "Newton's linear systems: direct, MUMPS's LU; "
+                      "gmres-amg, GMRES preconditioned by the block "
+                      "Gauss-Seidel of the stress-function and fluidity "
+                      "blocks (PETSc's field split), each block by one "
+                      "V-cycle of BoomerAMG (results/nonlocal-bench "
+                      "measures both).");
     prm.leave_subsection();
   }
 
@@ -452,6 +459,7 @@ namespace shearzone::continuum
     coarsen_fraction = prm.get_double("Coarsen fraction");
     continuation_cell_size = prm.get_double("Continuation cell size");
     continuation_max_level = prm.get_integer("Continuation maximum level");
+    linear_solver = prm.get("Linear solver");
     prm.leave_subsection();
   }
 

@@ -5,6 +5,7 @@ d / R falls (A = 0.5, slow flow): writes sizes.csv and prints its table.
 Usage: results/nonlocal-size/run.py [--binary build/bin/shearzone]
        [--output output/nonlocal-size] [--sizes 0.05,0.025,...]
        [--continuation-cell-size C] [--base-cycles N]
+       [--linear-solver direct|gmres-amg] [--table NAME.csv]
 Run from the repository root; each size is one `shearzone run` of
 tests/continuum/test_nonlocal_run.cc's scene with Grain diameter = d R,
 and N (2) adaptive cycles. Without --continuation-cell-size the initial
@@ -12,7 +13,8 @@ mesh is refined once more per halving of d (the continuation runs on it)
 and the table goes to sizes.csv; with it, every size starts from the
 coarse mesh R/8 and the adaptive continuation (Nonlocal
 model/Continuation cell size = C) refines it, and the table goes to
-sizes_adaptive.csv.
+sizes_adaptive.csv (--table names another). --linear-solver sets Nonlocal
+model/Linear solver (MUMPS or GMRES with the field-split BoomerAMG).
 """
 import argparse, csv, json, math, os, subprocess, sys, tempfile, time
 
@@ -51,6 +53,7 @@ subsection Mesh refinement
 end
 subsection Nonlocal model
   set Continuation cell size = {c}
+  set Linear solver = {solver}
 end
 subsection Output
   set Directory = {out}
@@ -70,6 +73,11 @@ def main():
     ap.add_argument("--wall-speed", type=float, default=1e-3)
     ap.add_argument("--base-cycles", type=int, default=2)
     ap.add_argument("--continuation-cell-size", type=float, default=0.)
+    ap.add_argument("--linear-solver", default="direct", choices=["direct", "gmres-amg"])
+    ap.add_argument("--table", default="",
+                    help="the table's name in the folder of this script "
+                         "(default: sizes.csv, or sizes_adaptive.csv with "
+                         "--continuation-cell-size)")
     a = ap.parse_args()
     sizes = [float(x) for x in a.sizes.split(",")]
     os.makedirs(a.output, exist_ok=True)
@@ -84,7 +92,7 @@ def main():
             adaptive = a.continuation_cell_size > 0
             f.write(SCENE.format(V=a.wall_speed, d=d, cycles=a.base_cycles,
                                  initial=0 if adaptive else k, out=out,
-                                 c=a.continuation_cell_size))
+                                 c=a.continuation_cell_size, solver=a.linear_solver))
         t0 = time.time()
         r = subprocess.run([a.binary, "run", prm], capture_output=True, text=True)
         if r.returncode != 0:
@@ -125,8 +133,8 @@ def main():
             p["d_over_R"], q["d_over_R"], rate("error_phi1_deg"),
             rate("error_phi2_deg"), rate("u_l1")))
     path = os.path.join(os.path.dirname(os.path.abspath(__file__)),
-                        "sizes_adaptive.csv" if a.continuation_cell_size > 0
-                        else "sizes.csv")
+                        a.table or ("sizes_adaptive.csv" if a.continuation_cell_size > 0
+                                    else "sizes.csv"))
     with tempfile.NamedTemporaryFile("w", dir=os.path.dirname(path), delete=False,
                                      newline="") as f:
         wr = csv.DictWriter(f, fieldnames=list(rows[0].keys()))

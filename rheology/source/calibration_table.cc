@@ -67,6 +67,16 @@ namespace shearzone::rheology
       return out;
     }
 
+    /// The column of each name of a header line.
+    std::map<std::string, std::size_t>
+    column_index(const std::vector<std::string> &header)
+    {
+      std::map<std::string, std::size_t> index;
+      for (std::size_t k = 0; k < header.size(); ++k)
+        index[header[k]] = k;
+      return index;
+    }
+
     Covariance unknown_covariance()
     {
       Covariance c;
@@ -161,9 +171,7 @@ namespace shearzone::rheology
                        "name the mu_eff.csv that `shearzone calibrate` "
                        "wrote.");
     const std::vector<std::string> header = split(line);
-    std::map<std::string, std::size_t> index;
-    for (std::size_t k = 0; k < header.size(); ++k)
-      index[header[k]] = k;
+    const std::map<std::string, std::size_t> index = column_index(header);
     for (const std::string &c : columns())
       if (!index.count(c))
         throw InputError("The calibration table '" + file + "' has no "
@@ -375,9 +383,7 @@ namespace shearzone::rheology
     std::string line;
     std::getline(in, line);
     const std::vector<std::string> header = split(line);
-    std::map<std::string, std::size_t> index;
-    for (std::size_t k = 0; k < header.size(); ++k)
-      index[header[k]] = k;
+    const std::map<std::string, std::size_t> index = column_index(header);
     for (const std::string c : {"run", "material", "A", "A_err"})
       if (!index.count(c))
         throw InputError("The amplitude fits '" + fits + "' have no column '" +

@@ -260,6 +260,28 @@ end
   EXPECT_THROW(read({"Material 1/Nonlocal amplitude=0.6 0.7"}), InputError);
 }
 
+// Newton's linear systems by GMRES with the field-split BoomerAMG
+// preconditioner give MUMPS's answer: the same Newton iterates to the
+// linear solve's accuracy (relative residual 1e-10), so the angles and
+// widths agree far below their discretisation errors.
+TEST(NonlocalRun, IterativeLinearSolverGivesTheDirectAnswer)
+{
+  const nlohmann::json direct = run({}),
+                       amg = run({"Nonlocal model/Linear solver=gmres-amg"});
+  EXPECT_EQ(direct.at("nonlocal").at("linear_solver"), "direct");
+  EXPECT_EQ(direct.at("nonlocal").at("linear_iterations"), 0);
+  EXPECT_EQ(amg.at("nonlocal").at("linear_solver"), "gmres-amg");
+  EXPECT_GT(amg.at("nonlocal").at("linear_iterations").get<int>(), 0);
+  EXPECT_EQ(direct.at("cells"), amg.at("cells"));
+  for (const char *key : {"phi1_deg", "phi2_deg"})
+    EXPECT_NEAR(direct.at(key).get<double>(), amg.at(key).get<double>(), 1e-6)
+      << key;
+  const auto wd = widths(direct), wa = widths(amg);
+  ASSERT_EQ(wd.size(), wa.size());
+  for (std::size_t k = 0; k < wd.size(); ++k)
+    EXPECT_NEAR(wd[k], wa[k], 1e-6 * wd[k]) << "station " << k;
+}
+
 // Bad input: a material without rate dependence cannot give a local
 // fluidity, and the error names the parameter.
 TEST(NonlocalRun, RateIndependentMaterialIsRefused)
@@ -354,4 +376,19 @@ TEST(Mpi, NonlocalRunOfSeveralProcessesIsThatOfOne)
   ASSERT_EQ(wa.size(), wo.size());
   for (std::size_t k = 0; k < wa.size(); ++k)
     EXPECT_NEAR(wa[k], wo[k], 1e-8) << "station " << k;
+}
+
+// The iterative linear solver on several processes: the field split of a
+// distributed matrix gives the one-process answer.
+TEST(Mpi, NonlocalIterativeSolverOfSeveralProcessesIsThatOfOne)
+{
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) < 2)
+    GTEST_SKIP() << "run with mpirun -np 2";
+  const std::vector<std::string> amg = {"Nonlocal model/Linear solver=gmres-amg"};
+  const nlohmann::json all = run_scene(scene, MPI_COMM_WORLD, true, false, {}, amg),
+                       one = run_scene(scene, MPI_COMM_SELF, true, false, {}, amg);
+  EXPECT_EQ(all.at("cells"), one.at("cells"));
+  EXPECT_GT(all.at("nonlocal").at("linear_iterations").get<int>(), 0);
+  for (const char *key : {"phi1_deg", "phi2_deg"})
+    EXPECT_NEAR(all.at(key).get<double>(), one.at(key).get<double>(), 1e-6) << key;
 }

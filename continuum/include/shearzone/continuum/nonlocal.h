@@ -57,8 +57,9 @@
  * a nearly linear problem) down to the materials' amplitudes, the mesh
  * refined between its steps where g matters and the cells are coarse
  * against the next step's cooperative length (the adaptive
- * continuation). Linear systems: MUMPS (LU) through PETSc; any number of
- * MPI processes.
+ * continuation). Linear systems: MUMPS (LU) through PETSc, or GMRES with
+ * the field-split BoomerAMG preconditioner (iterative_linear_solver); any
+ * number of MPI processes.
  */
 
 #include <deal.II/base/conditional_ostream.h>
@@ -322,6 +323,18 @@ namespace shearzone::continuum
     unsigned int continuation_max_level = 12;
     /// sweeps of the staggered start (initialise())
     unsigned int staggered_sweeps = 1;
+    /**
+     * Newton's linear systems: false, MUMPS's LU; true, GMRES (restart
+     * 200, relative residual 1e-10, at most 1000 iterations) preconditioned
+     * by PETSc's field split of psi and g, multiplicative (block
+     * Gauss-Seidel: the lower block triangle), each diagonal block by one
+     * V-cycle of BoomerAMG. A GMRES that does not converge is a
+     * NumericalFailure.
+     */
+    bool iterative_linear_solver = false;
+    /// GMRES iterations of the last Newton solve's linear systems (0 with
+    /// MUMPS)
+    unsigned int linear_iterations = 0;
 
   private:
     MPI_Comm comm;
@@ -353,6 +366,10 @@ namespace shearzone::continuum
     bool manufactured = false;
 
     void make_constraints();
+    /// Solve matrix delta = rhs by GMRES with the field-split BoomerAMG
+    /// preconditioner (iterative_linear_solver); returns its iterations.
+    unsigned int solve_iteratively(NLA::MPI::Vector &delta,
+                                   const NLA::MPI::Vector &rhs);
     /// Execute the refinement and coarsening flagged, carrying the state
     /// over (hanging nodes' values from the constraints).
     void execute_refinement();

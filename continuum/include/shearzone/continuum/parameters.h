@@ -148,6 +148,8 @@ namespace shearzone::continuum
     double continuation_cell_size = 0.;
     /// the finest level the adaptive continuation refines to
     unsigned int continuation_max_level = 12;
+    /// Newton's linear solver: "direct" (MUMPS) or "gmres-amg"
+    std::string linear_solver = "direct";
 
     static void declare(dealii::ParameterHandler &prm);
     void parse(dealii::ParameterHandler &prm);
