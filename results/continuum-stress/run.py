@@ -103,14 +103,19 @@ cases.append(("2 processes, ratio 20 eps 1e-6",
 cases.append(("2 processes, mu(I) V 1", scene(extra=mu_i(1)), 2))
 
 
-def nonlocal_model(A=0.48, d=0.05, V=1e-2, mu_increment=0.26):
+def nonlocal_model(A=0.48, d=0.05, V=1e-2, mu_increment=0.26, solver=""):
     """The nonlocal model with the mu(I) law (R = 1 m, p = 1 kPa, rho_s =
-    2500), amplitude A and grain diameter d (m, so d / R) per material."""
+    2500), amplitude A and grain diameter d (m, so d / R) per material;
+    solver: entries of subsection Nonlocal model."""
     mats = "".join(f"subsection Material {m}\n  set Friction increment = "
                    f"{mu_increment}\n  set Nonlocal amplitude = {A}\n"
                    f"  set Grain diameter = {d}\nend\n" for m in (1, 2))
     return (f"subsection Rheology\n  set Model = nonlocal\nend\n"
-            f"subsection Loading\n  set Wall speed = {V}\nend\n" + mats)
+            f"subsection Loading\n  set Wall speed = {V}\nend\n" + mats +
+            (f"subsection Nonlocal model\n{solver}end\n" if solver else ""))
+
+
+ADAPTIVE = "  set Continuation cell size = 2\n"
 
 
 NONLOCAL = [
@@ -126,6 +131,16 @@ NONLOCAL = [
     ("nonlocal both cut points in material 1 (alpha 60 offset +0.9)",
      scene(alpha=60, offset=0.9, extra=nonlocal_model()), 1),
     ("nonlocal 2 processes", scene(extra=nonlocal_model()), 2),
+    ("nonlocal A 0.05 (small), adaptive continuation",
+     scene(extra=nonlocal_model(A=0.05, solver=ADAPTIVE)), 1),
+    ("nonlocal d/R 0.01, adaptive continuation",
+     scene(extra=nonlocal_model(d=0.01, solver=ADAPTIVE)), 1),
+    ("nonlocal d/R 1e-3, adaptive continuation",
+     scene(extra=nonlocal_model(d=1e-3, solver=ADAPTIVE)), 1),
+    ("nonlocal gmres-amg",
+     scene(extra=nonlocal_model(solver="  set Linear solver = gmres-amg\n")), 1),
+    ("nonlocal gmres-amg 2 processes",
+     scene(extra=nonlocal_model(solver="  set Linear solver = gmres-amg\n")), 2),
 ]
 cases += NONLOCAL
 if "--nonlocal" in sys.argv:
