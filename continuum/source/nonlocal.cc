@@ -13,14 +13,14 @@
 
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/petsc_solver.h>
-
-#include <petscksp.h>
 #include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/sparsity_tools.h>
 
 #include <deal.II/numerics/error_estimator.h>
 #include <deal.II/numerics/fe_field_function.h>
 #include <deal.II/numerics/vector_tools.h>
+
+#include <petscksp.h>
 
 #include <shearzone/continuum/mesh.h>
 #include <shearzone/continuum/nonlocal.h>
@@ -931,7 +931,8 @@ namespace shearzone::continuum
     IS is_psi = field_is(0), is_g = field_is(1);
     KSP ksp;
     PC pc;
-    PetscErrorCode ierr = KSPCreate(comm, &ksp);
+    // every call after a failed one is skipped (ierr: any call failed)
+    bool ierr = KSPCreate(comm, &ksp);
     ierr = ierr || KSPSetOperators(ksp, matrix.petsc_matrix(), matrix.petsc_matrix());
     ierr = ierr || KSPSetType(ksp, KSPGMRES);
     ierr = ierr || KSPGMRESSetRestart(ksp, 200);
@@ -973,8 +974,8 @@ namespace shearzone::continuum
         std::ostringstream m;
         m << "Nonlocal Newton: GMRES with the field-split BoomerAMG "
              "preconditioner did not converge ("
-          << (ierr ? "PETSc error " + std::to_string(ierr) :
-                     "reason " + std::to_string(static_cast<int>(reason)))
+          << (ierr ? std::string("a PETSc call failed") :
+                     "PETSc's reason " + std::to_string(static_cast<int>(reason)))
           << ", " << iterations << " iterations, residual " << rnorm
           << "). Fix: Nonlocal model/Linear solver = direct.";
         throw NumericalFailure(m.str());

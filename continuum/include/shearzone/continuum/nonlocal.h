@@ -332,8 +332,8 @@ namespace shearzone::continuum
      * NumericalFailure.
      */
     bool iterative_linear_solver = false;
-    /// GMRES iterations of the last Newton solve's linear systems (0 with
-    /// MUMPS)
+    /// GMRES iterations of every Newton solve's linear systems so far (0
+    /// with MUMPS)
     unsigned int linear_iterations = 0;
 
   private:
